@@ -1,0 +1,51 @@
+# fogscreen: runtime for interactive walk-through FogScreen exhibits.
+cmake_minimum_required(VERSION 3.25)
+project(fogscreen VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(FOG_WERROR "Treat warnings in project code as errors" ON)
+option(FOG_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(FOG_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FOG_BUILD_TESTS "Build the tests" ON)
+option(FOG_BUILD_BENCH "Build the benchmarks" ON)
+set(FOG_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Real recorded test data (../shared/data); tests skip where it is absent")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(FogHelpers)
+include(FogDependencies)
+
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
+
+if(FOG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Modules in dependency order (arrows point one way: see docs/architecture.md).
+set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer)
+foreach(module IN LISTS FOG_MODULES)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+if(FOG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FOG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+fog_install_package()

@@ -1,0 +1,79 @@
+// The installation file (JSON, "version": 1): the film's size, the viewer defaults, the projector
+// outputs, the scene, and the sections of the tracking and touch modules. See docs/files.md.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fog/core/config.hpp"
+#include "fog/core/geometry.hpp"
+#include "fog/core/result.hpp"
+
+namespace fog::scenes {
+
+enum class Side { kFront, kBack };
+enum class OtherSide { kSpectator, kMirror, kOff };
+enum class StereoMode { kMono, kSideBySide, kTopBottom, kAnaglyph, kQuadBuffer };
+
+const char* to_string(Side side);        // "front" / "back"
+const char* to_string(OtherSide mode);   // "spectator" / "mirror" / "off"
+const char* to_string(StereoMode mode);  // "mono", "side-by-side", ...
+
+struct OutputConfig {
+  std::string name;
+  Side view = Side::kFront;
+  std::array<int, 2> size_px{1280, 800};
+  bool mirror_x = false;
+  StereoMode stereo = StereoMode::kMono;
+  // Where the image corners top-left, top-right, bottom-right, bottom-left land, in output pixels
+  // (origin top-left). nullopt = no warp.
+  std::optional<std::array<std::array<double, 2>, 4>> warp_corners_px;
+  std::string monitor;  // name or index as text; empty = preview window
+};
+
+struct ViewerConfig {
+  double ipd_m = 0.064;
+  Vec3 default_eye_front{0.0, 0.0, 2.0};   // metres in S
+  Vec3 default_eye_back{0.0, 0.0, -2.0};
+  OtherSide other_side = OtherSide::kSpectator;
+  double crossing_zone_m = 0.15;    // |z| below this: the viewer is inside the film, eyes ease across
+  double ease_time_s = 0.5;         // time constant of eye easing (crossing, loss, regain)
+  double tracking_timeout_s = 1.0;  // no sample for this long: fall back to the default eyes
+  double near_m = 0.05;             // near clip distance from the eye
+  double far_m = 200.0;
+};
+
+struct Installation {
+  int version = 1;
+  std::filesystem::path file;  // the installation file itself (absolute)
+  double screen_width_m = 2.0;
+  double screen_height_m = 1.5;
+  ViewerConfig viewer;
+  std::vector<OutputConfig> outputs;
+  std::filesystem::path scene;               // resolved against the installation file's folder
+  std::vector<std::filesystem::path> scenes;  // `scene` first, then the optional `scenes` list
+  Json raw;  // the whole document, for sections other modules parse (tracking, touch, runtime)
+
+  std::filesystem::path resolve(const std::filesystem::path& relative) const;  // against file's folder
+  const OutputConfig* first_output_for(Side side) const;
+};
+
+// A module that owns a top-level section validates it in the same pass, so every error of the
+// file is reported at once. Sections without a parser are kept in `raw` unvalidated.
+struct SectionParser {
+  std::string key;
+  std::function<void(JsonObject& section)> parse;
+};
+
+Result<Installation> load_installation(const std::filesystem::path& path,
+                                       std::span<const SectionParser> sections = {});
+// Same, from text already in memory (file name only used for messages and relative paths).
+Result<Installation> parse_installation(const std::string& text, const std::filesystem::path& path,
+                                        std::span<const SectionParser> sections = {});
+
+}  // namespace fog::scenes

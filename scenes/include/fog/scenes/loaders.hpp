@@ -1,0 +1,41 @@
+// Model loaders: PLY (ascii and both binary flavours, every scalar type), PCD (ascii, binary,
+// binary_compressed), OBJ/MTL with textures, glTF 2.0 (.gltf/.glb). Errors name the file and the
+// line (text formats) or byte offset (binary). Non-finite vertices are dropped and counted. No
+// allocation is sized by a declared count before the data proves it exists.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "fog/core/result.hpp"
+#include "fog/scenes/model.hpp"
+
+namespace fog::scenes {
+
+struct LoadOptions {
+  bool load_textures = true;                  // false: skip decoding images (fogscreen info)
+  std::function<void(double)> progress;       // 0..1, called from the loading thread; may be empty
+};
+
+// Picks the loader by extension (.ply, .pcd, .obj, .gltf, .glb); case-insensitive.
+Result<Model> load_model(const std::filesystem::path& path, const LoadOptions& options = {});
+
+// Parsers over bytes already in memory; `name` is used in error messages. Used by the fuzzers.
+Result<Model> parse_ply(std::string_view data, const std::string& name, const LoadOptions& options = {});
+Result<Model> parse_pcd(std::string_view data, const std::string& name, const LoadOptions& options = {});
+// `base_dir` resolves mtllib and texture paths.
+Result<Model> parse_obj(std::string_view data, const std::string& name, const std::filesystem::path& base_dir,
+                        const LoadOptions& options = {});
+Result<Model> parse_gltf(std::string_view data, const std::string& name, const std::filesystem::path& base_dir,
+                         bool binary, const LoadOptions& options = {});
+
+enum class PlyFormat { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
+// Writes x/y/z (float), red/green/blue/alpha (uchar) when present, nx/ny/nz when present, and faces.
+Status write_ply(const std::filesystem::path& path, const Model& model, PlyFormat format = PlyFormat::kBinaryLittleEndian);
+
+// Decodes a PNG/JPEG file into an RGBA texture.
+Result<Texture> load_texture(const std::filesystem::path& path);
+
+}  // namespace fog::scenes
