@@ -35,7 +35,9 @@ endif()
 # Modules in dependency order (arrows point one way: see docs/architecture.md).
 set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer)
 foreach(module IN LISTS FOG_MODULES)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
+  # A module joins the build once it has sources (modules are written in dependency order).
+  file(GLOB_RECURSE _module_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/src/*.cpp")
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt" AND (_module_sources OR module STREQUAL "viewer"))
     add_subdirectory(${module})
   endif()
 endforeach()

@@ -13,14 +13,14 @@
 #include "fog/core/config.hpp"
 #include "fog/core/geometry.hpp"
 #include "fog/core/result.hpp"
+#include "fog/core/side.hpp"
 
 namespace fog::scenes {
 
-enum class Side { kFront, kBack };
+using fog::Side;  // fog/core/side.hpp
 enum class OtherSide { kSpectator, kMirror, kOff };
 enum class StereoMode { kMono, kSideBySide, kTopBottom, kAnaglyph, kQuadBuffer };
 
-const char* to_string(Side side);        // "front" / "back"
 const char* to_string(OtherSide mode);   // "spectator" / "mirror" / "off"
 const char* to_string(StereoMode mode);  // "mono", "side-by-side", ...
 
