@@ -50,6 +50,7 @@ struct ViewerConfig {
 
 struct Installation {
   int version = 1;
+  std::string name;            // free text for logs and the HUD
   std::filesystem::path file;  // the installation file itself (absolute)
   double screen_width_m = 2.0;
   double screen_height_m = 1.5;

@@ -1,0 +1,197 @@
+#include "fog/scenes/installation.hpp"
+
+#include <cmath>
+
+#include "fog/core/file.hpp"
+
+namespace fog::scenes {
+
+const char* to_string(OtherSide mode) {
+  switch (mode) {
+    case OtherSide::kSpectator: return "spectator";
+    case OtherSide::kMirror: return "mirror";
+    case OtherSide::kOff: return "off";
+  }
+  return "?";
+}
+
+const char* to_string(StereoMode mode) {
+  switch (mode) {
+    case StereoMode::kMono: return "mono";
+    case StereoMode::kSideBySide: return "side-by-side";
+    case StereoMode::kTopBottom: return "top-bottom";
+    case StereoMode::kAnaglyph: return "anaglyph";
+    case StereoMode::kQuadBuffer: return "quad-buffer";
+  }
+  return "?";
+}
+
+std::filesystem::path Installation::resolve(const std::filesystem::path& relative) const {
+  if (relative.is_absolute()) return relative;
+  return (file.parent_path() / relative).lexically_normal();
+}
+
+const OutputConfig* Installation::first_output_for(Side side) const {
+  for (const auto& o : outputs) {
+    if (o.view == side) return &o;
+  }
+  return nullptr;
+}
+
+namespace {
+
+constexpr double kMaxScreenM = 100.0;
+constexpr int kMaxOutputPx = 16384;
+
+bool read_eye(JsonObject& obj, const std::string& key, Vec3& eye) {
+  std::array<double, 3> e{eye.x(), eye.y(), eye.z()};
+  if (!obj.get(key, e, false, -1000.0, 1000.0)) return false;
+  eye = Vec3(e[0], e[1], e[2]);
+  return true;
+}
+
+void parse_viewer(JsonObject& v, ViewerConfig& cfg) {
+  v.get("ipd_m", cfg.ipd_m, false, 0.0, 0.2);
+  if (read_eye(v, "default_eye_front", cfg.default_eye_front) && cfg.default_eye_front.z() <= 0) {
+    v.error("default_eye_front", "must be on the front side (z > 0)");
+  }
+  if (read_eye(v, "default_eye_back", cfg.default_eye_back) && cfg.default_eye_back.z() >= 0) {
+    v.error("default_eye_back", "must be on the back side (z < 0)");
+  }
+  std::string other = "spectator";
+  if (v.get_enum("other_side", other, {"spectator", "mirror", "off"})) {
+    cfg.other_side = other == "spectator" ? OtherSide::kSpectator : other == "mirror" ? OtherSide::kMirror : OtherSide::kOff;
+  }
+  v.get("crossing_zone_m", cfg.crossing_zone_m, false, 0.0, 2.0);
+  v.get("ease_time_s", cfg.ease_time_s, false, 0.0, 10.0);
+  v.get("tracking_timeout_s", cfg.tracking_timeout_s, false, 0.0, 3600.0);
+  v.get("near_m", cfg.near_m, false, 1e-4, 10.0);
+  v.get("far_m", cfg.far_m, false, 0.1, 1e6);
+  if (cfg.far_m <= cfg.near_m) v.error("far_m", "must be greater than near_m");
+  v.finish();
+}
+
+void parse_output(JsonObject& o, OutputConfig& out) {
+  o.get("name", out.name, true);
+  std::string view = "front";
+  if (o.get_enum("view", view, {"front", "back"}, true)) out.view = view == "front" ? Side::kFront : Side::kBack;
+  o.get("size_px", out.size_px, true, 1, kMaxOutputPx);
+  o.get("mirror_x", out.mirror_x);
+  std::string stereo = "mono";
+  if (o.get_enum("stereo", stereo, {"mono", "side-by-side", "top-bottom", "anaglyph", "quad-buffer"})) {
+    out.stereo = stereo == "mono"           ? StereoMode::kMono
+                 : stereo == "side-by-side" ? StereoMode::kSideBySide
+                 : stereo == "top-bottom"   ? StereoMode::kTopBottom
+                 : stereo == "anaglyph"     ? StereoMode::kAnaglyph
+                                            : StereoMode::kQuadBuffer;
+  }
+  std::vector<std::vector<double>> corners;
+  if (o.get_points("warp_corners_px", 2, corners, 4)) {
+    std::array<std::array<double, 2>, 4> w{};
+    for (size_t i = 0; i < 4; ++i) w[i] = {corners[i][0], corners[i][1]};
+    // The four corners must form a convex quadrilateral in order, or the homography folds.
+    double sign = 0;
+    bool convex = true;
+    for (size_t i = 0; i < 4; ++i) {
+      const auto& a = w[i];
+      const auto& b = w[(i + 1) % 4];
+      const auto& c = w[(i + 2) % 4];
+      double cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+      if (std::abs(cross) < 1e-9 || (sign != 0 && (cross > 0) != (sign > 0))) convex = false;
+      sign = cross;
+    }
+    if (!convex) {
+      o.error("warp_corners_px", "the corners (top-left, top-right, bottom-right, bottom-left) must form a convex quadrilateral");
+    } else {
+      out.warp_corners_px = w;
+    }
+  }
+  if (const Json* m = o.raw("monitor")) {
+    if (m->is_string()) {
+      out.monitor = m->get<std::string>();
+    } else if (m->is_number_integer() && m->get<int>() >= 0) {
+      out.monitor = std::to_string(m->get<int>());
+    } else {
+      o.error("monitor", "expected a monitor name or a non-negative index, got " + describe_json(*m));
+    }
+  }
+  o.finish();
+}
+
+}  // namespace
+
+Result<Installation> parse_installation(const std::string& text, const std::filesystem::path& path,
+                                        std::span<const SectionParser> sections) {
+  auto json = parse_json(text, path.string());
+  if (!json) return json.error();
+  Diagnostics diag(path.string());
+  JsonObject root(*json, "", diag);
+  Installation inst;
+  inst.file = std::filesystem::absolute(path).lexically_normal();
+  inst.raw = *json;
+  root.get("version", inst.version, true, 1, 1);
+  root.get("name", inst.name);
+
+  if (auto screen = root.object("screen", true)) {
+    screen->get("width_m", inst.screen_width_m, true, 0.01, kMaxScreenM);
+    screen->get("height_m", inst.screen_height_m, true, 0.01, kMaxScreenM);
+    screen->finish();
+  }
+  if (auto viewer = root.object("viewer")) parse_viewer(*viewer, inst.viewer);
+
+  auto outputs = root.objects("outputs", true);
+  for (auto& o : outputs) {
+    OutputConfig out;
+    parse_output(o, out);
+    for (const auto& prev : inst.outputs) {
+      if (!out.name.empty() && prev.name == out.name) o.error("name", "duplicate output name \"" + out.name + "\"");
+    }
+    inst.outputs.push_back(std::move(out));
+  }
+  if (root.has("outputs") && outputs.empty() && root.raw("outputs")->is_array()) {
+    root.error("outputs", "needs at least one output");
+  }
+
+  std::string scene;
+  if (root.get("scene", scene, true)) {
+    inst.scene = inst.resolve(scene);
+    inst.scenes.push_back(inst.scene);
+  }
+  if (const Json* more = root.raw("scenes")) {
+    if (!more->is_array()) {
+      root.error("scenes", "expected an array of scene file paths, got " + describe_json(*more));
+    } else {
+      for (size_t i = 0; i < more->size(); ++i) {
+        if (!(*more)[i].is_string()) {
+          diag.error("scenes[" + std::to_string(i) + "]", "expected a scene file path, got " + describe_json((*more)[i]));
+          continue;
+        }
+        inst.scenes.push_back(inst.resolve((*more)[i].get<std::string>()));
+      }
+    }
+  }
+
+  // Sections owned by other modules: validated by their parsers in this same pass, else kept raw.
+  for (const char* key : {"tracking", "touch", "runtime", "calibration"}) root.allow(key);
+  for (const auto& section : sections) {
+    root.allow(section.key);
+    if (auto obj = root.object(section.key)) {
+      section.parse(*obj);
+    } else {
+      static const Json kEmpty = Json::object();
+      JsonObject empty(kEmpty, section.key, diag);
+      section.parse(empty);
+    }
+  }
+  root.finish();
+  if (!diag.ok()) return diag.to_error();
+  return inst;
+}
+
+Result<Installation> load_installation(const std::filesystem::path& path, std::span<const SectionParser> sections) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  return parse_installation(*text, path, sections);
+}
+
+}  // namespace fog::scenes

@@ -1,0 +1,269 @@
+// Wavefront OBJ reader with MTL materials (Kd colour, map_Kd diffuse texture). Polygons are
+// triangulated as fans; negative (relative) indices and "v x y z r g b" vertex colours are
+// accepted. A missing texture or material file is a warning: the mesh still loads.
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "fog/core/file.hpp"
+#include "fog/core/strings.hpp"
+#include "fog/scenes/loaders.hpp"
+
+namespace fog::scenes {
+
+namespace {
+
+struct Material {
+  std::array<float, 4> kd{1, 1, 1, 1};
+  int texture = -1;
+};
+
+bool parse_float(std::string_view s, float& out) {
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && p == s.data() + s.size();
+}
+
+void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>& materials, Model& model,
+              const LoadOptions& options) {
+  auto text = read_file(file);
+  if (!text) {
+    model.warnings.push_back("material library " + file.string() + " not found; using white");
+    return;
+  }
+  std::string_view data = *text;
+  Material* cur = nullptr;
+  size_t pos = 0, line_no = 0;
+  std::map<std::string, int> texture_cache;
+  while (pos < data.size()) {
+    size_t end = data.find('\n', pos);
+    if (end == std::string_view::npos) end = data.size();
+    auto line = trim(data.substr(pos, end - pos));
+    pos = end + 1;
+    ++line_no;
+    auto tok = split_whitespace(line);
+    if (tok.empty() || tok[0][0] == '#') continue;
+    if (tok[0] == "newmtl" && tok.size() >= 2) {
+      cur = &materials[std::string(tok[1])];
+    } else if (cur && tok[0] == "Kd" && tok.size() >= 4) {
+      for (int k = 0; k < 3; ++k) {
+        if (!parse_float(tok[1 + k], cur->kd[k])) {
+          model.warnings.push_back(file.string() + ":" + std::to_string(line_no) + ": bad Kd value");
+        }
+      }
+    } else if (cur && tok[0] == "d" && tok.size() >= 2) {
+      parse_float(tok[1], cur->kd[3]);
+    } else if (cur && tok[0] == "map_Kd" && tok.size() >= 2) {
+      // Options (-bm 1 ...) may precede the file name, which is the last token.
+      std::string rel(tok.back());
+      for (auto& c : rel) {
+        if (c == '\\') c = '/';
+      }
+      auto tex_path = file.parent_path() / rel;
+      if (auto it = texture_cache.find(tex_path.string()); it != texture_cache.end()) {
+        cur->texture = it->second;
+        continue;
+      }
+      if (!options.load_textures) {
+        // Record the texture without decoding it (fogscreen info).
+        if (std::filesystem::exists(tex_path)) {
+          model.textures.push_back({0, 0, {}, tex_path.string()});
+          cur->texture = static_cast<int>(model.textures.size()) - 1;
+        } else {
+          model.warnings.push_back("texture " + tex_path.string() + " not found (" + file.string() + ":" + std::to_string(line_no) + ")");
+        }
+        continue;
+      }
+      auto tex = load_texture(tex_path);
+      if (!tex) {
+        model.warnings.push_back("texture " + tex_path.string() + " not loaded (" + file.string() + ":" +
+                                 std::to_string(line_no) + "): " + tex.error().message);
+        continue;
+      }
+      model.textures.push_back(std::move(*tex));
+      cur->texture = static_cast<int>(model.textures.size()) - 1;
+      texture_cache[tex_path.string()] = cur->texture;
+    }
+  }
+}
+
+struct Key {
+  int64_t v, t, n;
+  bool operator==(const Key& o) const { return v == o.v && t == o.t && n == o.n; }
+};
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    return std::hash<int64_t>()(k.v * 73856093 ^ k.t * 19349663 ^ k.n * 83492791);
+  }
+};
+
+}  // namespace
+
+Result<Model> parse_obj(std::string_view data, const std::string& name, const std::filesystem::path& base_dir,
+                        const LoadOptions& options) {
+  Model model;
+  model.format = "obj";
+  std::vector<float> pos, tex, nrm;
+  std::vector<uint8_t> vcol;
+  bool any_vcol = false;
+  std::map<std::string, Material> materials;
+  std::unordered_map<Key, uint32_t, KeyHash> vertex_of;
+  std::vector<uint32_t> poly;
+  size_t dropped_faces = 0;
+  // Submesh bookkeeping: a new one starts at each usemtl.
+  std::string current_mtl;
+  auto start_submesh = [&](const std::string& mtl) {
+    if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
+    Submesh s;
+    s.first_index = static_cast<uint32_t>(model.indices.size());
+    if (auto it = materials.find(mtl); it != materials.end()) {
+      s.texture = it->second.texture;
+      s.base_color = it->second.kd;
+    } else if (!mtl.empty()) {
+      model.warnings.push_back("material \"" + mtl + "\" is not defined; using white");
+    }
+    model.submeshes.push_back(s);
+  };
+  start_submesh("");
+
+  size_t p = 0, line_no = 0;
+  auto fail = [&](const std::string& m) { return Error(name + ":" + std::to_string(line_no) + ": " + m); };
+  while (p < data.size()) {
+    size_t end = data.find('\n', p);
+    if (end == std::string_view::npos) end = data.size();
+    auto line = trim(data.substr(p, end - p));
+    p = end + 1;
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    auto tok = split_whitespace(line);
+    const auto& k = tok[0];
+    if (k == "v") {
+      if (tok.size() != 4 && tok.size() != 5 && tok.size() != 7) return fail("v needs x y z [w] or x y z r g b");
+      float xyz[3];
+      for (int i = 0; i < 3; ++i) {
+        if (!parse_float(tok[1 + i], xyz[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
+      }
+      pos.insert(pos.end(), xyz, xyz + 3);
+      uint8_t c[4] = {255, 255, 255, 255};
+      if (tok.size() == 7) {
+        any_vcol = true;
+        for (int i = 0; i < 3; ++i) {
+          float f = 0;
+          if (!parse_float(tok[4 + i], f)) return fail("bad colour \"" + std::string(tok[4 + i]) + "\"");
+          c[i] = static_cast<uint8_t>(std::clamp(f, 0.f, 1.f) * 255.f + 0.5f);
+        }
+      }
+      vcol.insert(vcol.end(), c, c + 4);
+    } else if (k == "vt") {
+      if (tok.size() < 3) return fail("vt needs u v");
+      float uv[2];
+      for (int i = 0; i < 2; ++i) {
+        if (!parse_float(tok[1 + i], uv[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
+      }
+      tex.insert(tex.end(), uv, uv + 2);
+    } else if (k == "vn") {
+      if (tok.size() != 4) return fail("vn needs x y z");
+      float n[3];
+      for (int i = 0; i < 3; ++i) {
+        if (!parse_float(tok[1 + i], n[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
+      }
+      nrm.insert(nrm.end(), n, n + 3);
+    } else if (k == "f") {
+      if (tok.size() < 4) return fail("a face needs at least 3 vertices");
+      poly.clear();
+      bool skip = false;
+      for (size_t i = 1; i < tok.size(); ++i) {
+        int64_t idx[3] = {0, 0, 0};
+        auto part = tok[i];
+        for (int c = 0; c < 3; ++c) {
+          size_t slash = part.find('/');
+          auto num = part.substr(0, slash);
+          if (!num.empty()) {
+            auto [q, ec] = std::from_chars(num.data(), num.data() + num.size(), idx[c]);
+            if (ec != std::errc() || q != num.data() + num.size() || idx[c] == 0) {
+              return fail("bad face index \"" + std::string(tok[i]) + "\"");
+            }
+          }
+          if (slash == std::string_view::npos) break;
+          part = part.substr(slash + 1);
+        }
+        const int64_t counts[3] = {static_cast<int64_t>(pos.size() / 3), static_cast<int64_t>(tex.size() / 2),
+                                   static_cast<int64_t>(nrm.size() / 3)};
+        for (int c = 0; c < 3; ++c) {
+          if (idx[c] < 0) idx[c] += counts[c] + 1;  // relative index
+          if (idx[c] != 0 && (idx[c] < 1 || idx[c] > counts[c])) {
+            return fail("face refers to " + std::string(c == 0 ? "vertex" : c == 1 ? "texture coordinate" : "normal") + " " +
+                        std::to_string(idx[c]) + " but only " + std::to_string(counts[c]) + " are defined so far");
+          }
+        }
+        if (idx[0] == 0) return fail("face vertex without a position index");
+        const float* v = &pos[(idx[0] - 1) * 3];
+        if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) skip = true;
+        Key key{idx[0], idx[1], idx[2]};
+        auto [it, inserted] = vertex_of.try_emplace(key, static_cast<uint32_t>(model.point_count()));
+        if (inserted) {
+          model.positions.insert(model.positions.end(), v, v + 3);
+          model.colors.insert(model.colors.end(), &vcol[(idx[0] - 1) * 4], &vcol[(idx[0] - 1) * 4] + 4);
+          if (idx[1]) {
+            model.uvs.insert(model.uvs.end(), &tex[(idx[1] - 1) * 2], &tex[(idx[1] - 1) * 2] + 2);
+          } else {
+            model.uvs.insert(model.uvs.end(), {0.f, 0.f});
+          }
+          if (idx[2]) {
+            model.normals.insert(model.normals.end(), &nrm[(idx[2] - 1) * 3], &nrm[(idx[2] - 1) * 3] + 3);
+          } else {
+            model.normals.insert(model.normals.end(), {0.f, 0.f, 0.f});
+          }
+        }
+        poly.push_back(it->second);
+      }
+      if (skip) {
+        ++dropped_faces;
+        continue;
+      }
+      for (size_t i = 1; i + 1 < poly.size(); ++i) model.indices.insert(model.indices.end(), {poly[0], poly[i], poly[i + 1]});
+      model.submeshes.back().index_count = static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
+    } else if (k == "mtllib" && tok.size() >= 2) {
+      std::string rest(trim(line.substr(6)));
+      load_mtl(base_dir / rest, materials, model, options);
+    } else if (k == "usemtl") {
+      current_mtl = tok.size() >= 2 ? std::string(tok[1]) : "";
+      start_submesh(current_mtl);
+    }
+    // o, g, s, l, p and other statements do not affect the mesh we draw.
+  }
+  if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
+  // Drop per-vertex arrays that carry no information, and vertices that no face used.
+  if (!any_vcol) model.colors.clear();
+  if (tex.empty()) model.uvs.clear();
+  if (nrm.empty()) model.normals.clear();
+  if (model.indices.empty() && !pos.empty()) {
+    // A points-only OBJ (v lines, no faces) is a point cloud.
+    model.positions = pos;
+    if (any_vcol) model.colors = vcol;
+    model.submeshes.clear();
+  }
+  size_t non_finite = 0;
+  for (size_t i = 0; i + 2 < model.positions.size(); i += 3) {
+    if (!std::isfinite(model.positions[i]) || !std::isfinite(model.positions[i + 1]) || !std::isfinite(model.positions[i + 2])) ++non_finite;
+  }
+  if (non_finite && model.indices.empty()) {
+    // Point cloud: compact away non-finite points.
+    Model kept;
+    for (size_t i = 0; i < model.point_count(); ++i) {
+      const float* v = &model.positions[i * 3];
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) continue;
+      kept.positions.insert(kept.positions.end(), v, v + 3);
+      if (model.has_colors()) kept.colors.insert(kept.colors.end(), &model.colors[i * 4], &model.colors[i * 4] + 4);
+    }
+    model.positions = std::move(kept.positions);
+    model.colors = std::move(kept.colors);
+  }
+  model.dropped_non_finite = non_finite;
+  if (dropped_faces) model.warnings.push_back(std::to_string(dropped_faces) + " faces dropped with their non-finite vertices");
+  model.recompute_bounds();
+  if (options.progress) options.progress(1.0);
+  return model;
+}
+
+}  // namespace fog::scenes
