@@ -1,0 +1,103 @@
+// The `tracking` section of the installation file, and building the configured source from it.
+// The installation loader (scenes) calls parse_tracking_section through a SectionParser; tracking
+// itself does not depend on scenes. Field reference: docs/tracking.md.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "fog/core/config.hpp"
+#include "fog/core/result.hpp"
+#include "fog/tracking/head_filter.hpp"
+#include "fog/tracking/head_source.hpp"
+
+namespace fog::tracking {
+
+struct CameraConfig {
+  int device = 0;                  // V4L2 index (/dev/videoN) when video_file is empty
+  std::string video_file;          // a recorded video instead of a live camera (relative: base_dir)
+  std::string intrinsics_file;     // OpenCV FileStorage YAML/XML (camera_matrix, distortion_coefficients);
+                                   // empty: a pinhole guess from horizontal_fov_deg
+  int width_px = 640;              // requested capture size
+  int height_px = 480;
+  double fps = 60;                 // requested capture rate
+  double horizontal_fov_deg = 60;  // only used without an intrinsics file
+  bool loop_video = false;         // restart a video file at its end
+};
+
+struct FaceConfig {
+  std::string cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
+  double face_width_m = 0.15;      // width of the detected face box at the viewer (calibratable)
+  double eye_height_fraction = 0.40;  // eyes sit this far down the box, as a fraction of its height
+  int full_detect_interval = 15;   // frames between full-frame detections (ROI tracking between)
+  double detect_scale = 0.5;       // full-frame detection runs on the image scaled by this
+  int min_face_px = 40;            // smallest face box searched (full-resolution pixels)
+};
+
+struct MarkerConfig {
+  std::string dictionary = "DICT_4X4_50";  // any cv::aruco predefined name, incl. DICT_APRILTAG_36h11
+  int id = 0;                      // marker id to follow; -1: the first one seen
+  double size_m = 0.08;            // side of the black square
+  std::array<double, 3> marker_to_eye_m{0, 0, 0};  // eye midpoint in the marker's frame (OpenCV's:
+                                   // x right, y up, z out of the printed face toward the camera)
+};
+
+struct NetworkConfig {
+  std::string host = "127.0.0.1";  // bind address (opentrack) / server address (VRPN)
+  int port = 0;                    // 0: the protocol default (opentrack 4242, VRPN 3883)
+};
+
+struct VrpnConfig {
+  std::string host = "127.0.0.1";
+  int port = 3883;
+  std::string tracker = "Tracker0";  // VRPN device name ("Tracker0" of "Tracker0@host")
+  int sensor = 0;                  // sensor number of the head target
+};
+
+struct TrackingConfig {
+  std::string source = "none";     // camera-face, camera-marker, opentrack, vrpn, path, replay, none
+  CameraConfig camera;
+  FaceConfig face;
+  MarkerConfig marker;
+  NetworkConfig opentrack{.host = "127.0.0.1", .port = 4242};
+  VrpnConfig vrpn;
+  std::string path_file;           // eye path (core/eye_path.hpp format), in S
+  double path_rate_hz = 60;        // rate the simulated viewer is sampled at
+  bool path_loop = true;
+  std::string replay_file;         // a head recording (docs/tracking.md)
+  bool replay_realtime = true;     // false: as fast as possible
+  HeadFilterOptions filter;        // filter {min_cutoff_hz, beta, d_cutoff_hz, max_jump_m, prediction_s}
+                                   // and timeout_s; tracker_to_screen resolved by the functions below
+  std::string calibration_file;    // tracker calibration file (relative: base_dir); wins over
+  std::optional<Isometry3> tracker_to_screen;  // the section's {position_m, rotation_deg}
+};
+
+inline const std::vector<std::string>& tracking_source_names() {
+  static const std::vector<std::string> k{"camera-face", "camera-marker", "opentrack", "vrpn",
+                                          "path", "replay", "none"};
+  return k;
+}
+
+// Reads the section into `out` (which keeps its defaults for absent keys). Problems go to the
+// section's Diagnostics with their JSON path ("tracking.filter.beta: ..."); unknown keys too.
+void parse_tracking_section(JsonObject& section, TrackingConfig& out);
+// Convenience for tools: reads an installation file and parses its "tracking" member only
+// (other members are not validated). Relative paths in it resolve against the file's folder.
+Result<TrackingConfig> load_tracking_config(const std::filesystem::path& installation_file);
+
+// Tracker -> S: the calibration file when set (an unreadable one is an error), else the section's
+// tracker_to_screen, else identity.
+Result<Mat4> resolve_tracker_to_screen(const TrackingConfig& config, const std::filesystem::path& base_dir);
+// The filter options with tracker_to_screen resolved.
+Result<HeadFilterOptions> resolve_filter_options(const TrackingConfig& config, const std::filesystem::path& base_dir);
+
+// Builds (does not start) the configured source; relative paths resolve against base_dir (the
+// installation's folder). "none" is an error (nothing to build). Files named in the config are
+// opened here, so a missing one is reported now with its path.
+Result<std::unique_ptr<HeadSource>> make_head_source(const TrackingConfig& config,
+                                                     const std::filesystem::path& base_dir);
+
+}  // namespace fog::tracking
