@@ -1,0 +1,9 @@
+# Tests of the LMS200 protocol, driver and emulator (included by tests/touch/CMakeLists.txt).
+fog_test(lms200_unit_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/lms200_protocol_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/lms200_world_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/lms200_usb_test.cpp
+  LIBS fog::touch
+  LABELS unit TIMEOUT 120)
+# The CARMEN reader is private to touch/src/lms200 (reconstruction has its own); tests reach it.
+target_include_directories(lms200_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/touch/src)
