@@ -7,3 +7,16 @@ fog_test(lms200_unit_tests
   LABELS unit TIMEOUT 120)
 # The CARMEN reader is private to touch/src/lms200 (reconstruction has its own); tests reach it.
 target_include_directories(lms200_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/touch/src)
+
+# The driver through the emulator's pty (integration: ptys and real time).
+fog_test(lms200_session_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/lms200_session_test.cpp
+  LIBS fog::touch
+  LABELS integration TIMEOUT 240)
+
+# The same streaming checks for the full 10 minutes (label soak, excluded by default).
+fog_test(lms200_soak_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/lms200_session_test.cpp
+  LIBS fog::touch
+  LABELS soak TIMEOUT 900)
+target_compile_definitions(lms200_soak_tests PRIVATE FOG_LMS200_SOAK=1)

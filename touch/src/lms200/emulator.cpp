@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -46,6 +47,7 @@ struct Segment {
   SegmentKind kind = SegmentKind::kOther;
   uint64_t scan_counter = 0;
   int new_baud = 0;    // kBaudSwitchAfter
+  std::function<void()> on_done;  // state changes the scanner makes once its reply is out
 };
 
 std::vector<uint8_t> default_config_block(bool realtime_index, Units units) {
@@ -227,6 +229,7 @@ struct Lms200Emulator::Impl {
       baud = seg.new_baud;
       host_parser.reset();
     }
+    if (seg.on_done) seg.on_done();
   }
 
   // ---- measuring ----
@@ -366,7 +369,7 @@ struct Lms200Emulator::Impl {
       case kCmdReset:
         reply(reply_at, kReplyReset, {});
         // Reboot once the reply is out: back to 9600 baud, power-on telegram later.
-        pending_reset_at = line_free_at;
+        out.back().on_done = [this] { pending_reset_at = now(); };
         break;
       case kCmdSwitchMode: {
         reply_at += from_seconds(options.mode_switch_delay_s);
@@ -382,8 +385,8 @@ struct Lms200Emulator::Impl {
         } else if (m == kModeContinuous || m == kModeOnRequest || m == kModePartialContinuous) {
           installation = false;
           reply(reply_at, kReplySwitchMode, {0x00});
-          mode = m;
-          for (auto& v : turn_values) v = kCodeNoReturn;
+          // The new mode starts once the confirmation is out (the stream never overtakes it).
+          out.back().on_done = [this, m] { mode = m; };
         } else if (auto rate = baud_from_mode_byte(m)) {
           // The reply still goes out at the old rate; the scanner switches right after it.
           reply(reply_at, kReplySwitchMode, {0x00}, SegmentKind::kBaudSwitchAfter, *rate);

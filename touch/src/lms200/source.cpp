@@ -140,8 +140,10 @@ class Lms200Source final : public ScanSource {
     const auto bytes = encode_request(command, data);
     std::string last_error = "no answer";
     for (int attempt = 0; attempt < kLmsRequestTries && running_.load(); ++attempt) {
-      // Drivers flush before each request so a stale reply is never taken for this one.
-      if (!streaming_) clear_input();
+      // Drivers flush before each request so a stale reply is never taken for this one; not while
+      // the scanner streams, though: a flush mid-telegram leaves its tail, whose 0x06 / 0x15 bytes
+      // would read as ACK / NAK. In sync, the parser tells them apart.
+      if (!saw_values_) clear_input();
       inbox_.clear();
       acks_ = naks_ = 0;
       if (auto s = port_->write(bytes.data(), bytes.size()); !s) return s.error();
@@ -204,13 +206,14 @@ class Lms200Source final : public ScanSource {
         if (auto s = pump(kReadSlice); !s) return s.error();
         if (parser_.counters().telegrams > before) return baud;
       }
-      // Otherwise probe with the error/test request, as drivers in the field do.
+      // Otherwise probe with the error/test request, as drivers in the field do. Only a telegram
+      // with a good CRC counts: at a wrong rate the garbage holds 0x06 bytes that look like ACKs.
       const auto probe = encode_request(kCmdErrorTest, {});
       if (auto s = port_->write(probe.data(), probe.size()); !s) return s.error();
       deadline = now() + kLmsProbeTimeout;
       while (running_.load() && now() < deadline) {
         if (auto s = pump(kReadSlice); !s) return s.error();
-        if (acks_ > 0 || parser_.counters().telegrams > before) return baud;
+        if (parser_.counters().telegrams > before) return baud;
       }
     }
     return SessionError::make(port_->path(), "no LMS200 answers at 9600, 19200, 38400 or 500000 baud");
@@ -221,6 +224,7 @@ class Lms200Source final : public ScanSource {
     // Stop a running stream first so replies are not buried in measured values.
     if (saw_values_) {
       if (auto s = switch_mode({kModeOnRequest}, kLmsModeSwitchTimeout); !s) return s;
+      saw_values_ = false;  // the scanner stops streaming once its confirmation is out
     }
     if (current_baud != options_.baud) {
       if (auto s = switch_mode({*baud_mode_byte(options_.baud)}, kLmsModeSwitchTimeout); !s) return s;
@@ -298,7 +302,10 @@ class Lms200Source final : public ScanSource {
     if (have_last_) {
       if (mv->scan_index && last_index_) {
         const int gap = (*mv->scan_index - *last_index_) & 0xFF;
-        if (gap > expected_gap_) lost = static_cast<uint64_t>(gap - expected_gap_);
+        // When the line is the bottleneck (low rates) the scanner sends the newest scan once the line
+        // is free, so the gap varies by one with the phase of replies; at 500 kbaud it is exact.
+        const int allowed = expected_gap_ + (expected_gap_ > 1 ? 1 : 0);
+        if (gap > allowed) lost = static_cast<uint64_t>(gap - allowed);
       } else {
         const double interval = expected_gap_ * active_variant_.turns_per_scan() / kMirrorHz;
         const double dt = to_seconds(last_byte - last_stamp_);
