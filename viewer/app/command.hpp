@@ -32,5 +32,6 @@ struct RegisterCommand {
 }  // namespace fog::app
 
 // FOG_COMMAND(info, "info", "Describe model files", [](CLI::App& sub) { ...; return [=]{ return 0; }; });
-#define FOG_COMMAND(ident, name, summary, setup) \
-  static const ::fog::app::RegisterCommand fog_command_##ident(name, summary, setup)
+// Variadic so that a lambda with commas (captures, template arguments) needs no extra parentheses.
+#define FOG_COMMAND(ident, name, summary, ...) \
+  static const ::fog::app::RegisterCommand fog_command_##ident(name, summary, __VA_ARGS__)

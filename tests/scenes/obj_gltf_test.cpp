@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include <stb_image_write.h>
+
+#include "fog/scenes/loaders.hpp"
+#include "fog/test/support.hpp"
+
+namespace fog::scenes {
+namespace {
+
+void write_png(const std::filesystem::path& p) {
+  uint8_t px[2 * 2 * 4] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  ASSERT_TRUE(stbi_write_png(p.c_str(), 2, 2, 4, px, 8));
+}
+
+TEST(Obj, MaterialsTexturesPolygonsAndRelativeIndices) {
+  test::TempDir dir;
+  write_png(dir / "tex.png");
+  test::write_text(dir / "m.mtl", "newmtl red\nKd 1 0 0\nnewmtl tex\nKd 1 1 1\nmap_Kd tex.png\n");
+  test::write_text(dir / "m.obj",
+                   "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+                   "usemtl red\nf 1//1 2//1 3//1\nusemtl tex\nf -4/-4/1 -3/-3/1 -2/-2/1 -1/-1/1\n");
+  auto r = load_model(dir / "m.obj");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->triangle_count(), 3u);
+  ASSERT_EQ(r->submeshes.size(), 2u);
+  EXPECT_FLOAT_EQ(r->submeshes[0].base_color[1], 0.f);
+  EXPECT_EQ(r->submeshes[1].texture, 0);
+  ASSERT_EQ(r->textures.size(), 1u);
+  EXPECT_EQ(r->textures[0].width, 2);
+  EXPECT_TRUE(r->warnings.empty());
+}
+
+TEST(Obj, MissingTextureIsAWarningAndTheMeshLoads) {
+  test::TempDir dir;
+  test::write_text(dir / "m.mtl", "newmtl a\nmap_Kd gone.png\n");
+  test::write_text(dir / "m.obj", "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  auto r = load_model(dir / "m.obj");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->triangle_count(), 1u);
+  ASSERT_FALSE(r->warnings.empty());
+  EXPECT_NE(r->warnings[0].find("gone.png"), std::string::npos);
+}
+
+TEST(Obj, BadIndexNamesLine) {
+  auto r = parse_obj("v 0 0 0\nv 1 0 0\nf 1 2 9\n", "bad.obj", "/");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("bad.obj:3:"), std::string::npos) << r.error().message;
+}
+
+// A triangle with per-vertex colours in a .gltf whose buffer is a data URI.
+std::string triangle_gltf(const std::string& image_uri) {
+  // 3 float positions (36 bytes) + 3 RGBA ubyte colours (12 bytes) + 3 ushort indices (6) + pad (2).
+  std::string bin;
+  float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  bin.append(reinterpret_cast<const char*>(pos), 36);
+  uint8_t col[12] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255};
+  bin.append(reinterpret_cast<const char*>(col), 12);
+  uint16_t idx[4] = {0, 1, 2, 0};
+  bin.append(reinterpret_cast<const char*>(idx), 8);
+  static const char* b64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string enc;
+  for (size_t i = 0; i < bin.size(); i += 3) {
+    uint32_t v = static_cast<uint8_t>(bin[i]) << 16 | (i + 1 < bin.size() ? static_cast<uint8_t>(bin[i + 1]) << 8 : 0) |
+                 (i + 2 < bin.size() ? static_cast<uint8_t>(bin[i + 2]) : 0);
+    enc += b64[(v >> 18) & 63];
+    enc += b64[(v >> 12) & 63];
+    enc += i + 1 < bin.size() ? b64[(v >> 6) & 63] : '=';
+    enc += i + 2 < bin.size() ? b64[v & 63] : '=';
+  }
+  std::string images = image_uri.empty() ? "" : R"(, "images": [{"uri": ")" + image_uri + R"("}], "textures": [{"source": 0}])";
+  std::string material = image_uri.empty() ? R"({"pbrMetallicRoughness": {"baseColorFactor": [0.5, 1, 1, 1]}})"
+                                           : R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}})";
+  return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+    "nodes": [{"mesh": 0, "translation": [0, 0, 2]}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}, "indices": 2, "material": 0}]}],
+    "materials": [)" + material + R"(],
+    "buffers": [{"byteLength": 56, "uri": "data:application/octet-stream;base64,)" + enc + R"("}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12},
+                    {"buffer": 0, "byteOffset": 48, "byteLength": 6}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
+                  {"bufferView": 1, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC4"},
+                  {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}])" + images + "}";
+}
+
+TEST(Gltf, TriangleWithVertexColoursAndNodeTransform) {
+  test::TempDir dir;
+  test::write_text(dir / "t.gltf", triangle_gltf(""));
+  auto r = load_model(dir / "t.gltf");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->triangle_count(), 1u);
+  EXPECT_TRUE(r->has_colors());
+  EXPECT_EQ(r->colors[5], 255);
+  EXPECT_FLOAT_EQ(r->positions[2], 2.f);  // translated by the node
+  ASSERT_EQ(r->submeshes.size(), 1u);
+  EXPECT_FLOAT_EQ(r->submeshes[0].base_color[0], 0.5f);
+}
+
+TEST(Gltf, TextureLoadsAndAMissingOneIsAWarning) {
+  test::TempDir dir;
+  write_png(dir / "tex.png");
+  test::write_text(dir / "a.gltf", triangle_gltf("tex.png"));
+  auto a = load_model(dir / "a.gltf");
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_EQ(a->textures.size(), 1u);
+  EXPECT_EQ(a->textures[0].width, 2);
+  test::write_text(dir / "b.gltf", triangle_gltf("missing.png"));
+  auto b = load_model(dir / "b.gltf");
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  EXPECT_FALSE(b->warnings.empty());
+}
+
+TEST(Gltf, OutOfBoundsAccessorIsAnError) {
+  std::string g = triangle_gltf("");
+  g.replace(g.find("\"count\": 3, \"type\": \"VEC3\""), 26, "\"count\": 9, \"type\": \"VEC3\"");
+  auto r = parse_gltf(g, "oob.gltf", "/", false);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("oob.gltf"), std::string::npos) << r.error().message;
+}
+
+}  // namespace
+}  // namespace fog::scenes
