@@ -11,3 +11,7 @@ fog_app(fogscreen SOURCES main.cpp ${command_sources} LIBS ${app_libs} ${FOG_APP
 target_compile_definitions(fogscreen PRIVATE
   FOG_BUILD_CONTENT_DIR="${CMAKE_BINARY_DIR}/content"
   FOG_INSTALL_CONTENT_DIR="${CMAKE_INSTALL_FULL_DATADIR}/fogscreen/content")
+# `render` builds the models of scenes that name acquisition data sets when the library exists.
+if(TARGET fog_reconstruction)
+  target_compile_definitions(fogscreen PRIVATE FOG_HAVE_RECONSTRUCTION=1)
+endif()

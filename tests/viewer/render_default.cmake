@@ -1,0 +1,16 @@
+# Renders the bundled installation from an eye on each side (with --views) and checks that every
+# output and view image was written. Run by ctest as viewer.fogscreen_render_default.
+file(REMOVE_RECURSE ${OUT})
+foreach(case "front;0.4,0.2,1.8" "back;-0.5,0.1,-1.6")
+  list(GET case 0 name)
+  list(GET case 1 eye)
+  execute_process(COMMAND ${APP} render --eye ${eye} --out ${OUT}/${name} --views RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "fogscreen render --eye ${eye} failed (${rc})")
+  endif()
+  foreach(image front-projector back-projector front back)
+    if(NOT EXISTS ${OUT}/${name}/${image}.png)
+      message(FATAL_ERROR "fogscreen render --eye ${eye} did not write ${image}.png")
+    endif()
+  endforeach()
+endforeach()

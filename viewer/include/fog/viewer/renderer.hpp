@@ -1,0 +1,134 @@
+// The renderer: uploads a scene's models once (point clouds with fixed, attenuated or round
+// splats; meshes with vertex colours, textures or simple lighting; an LOD tree for big clouds),
+// renders views (a side's off-axis frustum, mono or stereo) into off-screen targets, and composes
+// each output from its view with mirror_x and the corner-pin warp — into an image (off-screen) or
+// a window's framebuffer. One code path for OSMesa and GLFW contexts.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "fog/core/geometry.hpp"
+#include "fog/core/result.hpp"
+#include "fog/core/side.hpp"
+#include "fog/scenes/installation.hpp"
+#include "fog/scenes/model.hpp"
+#include "fog/scenes/scene.hpp"
+#include "fog/viewer/gl_context.hpp"
+#include "fog/viewer/image.hpp"
+#include "fog/viewer/lod.hpp"
+#include "fog/viewer/projection.hpp"
+#include "fog/viewer/view_planner.hpp"
+
+namespace fog::viewer {
+
+struct RendererOptions {
+  size_t point_budget_per_view = 4'000'000;  // points drawn per view and frame over all LOD clouds
+  size_t lod_min_points = 2'000'000;         // clouds with more points get an LOD tree
+  LodOptions lod;                            // tree parameters
+  bool lod_cache = true;                     // keep "<model file>.foglod" next to a model file
+  double attenuation_reference_m = 2.0;      // attenuated/round points have point_size_px at this depth
+  double max_point_size_px = 64.0;           // clamp for attenuated sizes very close to the eye
+};
+
+// One model placed in S.
+struct SceneModel {
+  std::string name;
+  std::shared_ptr<const scenes::Model> model;
+  Eigen::Affine3d model_to_screen = Eigen::Affine3d::Identity();  // may include a uniform scale
+  double point_size_px = 2.0;
+  scenes::PointStyle point_style = scenes::PointStyle::kRound;
+  std::filesystem::path source;  // the model file, for the LOD cache; empty = no cache
+};
+
+struct SceneContent {
+  std::vector<SceneModel> models;
+  std::array<double, 3> background{0.0, 0.0, 0.0};  // linear 0..1 RGB
+  Vec3 light_dir{0.3, 0.8, 0.5};                    // towards the light, S
+};
+
+// Everything that determines one rendered view image.
+struct ViewSpec {
+  Side side = Side::kFront;
+  Vec3 eye_m{0, 0, 2};             // eye midpoint in S
+  double intensity = 1.0;          // 0..1: the view fades to black (other_side = off)
+  scenes::StereoMode stereo = scenes::StereoMode::kMono;
+  double ipd_m = 0.064;
+  double near_m = 0.05;
+  double far_m = 200.0;
+  std::array<int, 2> size_px{1280, 800};
+  double screen_width_m = 2.0;
+  double screen_height_m = 1.5;
+};
+// The view an output shows, from the installation and the frame's plan.
+ViewSpec make_view_spec(const scenes::Installation& installation, const scenes::OutputConfig& output,
+                        const PlannedView& planned);
+
+struct RenderStats {
+  size_t points_drawn = 0;     // summed over views and eyes since the last reset
+  size_t triangles_drawn = 0;
+  size_t lod_nodes_drawn = 0;
+  size_t draw_calls = 0;
+};
+
+// A rendered view, valid until the next render_view() with the same slot.
+struct ViewHandle {
+  int slot = -1;
+};
+
+class Renderer {
+ public:
+  // The context must be current on the calling thread for every call, including destruction.
+  static Result<std::unique_ptr<Renderer>> create(GlContext& context, const RendererOptions& options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Uploads the models (replacing any previous scene) and builds LOD trees for big clouds, with
+  // `progress` (0..1, calling thread). An error names the model; nothing is half-replaced.
+  Status set_scene(const SceneContent& content, const std::function<void(double)>& progress = {});
+  const SceneContent& scene() const;
+
+  // Renders `view` into target `slot` (0..7; one per view in flight per frame). Stereo modes:
+  // side-by-side/top-bottom pack both eyes, anaglyph masks red/cyan, quad-buffer renders both eyes
+  // for a stereo window (compose_output presents them) and the left eye for images.
+  Result<ViewHandle> render_view(const ViewSpec& view, int slot = 0);
+  // The view image as a viewer on that side sees it (no mirroring, no warp).
+  Result<Image> read_view(ViewHandle view);
+  // The output image: `view` mirrored (mirror_x) and corner-pinned (warp_corners_px); the view must
+  // have been rendered at the output's size_px.
+  Result<Image> render_output_image(ViewHandle view, const scenes::OutputConfig& output);
+  // Draws the output into the current context's default framebuffer inside `viewport_px`
+  // (x, y from the bottom-left, width, height; the aspect is the caller's business). Windows only.
+  Status compose_output(ViewHandle view, const scenes::OutputConfig& output, std::array<int, 4> viewport_px);
+
+  // Reads back a rectangle (x, y from the bottom-left, width, height) of the window's back buffer
+  // (screenshots, window tests). Windows only.
+  Result<Image> read_default_framebuffer(std::array<int, 4> rect_px);
+
+  // The frustum render_view used for `eye` (0 = left/mono, 1 = right) of the last view in `slot`.
+  std::optional<Frustum> frustum(ViewHandle view, int eye = 0) const;
+  // Blocks until every GL command issued so far has executed (timing, benchmarks).
+  void finish();
+  const RenderStats& stats() const;
+  void reset_stats();
+
+ private:
+  struct Impl;
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Converts the scene file's entries into SceneContent, loading each model with `load` (e.g.
+// fog::scenes::load_model, or the reconstruction library for data sets). Errors name the scene
+// file and the entry.
+using ModelLoader = std::function<Result<scenes::Model>(const scenes::ModelEntry& entry)>;
+Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load);
+
+}  // namespace fog::viewer

@@ -1,0 +1,145 @@
+// Window contexts through GLFW. GLFW is initialised with the first window and terminated with
+// the last, so processes that never open a window (fogscreen render, CI) never touch X11/Wayland.
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <mutex>
+
+#include "fog/core/log.hpp"
+#include "fog/viewer/gl_context.hpp"
+#include "gl_functions.hpp"
+
+namespace fog::viewer {
+namespace {
+
+std::mutex g_glfw_mutex;
+int g_glfw_windows = 0;
+std::string g_glfw_error;
+
+void on_glfw_error(int code, const char* text) {
+  g_glfw_error = std::string(text ? text : "unknown") + " (GLFW error " + std::to_string(code) + ")";
+}
+
+Status acquire_glfw() {
+  std::lock_guard lock(g_glfw_mutex);
+  if (g_glfw_windows == 0) {
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit()) return Error("GLFW: cannot initialise: " + g_glfw_error);
+  }
+  ++g_glfw_windows;
+  return {};
+}
+
+void release_glfw() {
+  std::lock_guard lock(g_glfw_mutex);
+  if (--g_glfw_windows == 0) glfwTerminate();
+}
+
+void* glfw_loader(const char* name, void* /*user*/) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); }
+
+GLFWmonitor* find_monitor(const std::string& spec, std::string& available) {
+  int count = 0;
+  GLFWmonitor** monitors = glfwGetMonitors(&count);
+  for (int i = 0; i < count; ++i) {
+    const char* name = glfwGetMonitorName(monitors[i]);
+    const std::string n = name ? name : "";
+    available += (i ? ", " : "") + std::to_string(i) + ": " + n;
+    if (n == spec || std::to_string(i) == spec) return monitors[i];
+  }
+  return nullptr;
+}
+
+class GlfwWindow final : public GlWindow {
+ public:
+  explicit GlfwWindow(GLFWwindow* window) : window_(window) {}
+  ~GlfwWindow() override {
+    glfwDestroyWindow(window_);
+    release_glfw();
+  }
+
+  Status init(bool stereo) {
+    if (Status s = make_current(); !s) return s;
+    auto gl = load_gl_functions(glfw_loader, nullptr, "GLFW");
+    if (!gl) return gl.error();
+    gl_ = *gl;
+    description_ = "GLFW: " + describe_gl(gl_);
+    stereo_ = stereo && glfwGetWindowAttrib(window_, GLFW_STEREO);
+    return {};
+  }
+
+  Status make_current() override {
+    glfwMakeContextCurrent(window_);
+    return {};
+  }
+  const GlFunctions& gl() const override { return gl_; }
+  const std::string& description() const override { return description_; }
+  bool has_default_framebuffer() const override { return true; }
+  std::array<int, 2> framebuffer_size_px() const override {
+    std::array<int, 2> size{0, 0};
+    glfwGetFramebufferSize(window_, &size[0], &size[1]);
+    return size;
+  }
+  bool quad_buffer_stereo() const override { return stereo_; }
+  void swap_buffers() override { glfwSwapBuffers(window_); }
+  bool should_close() const override { return glfwWindowShouldClose(window_); }
+  void set_should_close(bool close) override { glfwSetWindowShouldClose(window_, close ? GLFW_TRUE : GLFW_FALSE); }
+  void* glfw_handle() const override { return window_; }
+
+ private:
+  GLFWwindow* window_;
+  GlFunctions gl_;
+  std::string description_;
+  bool stereo_ = false;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
+  if (Status s = acquire_glfw(); !s) return s.error();
+  glfwDefaultWindowHints();
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, options.visible ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_STEREO, options.quad_buffer_stereo ? GLFW_TRUE : GLFW_FALSE);
+  glfwWindowHint(GLFW_DEPTH_BITS, 24);
+
+  GLFWmonitor* monitor = nullptr;
+  int width = options.size_px[0], height = options.size_px[1];
+  if (!options.monitor.empty()) {
+    std::string available;
+    monitor = find_monitor(options.monitor, available);
+    if (!monitor) {
+      release_glfw();
+      return Error("GLFW: no monitor \"" + options.monitor + "\" (available: " +
+                   (available.empty() ? "none" : available) + ")");
+    }
+    const GLFWvidmode* mode = glfwGetVideoMode(monitor);
+    width = mode->width;
+    height = mode->height;
+  }
+  GLFWwindow* share = nullptr;
+  if (options.share) {
+    if (const auto* w = dynamic_cast<const GlWindow*>(options.share)) share = static_cast<GLFWwindow*>(w->glfw_handle());
+  }
+  g_glfw_error.clear();
+  GLFWwindow* window = glfwCreateWindow(width, height, options.title.c_str(), monitor, share);
+  if (!window) {
+    release_glfw();
+    return Error("GLFW: cannot open a " + std::to_string(width) + "x" + std::to_string(height) +
+                 " OpenGL 3.3 core window" + (options.quad_buffer_stereo ? " with quad-buffer stereo" : "") +
+                 ": " + g_glfw_error);
+  }
+  auto result = std::make_unique<GlfwWindow>(window);
+  if (Status s = result->init(options.quad_buffer_stereo); !s) return s.error();
+  glfwSwapInterval(options.vsync ? 1 : 0);
+  return std::unique_ptr<GlWindow>(std::move(result));
+}
+
+void poll_window_events() {
+  std::lock_guard lock(g_glfw_mutex);
+  if (g_glfw_windows > 0) glfwPollEvents();
+}
+
+}  // namespace fog::viewer

@@ -1,0 +1,707 @@
+#include "fog/viewer/renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "fog/core/log.hpp"
+#include "gl_functions.hpp"
+#include "shaders.hpp"
+
+namespace fog::viewer {
+namespace {
+
+constexpr int kMaxSlots = 8;
+constexpr GLuint kPosition = 0, kColor = 1, kNormal = 2, kUv = 3;
+
+Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
+
+class Program {
+ public:
+  GLuint id = 0;
+  std::map<std::string, GLint> uniforms;
+  GLint loc(const GlFunctions& gl, const char* name) {
+    auto it = uniforms.find(name);
+    if (it != uniforms.end()) return it->second;
+    return uniforms[name] = gl.GetUniformLocation(id, name);
+  }
+};
+
+Result<GLuint> compile(const GlFunctions& gl, GLenum type, const char* source, const char* what) {
+  GLuint shader = gl.CreateShader(type);
+  gl.ShaderSource(shader, 1, &source, nullptr);
+  gl.CompileShader(shader);
+  GLint ok = 0;
+  gl.GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log_text[2048] = {};
+    gl.GetShaderInfoLog(shader, sizeof(log_text), nullptr, log_text);
+    gl.DeleteShader(shader);
+    return Error(std::string("renderer: ") + what + " shader: " + log_text);
+  }
+  return shader;
+}
+
+Result<Program> link(const GlFunctions& gl, const char* vs, const char* fs, const char* what) {
+  auto v = compile(gl, GL_VERTEX_SHADER, vs, what);
+  if (!v) return v.error();
+  auto f = compile(gl, GL_FRAGMENT_SHADER, fs, what);
+  if (!f) {
+    gl.DeleteShader(*v);
+    return f.error();
+  }
+  Program p;
+  p.id = gl.CreateProgram();
+  gl.AttachShader(p.id, *v);
+  gl.AttachShader(p.id, *f);
+  gl.LinkProgram(p.id);
+  gl.DeleteShader(*v);
+  gl.DeleteShader(*f);
+  GLint ok = 0;
+  gl.GetProgramiv(p.id, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log_text[2048] = {};
+    gl.GetProgramInfoLog(p.id, sizeof(log_text), nullptr, log_text);
+    gl.DeleteProgram(p.id);
+    return Error(std::string("renderer: ") + what + " program: " + log_text);
+  }
+  return p;
+}
+
+struct GpuSubmesh {
+  uint32_t first_index = 0, index_count = 0;
+  int texture = -1;
+  std::array<float, 4> base_color{1, 1, 1, 1};
+};
+
+struct GpuModel {
+  std::string name;
+  GLuint vao = 0;
+  std::vector<GLuint> buffers;
+  std::vector<GLuint> textures;
+  bool mesh = false;
+  bool has_colors = false;
+  bool lit = false;
+  size_t vertices = 0;
+  std::vector<GpuSubmesh> submeshes;
+  std::optional<PointLod> lod;
+  Eigen::Affine3d model_to_screen = Eigen::Affine3d::Identity();
+  float point_size_px = 2;
+  scenes::PointStyle style = scenes::PointStyle::kRound;
+};
+
+struct Target {
+  std::array<int, 2> size{0, 0};
+  std::array<GLuint, 2> fbo{0, 0};
+  std::array<GLuint, 2> color{0, 0};
+  GLuint depth = 0;
+  bool two_eyes = false;  // quad-buffer: color[1] holds the right eye
+  std::array<std::optional<Frustum>, 2> frusta;
+};
+
+std::vector<float> compute_vertex_normals(const scenes::Model& m) {
+  std::vector<float> normals(m.positions.size(), 0.0f);
+  for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+    const uint32_t i[3] = {m.indices[t], m.indices[t + 1], m.indices[t + 2]};
+    if (i[0] >= m.point_count() || i[1] >= m.point_count() || i[2] >= m.point_count()) continue;
+    Eigen::Vector3f p[3];
+    for (int k = 0; k < 3; ++k) p[k] = Eigen::Vector3f(&m.positions[i[k] * 3]);
+    const Eigen::Vector3f n = (p[1] - p[0]).cross(p[2] - p[0]);  // area-weighted
+    for (int k = 0; k < 3; ++k) {
+      for (int a = 0; a < 3; ++a) normals[i[k] * 3 + a] += n[a];
+    }
+  }
+  return normals;
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  GlContext& context;
+  const GlFunctions& gl;
+  RendererOptions options;
+  Program points, mesh, compose;
+  GLuint empty_vao = 0;
+  std::vector<GpuModel> models;
+  SceneContent scene;
+  std::array<Target, kMaxSlots> targets;
+  std::array<ViewSpec, kMaxSlots> views;
+  Target output_target;  // render_output_image's framebuffer
+  RenderStats stats;
+  LodSelection selection;
+  bool warned_quad_image = false;
+
+  Impl(GlContext& c, const RendererOptions& o) : context(c), gl(c.gl()), options(o) {}
+
+  ~Impl() {
+    release_models();
+    for (auto& t : targets) release_target(t);
+    release_target(output_target);
+    if (empty_vao) gl.DeleteVertexArrays(1, &empty_vao);
+    for (Program* p : {&points, &mesh, &compose}) {
+      if (p->id) gl.DeleteProgram(p->id);
+    }
+  }
+
+  Status init() {
+    auto p = link(gl, shaders::kPointVertex, shaders::kPointFragment, "point");
+    if (!p) return p.error();
+    points = *p;
+    auto m = link(gl, shaders::kMeshVertex, shaders::kMeshFragment, "mesh");
+    if (!m) return m.error();
+    mesh = *m;
+    auto c = link(gl, shaders::kComposeVertex, shaders::kComposeFragment, "compose");
+    if (!c) return c.error();
+    compose = *c;
+    gl.GenVertexArrays(1, &empty_vao);
+    return check("renderer initialisation");
+  }
+
+  Status check(const std::string& what) {
+    const GLenum e = gl.GetError();
+    if (e == GL_NO_ERROR) return {};
+    char code[16];
+    std::snprintf(code, sizeof(code), "0x%04x", e);
+    return Error("renderer: " + what + ": OpenGL error " + code);
+  }
+
+  void release_models() {
+    for (auto& m : models) {
+      if (m.vao) gl.DeleteVertexArrays(1, &m.vao);
+      if (!m.buffers.empty()) gl.DeleteBuffers(static_cast<GLsizei>(m.buffers.size()), m.buffers.data());
+      if (!m.textures.empty()) gl.DeleteTextures(static_cast<GLsizei>(m.textures.size()), m.textures.data());
+    }
+    models.clear();
+  }
+
+  void release_target(Target& t) {
+    for (int e = 0; e < 2; ++e) {
+      if (t.fbo[e]) gl.DeleteFramebuffers(1, &t.fbo[e]);
+      if (t.color[e]) gl.DeleteTextures(1, &t.color[e]);
+    }
+    if (t.depth) gl.DeleteRenderbuffers(1, &t.depth);
+    t = Target{};
+  }
+
+  Status ensure_target(Target& t, std::array<int, 2> size, bool two_eyes, bool with_depth) {
+    if (t.size == size && t.two_eyes == two_eyes && t.fbo[0]) return {};
+    release_target(t);
+    t.size = size;
+    t.two_eyes = two_eyes;
+    if (with_depth) {
+      gl.GenRenderbuffers(1, &t.depth);
+      gl.BindRenderbuffer(GL_RENDERBUFFER, t.depth);
+      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, size[0], size[1]);
+    }
+    for (int e = 0; e < (two_eyes ? 2 : 1); ++e) {
+      gl.GenTextures(1, &t.color[e]);
+      gl.BindTexture(GL_TEXTURE_2D, t.color[e]);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, size[0], size[1], 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      gl.GenFramebuffers(1, &t.fbo[e]);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[e]);
+      gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color[e], 0);
+      if (with_depth) gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
+      if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        release_target(t);
+        return Error("renderer: framebuffer " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + " incomplete");
+      }
+    }
+    return check("creating a " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + " target");
+  }
+
+  GLuint upload_buffer(GLenum target, const void* data, size_t bytes) {
+    GLuint b = 0;
+    gl.GenBuffers(1, &b);
+    gl.BindBuffer(target, b);
+    gl.BufferData(target, static_cast<GLsizeiptr>(bytes), data, GL_STATIC_DRAW);
+    return b;
+  }
+
+  template <class T>
+  std::vector<T> gather(const std::vector<T>& src, const std::vector<uint32_t>& order, int per_vertex) {
+    std::vector<T> out(order.size() * per_vertex);
+    for (size_t i = 0; i < order.size(); ++i) {
+      std::copy_n(&src[size_t(order[i]) * per_vertex], per_vertex, &out[i * per_vertex]);
+    }
+    return out;
+  }
+
+  void attribute(GLuint index, GLuint buffer, int components, GLenum type, bool normalized) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, buffer);
+    gl.EnableVertexAttribArray(index);
+    gl.VertexAttribPointer(index, components, type, normalized ? GL_TRUE : GL_FALSE, 0, nullptr);
+  }
+
+  Result<GpuModel> upload(const SceneModel& entry, const std::function<void(double)>& progress) {
+    const scenes::Model& m = *entry.model;
+    GpuModel g;
+    g.name = entry.name;
+    g.model_to_screen = entry.model_to_screen;
+    g.point_size_px = static_cast<float>(entry.point_size_px);
+    g.style = entry.point_style;
+    g.mesh = m.is_mesh();
+    g.has_colors = m.has_colors();
+    g.vertices = m.point_count();
+    const size_t n = m.point_count();
+    if (m.positions.size() != n * 3 || (m.has_colors() && m.colors.size() != n * 4) ||
+        (m.has_normals() && m.normals.size() != n * 3) || (!m.uvs.empty() && m.uvs.size() != n * 2)) {
+      return Error("model " + entry.name + ": attribute arrays do not match the vertex count " + std::to_string(n));
+    }
+    gl.GenVertexArrays(1, &g.vao);
+    gl.BindVertexArray(g.vao);
+    if (!g.mesh) {
+      if (n > options.lod_min_points) {
+        g.lod = build_lod(entry, progress);
+        const auto& order = g.lod->order();
+        const auto pos = gather(m.positions, order, 3);
+        g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, pos.data(), pos.size() * sizeof(float)));
+        attribute(kPosition, g.buffers.back(), 3, GL_FLOAT, false);
+        if (m.has_colors()) {
+          const auto col = gather(m.colors, order, 4);
+          g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, col.data(), col.size()));
+          attribute(kColor, g.buffers.back(), 4, GL_UNSIGNED_BYTE, true);
+        }
+      } else {
+        g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.positions.data(), m.positions.size() * sizeof(float)));
+        attribute(kPosition, g.buffers.back(), 3, GL_FLOAT, false);
+        if (m.has_colors()) {
+          g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.colors.data(), m.colors.size()));
+          attribute(kColor, g.buffers.back(), 4, GL_UNSIGNED_BYTE, true);
+        }
+      }
+    } else {
+      for (uint32_t index : m.indices) {
+        if (index >= n) return Error("model " + entry.name + ": index " + std::to_string(index) + " out of range");
+      }
+      g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.positions.data(), m.positions.size() * sizeof(float)));
+      attribute(kPosition, g.buffers.back(), 3, GL_FLOAT, false);
+      if (m.has_colors()) {
+        g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.colors.data(), m.colors.size()));
+        attribute(kColor, g.buffers.back(), 4, GL_UNSIGNED_BYTE, true);
+      }
+      g.lit = !m.has_colors();
+      const std::vector<float> computed = (g.lit && !m.has_normals()) ? compute_vertex_normals(m) : std::vector<float>{};
+      const std::vector<float>& normals = m.has_normals() ? m.normals : computed;
+      if (!normals.empty()) {
+        g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, normals.data(), normals.size() * sizeof(float)));
+        attribute(kNormal, g.buffers.back(), 3, GL_FLOAT, false);
+      }
+      if (!m.uvs.empty()) {
+        g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.uvs.data(), m.uvs.size() * sizeof(float)));
+        attribute(kUv, g.buffers.back(), 2, GL_FLOAT, false);
+      }
+      g.buffers.push_back(upload_buffer(GL_ELEMENT_ARRAY_BUFFER, m.indices.data(), m.indices.size() * sizeof(uint32_t)));
+      for (const auto& t : m.textures) {
+        if (t.width <= 0 || t.height <= 0 || t.rgba.size() != size_t(t.width) * t.height * 4) {
+          return Error("model " + entry.name + ": texture " + t.source + " has inconsistent size");
+        }
+        // Model textures are stored top row first; GL's first row is v = 0 (the bottom).
+        std::vector<uint8_t> flipped(t.rgba.size());
+        const size_t row = size_t(t.width) * 4;
+        for (int y = 0; y < t.height; ++y) std::copy_n(&t.rgba[y * row], row, &flipped[(t.height - 1 - y) * row]);
+        GLuint tex = 0;
+        gl.GenTextures(1, &tex);
+        gl.BindTexture(GL_TEXTURE_2D, tex);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+        gl.GenerateMipmap(GL_TEXTURE_2D);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+        g.textures.push_back(tex);
+      }
+      if (m.submeshes.empty()) {
+        g.submeshes.push_back({0, static_cast<uint32_t>(m.indices.size()), -1, {1, 1, 1, 1}});
+      }
+      for (const auto& s : m.submeshes) {
+        if (uint64_t(s.first_index) + s.index_count > m.indices.size()) {
+          return Error("model " + entry.name + ": submesh indices out of range");
+        }
+        const bool texture_ok = s.texture >= 0 && s.texture < static_cast<int>(g.textures.size()) && !m.uvs.empty();
+        g.submeshes.push_back({s.first_index, s.index_count, texture_ok ? s.texture : -1, s.base_color});
+      }
+    }
+    gl.BindVertexArray(0);
+    if (Status s = check("uploading model " + entry.name); !s) return s.error();
+    return g;
+  }
+
+  PointLod build_lod(const SceneModel& entry, const std::function<void(double)>& progress) {
+    const scenes::Model& m = *entry.model;
+    std::filesystem::path cache;
+    uint64_t bytes = 0;
+    int64_t mtime = 0;
+    std::error_code ec;
+    if (options.lod_cache && !entry.source.empty() && std::filesystem::is_regular_file(entry.source, ec)) {
+      cache = entry.source;
+      cache += ".foglod";
+      bytes = std::filesystem::file_size(entry.source, ec);
+      mtime = std::filesystem::last_write_time(entry.source, ec).time_since_epoch().count();
+      if (std::filesystem::exists(cache, ec)) {
+        auto loaded = PointLod::load(cache, bytes, mtime, m.point_count());
+        if (loaded) return std::move(*loaded);
+        log().info("LOD cache {} not used: {}", cache.string(), loaded.error().message);
+      }
+    }
+    log().info("building the level-of-detail tree of {} ({} points)", entry.name, m.point_count());
+    PointLod lod = PointLod::build(m.positions, options.lod, progress);
+    if (!cache.empty()) {
+      if (Status s = lod.save(cache, bytes, mtime); !s) log().warn("cannot cache the LOD tree: {}", s.error().message);
+    }
+    return lod;
+  }
+
+  void draw_models(const Frustum& f, const ViewSpec& view, int height_px, const std::vector<LodSelection>& selections) {
+    const Eigen::Matrix4d vp = f.view_projection();
+    const Vec3 light = scene.light_dir.normalized();
+    for (size_t i = 0; i < models.size(); ++i) {
+      const GpuModel& m = models[i];
+      const Eigen::Matrix4d model = m.model_to_screen.matrix();
+      const Eigen::Matrix4f mvp = to_float(vp * model);
+      gl.BindVertexArray(m.vao);
+      if (!m.has_colors) gl.VertexAttrib4f(kColor, 1, 1, 1, 1);
+      if (!m.mesh) {
+        Program& p = points;
+        gl.UseProgram(p.id);
+        gl.UniformMatrix4fv(p.loc(gl, "mvp"), 1, GL_FALSE, mvp.data());
+        const Eigen::Matrix4f mv = to_float(f.view * model);
+        gl.UniformMatrix4fv(p.loc(gl, "model_view"), 1, GL_FALSE, mv.data());
+        gl.Uniform1f(p.loc(gl, "point_size"), m.point_size_px);
+        gl.Uniform1i(p.loc(gl, "attenuate"), m.style == scenes::PointStyle::kFixed ? 0 : 1);
+        gl.Uniform1i(p.loc(gl, "round_points"), m.style == scenes::PointStyle::kRound ? 1 : 0);
+        gl.Uniform1f(p.loc(gl, "reference_depth"), static_cast<float>(options.attenuation_reference_m));
+        gl.Uniform1f(p.loc(gl, "max_size"), static_cast<float>(options.max_point_size_px));
+        gl.Uniform1f(p.loc(gl, "intensity"), static_cast<float>(view.intensity));
+        if (m.lod) {
+          const LodSelection& s = selections[i];
+          if (!s.firsts.empty()) {
+            gl.MultiDrawArrays(GL_POINTS, s.firsts.data(), s.counts.data(), static_cast<GLsizei>(s.firsts.size()));
+            ++stats.draw_calls;
+          }
+          stats.points_drawn += s.points;
+          stats.lod_nodes_drawn += s.nodes;
+        } else {
+          gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(m.vertices));
+          stats.points_drawn += m.vertices;
+          ++stats.draw_calls;
+        }
+      } else {
+        Program& p = mesh;
+        gl.UseProgram(p.id);
+        gl.UniformMatrix4fv(p.loc(gl, "mvp"), 1, GL_FALSE, mvp.data());
+        const Eigen::Matrix3f normal_matrix = m.model_to_screen.linear().inverse().transpose().cast<float>();
+        gl.UniformMatrix3fv(p.loc(gl, "normal_to_screen"), 1, GL_FALSE, normal_matrix.data());
+        gl.Uniform1i(p.loc(gl, "lit"), m.lit ? 1 : 0);
+        gl.Uniform3f(p.loc(gl, "light_dir"), float(light.x()), float(light.y()), float(light.z()));
+        gl.Uniform1f(p.loc(gl, "intensity"), static_cast<float>(view.intensity));
+        gl.Uniform1i(p.loc(gl, "albedo"), 0);
+        gl.VertexAttrib3f(kNormal, 0, 0, 0);
+        gl.VertexAttrib2f(kUv, 0, 0);
+        for (const auto& s : m.submeshes) {
+          gl.Uniform4f(p.loc(gl, "base_color"), s.base_color[0], s.base_color[1], s.base_color[2], s.base_color[3]);
+          gl.Uniform1i(p.loc(gl, "has_texture"), s.texture >= 0 ? 1 : 0);
+          if (s.texture >= 0) {
+            gl.ActiveTexture(GL_TEXTURE0);
+            gl.BindTexture(GL_TEXTURE_2D, m.textures[s.texture]);
+          }
+          gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(s.index_count), GL_UNSIGNED_INT,
+                          reinterpret_cast<const void*>(uintptr_t(s.first_index) * sizeof(uint32_t)));
+          stats.triangles_drawn += s.index_count / 3;
+          ++stats.draw_calls;
+        }
+      }
+    }
+    gl.BindVertexArray(0);
+    (void)height_px;
+  }
+
+  Result<ViewHandle> render(const ViewSpec& view, int slot) {
+    if (slot < 0 || slot >= kMaxSlots) return Error("renderer: view slot " + std::to_string(slot) + " out of 0..7");
+    if (view.size_px[0] <= 0 || view.size_px[1] <= 0) return Error("renderer: view size must be positive");
+    const bool quad = view.stereo == scenes::StereoMode::kQuadBuffer;
+    Target& t = targets[slot];
+    if (Status s = ensure_target(t, view.size_px, quad, true); !s) return s.error();
+    views[slot] = view;
+    const int w = view.size_px[0], h = view.size_px[1];
+    const ScreenCorners corners = view_corners(view.side, view.screen_width_m, view.screen_height_m);
+    const Frustum mid = off_axis_frustum(corners, view.eye_m, view.near_m, view.far_m);
+    const bool stereo = view.stereo != scenes::StereoMode::kMono;
+    const auto eyes = stereo_eyes(corners, view.eye_m, view.ipd_m);
+    t.frusta[0] = stereo ? off_axis_frustum(corners, eyes[0], view.near_m, view.far_m) : mid;
+    t.frusta[1] = stereo ? std::optional<Frustum>(off_axis_frustum(corners, eyes[1], view.near_m, view.far_m)) : std::nullopt;
+
+    // One LOD selection per view, shared by both eyes: the point budget is per view.
+    std::vector<LodSelection> selections(models.size());
+    size_t lod_budget_left = options.point_budget_per_view;
+    size_t lod_points_total = 0;
+    for (const auto& m : models) {
+      if (m.lod) lod_points_total += m.lod->point_count();
+    }
+    for (size_t i = 0; i < models.size(); ++i) {
+      if (!models[i].lod || view.intensity <= 0) continue;
+      // Each cloud gets a share of the budget proportional to its size.
+      const size_t share = lod_points_total ? size_t(double(options.point_budget_per_view) *
+                                                     double(models[i].lod->point_count()) / double(lod_points_total))
+                                            : 0;
+      models[i].lod->select(mid, models[i].model_to_screen, h, std::min(share, lod_budget_left), selections[i]);
+      lod_budget_left -= std::min(lod_budget_left, selections[i].points);
+    }
+
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.DepthMask(GL_TRUE);
+    gl.Enable(GL_PROGRAM_POINT_SIZE);
+    gl.Disable(GL_BLEND);
+    gl.Disable(GL_CULL_FACE);
+    gl.Disable(GL_SCISSOR_TEST);
+    const auto& bg = scene.background;
+    const float k = static_cast<float>(std::clamp(view.intensity, 0.0, 1.0));
+    auto clear = [&](GLbitfield bits) {
+      gl.ClearColor(float(bg[0]) * k, float(bg[1]) * k, float(bg[2]) * k, 1.0f);
+      gl.ClearDepth(1.0);
+      gl.Clear(bits);
+    };
+    auto draw_eye = [&](const Frustum& f) {
+      if (view.intensity > 0) draw_models(f, view, h, selections);
+    };
+    using scenes::StereoMode;
+    switch (view.stereo) {
+      case StereoMode::kMono:
+        gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
+        gl.Viewport(0, 0, w, h);
+        clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        draw_eye(*t.frusta[0]);
+        break;
+      case StereoMode::kSideBySide:
+      case StereoMode::kTopBottom: {
+        gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
+        gl.Viewport(0, 0, w, h);
+        clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        const bool sbs = view.stereo == StereoMode::kSideBySide;
+        // Left eye: left half, or top half (GL's y runs upwards).
+        if (sbs) gl.Viewport(0, 0, w / 2, h); else gl.Viewport(0, h - h / 2, w, h / 2);
+        draw_eye(*t.frusta[0]);
+        if (sbs) gl.Viewport(w / 2, 0, w - w / 2, h); else gl.Viewport(0, 0, w, h - h / 2);
+        draw_eye(*t.frusta[1]);
+        break;
+      }
+      case StereoMode::kAnaglyph:
+        gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
+        gl.Viewport(0, 0, w, h);
+        clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        gl.ColorMask(GL_TRUE, GL_FALSE, GL_FALSE, GL_TRUE);
+        draw_eye(*t.frusta[0]);
+        gl.Clear(GL_DEPTH_BUFFER_BIT);
+        gl.ColorMask(GL_FALSE, GL_TRUE, GL_TRUE, GL_TRUE);
+        draw_eye(*t.frusta[1]);
+        gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        break;
+      case StereoMode::kQuadBuffer:
+        for (int e = 0; e < 2; ++e) {
+          gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[e]);
+          gl.Viewport(0, 0, w, h);
+          clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+          draw_eye(*t.frusta[e]);
+        }
+        break;
+    }
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (Status s = check("rendering the " + std::string(to_string(view.side)) + " view"); !s) return s.error();
+    return ViewHandle{slot};
+  }
+
+  Result<Image> read(GLuint fbo, std::array<int, 2> size) {
+    Image image{size[0], size[1], std::vector<uint8_t>(size_t(size[0]) * size[1] * 4)};
+    std::vector<uint8_t> raw(image.rgba.size());
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.ReadPixels(0, 0, size[0], size[1], GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (Status s = check("reading back pixels"); !s) return s.error();
+    const size_t row = size_t(size[0]) * 4;
+    for (int y = 0; y < size[1]; ++y) std::copy_n(&raw[(size[1] - 1 - y) * row], row, &image.rgba[y * row]);
+    return image;
+  }
+
+  Result<const Target*> rendered(ViewHandle v) const {
+    if (v.slot < 0 || v.slot >= kMaxSlots || !targets[v.slot].fbo[0]) return Error("renderer: no view rendered in that slot");
+    return &targets[v.slot];
+  }
+
+  Status draw_compose(GLuint texture, const scenes::OutputConfig& output, std::array<int, 4> viewport) {
+    const OutputMapping mapping(output.size_px[0], output.size_px[1], output.mirror_x, output.warp_corners_px);
+    if (!mapping.ok()) return Error("output " + output.name + ": warp_corners_px is degenerate or folds the image");
+    gl.Disable(GL_DEPTH_TEST);
+    gl.Viewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+    gl.UseProgram(compose.id);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, texture);
+    gl.Uniform1i(compose.loc(gl, "view_image"), 0);
+    const Eigen::Matrix3f inv = mapping.inverse_homography().cast<float>();
+    gl.UniformMatrix3fv(compose.loc(gl, "inverse_homography"), 1, GL_FALSE, inv.data());
+    gl.Uniform1i(compose.loc(gl, "warp"), output.warp_corners_px ? 1 : 0);
+    gl.Uniform1i(compose.loc(gl, "mirror_x"), output.mirror_x ? 1 : 0);
+    gl.Uniform2f(compose.loc(gl, "output_size"), float(output.size_px[0]), float(output.size_px[1]));
+    gl.Uniform4f(compose.loc(gl, "viewport"), float(viewport[0]), float(viewport[1]), float(viewport[2]), float(viewport[3]));
+    gl.BindVertexArray(empty_vao);
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl.BindVertexArray(0);
+    gl.Enable(GL_DEPTH_TEST);
+    return check("composing output " + output.name);
+  }
+};
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() = default;
+
+Result<std::unique_ptr<Renderer>> Renderer::create(GlContext& context, const RendererOptions& options) {
+  auto impl = std::make_unique<Impl>(context, options);
+  if (Status s = impl->init(); !s) return s.error();
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+}
+
+Status Renderer::set_scene(const SceneContent& content, const std::function<void(double)>& progress) {
+  std::vector<GpuModel> uploaded;
+  size_t total = 0, done = 0;
+  for (const auto& m : content.models) total += m.model ? m.model->point_count() : 0;
+  for (const auto& entry : content.models) {
+    if (!entry.model) return Error("model " + entry.name + ": no model data");
+    const size_t n = entry.model->point_count();
+    auto sub_progress = [&](double f) {
+      if (progress && total) progress((double(done) + f * double(n)) / double(total));
+    };
+    auto g = impl_->upload(entry, sub_progress);
+    if (!g) {
+      // Free what this call uploaded; the previous scene stays.
+      std::swap(impl_->models, uploaded);
+      impl_->release_models();
+      std::swap(impl_->models, uploaded);
+      return g.error();
+    }
+    uploaded.push_back(std::move(*g));
+    done += n;
+  }
+  impl_->release_models();
+  impl_->models = std::move(uploaded);
+  impl_->scene = content;
+  if (progress) progress(1.0);
+  return {};
+}
+
+const SceneContent& Renderer::scene() const { return impl_->scene; }
+
+Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) { return impl_->render(view, slot); }
+
+Result<Image> Renderer::read_view(ViewHandle view) {
+  auto t = impl_->rendered(view);
+  if (!t) return t.error();
+  return impl_->read((*t)->fbo[0], (*t)->size);
+}
+
+Result<Image> Renderer::render_output_image(ViewHandle view, const scenes::OutputConfig& output) {
+  auto t = impl_->rendered(view);
+  if (!t) return t.error();
+  if ((*t)->size != output.size_px) {
+    return Error("output " + output.name + ": the view was rendered at another size than size_px");
+  }
+  if ((*t)->two_eyes && !impl_->warned_quad_image) {
+    impl_->warned_quad_image = true;
+    log().warn("output {}: quad-buffer stereo needs a stereo window; images show the left eye", output.name);
+  }
+  Target& out = impl_->output_target;
+  if (Status s = impl_->ensure_target(out, output.size_px, false, false); !s) return s.error();
+  impl_->gl.BindFramebuffer(GL_FRAMEBUFFER, out.fbo[0]);
+  if (Status s = impl_->draw_compose((*t)->color[0], output, {0, 0, output.size_px[0], output.size_px[1]}); !s) {
+    return s.error();
+  }
+  return impl_->read(out.fbo[0], out.size);
+}
+
+Status Renderer::compose_output(ViewHandle view, const scenes::OutputConfig& output, std::array<int, 4> viewport_px) {
+  if (!impl_->context.has_default_framebuffer()) return Error("output " + output.name + ": the context has no window");
+  auto t = impl_->rendered(view);
+  if (!t) return t.error();
+  const auto& gl = impl_->gl;
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  if ((*t)->two_eyes && impl_->context.quad_buffer_stereo()) {
+    for (int e = 0; e < 2; ++e) {
+      gl.DrawBuffer(e == 0 ? GL_BACK_LEFT : GL_BACK_RIGHT);
+      if (Status s = impl_->draw_compose((*t)->color[e], output, viewport_px); !s) return s;
+    }
+    gl.DrawBuffer(GL_BACK);
+    return {};
+  }
+  return impl_->draw_compose((*t)->color[0], output, viewport_px);
+}
+
+Result<Image> Renderer::read_default_framebuffer(std::array<int, 4> rect_px) {
+  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
+  const auto& gl = impl_->gl;
+  Image image{rect_px[2], rect_px[3], std::vector<uint8_t>(size_t(rect_px[2]) * rect_px[3] * 4)};
+  std::vector<uint8_t> raw(image.rgba.size());
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  gl.ReadBuffer(GL_BACK);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(rect_px[0], rect_px[1], rect_px[2], rect_px[3], GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
+  if (Status s = impl_->check("reading the window"); !s) return s.error();
+  const size_t row = size_t(rect_px[2]) * 4;
+  for (int y = 0; y < rect_px[3]; ++y) std::copy_n(&raw[(rect_px[3] - 1 - y) * row], row, &image.rgba[y * row]);
+  return image;
+}
+
+std::optional<Frustum> Renderer::frustum(ViewHandle view, int eye) const {
+  if (view.slot < 0 || view.slot >= kMaxSlots || eye < 0 || eye > 1) return std::nullopt;
+  return impl_->targets[view.slot].frusta[eye];
+}
+
+void Renderer::finish() { impl_->gl.Finish(); }
+const RenderStats& Renderer::stats() const { return impl_->stats; }
+void Renderer::reset_stats() { impl_->stats = {}; }
+
+ViewSpec make_view_spec(const scenes::Installation& installation, const scenes::OutputConfig& output,
+                        const PlannedView& planned) {
+  ViewSpec v;
+  v.side = output.view;
+  v.eye_m = planned.eye_m;
+  v.intensity = planned.intensity;
+  v.stereo = output.stereo;
+  v.ipd_m = installation.viewer.ipd_m;
+  v.near_m = installation.viewer.near_m;
+  v.far_m = installation.viewer.far_m;
+  v.size_px = output.size_px;
+  v.screen_width_m = installation.screen_width_m;
+  v.screen_height_m = installation.screen_height_m;
+  return v;
+}
+
+Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load) {
+  SceneContent content;
+  content.background = scene.background;
+  content.light_dir = scene.light_dir;
+  for (size_t i = 0; i < scene.models.size(); ++i) {
+    const auto& entry = scene.models[i];
+    auto model = load(entry);
+    if (!model) {
+      return model.error().with_context(scene.file.string() + ": models[" + std::to_string(i) + "]");
+    }
+    SceneModel m;
+    m.name = entry.name.empty() ? entry.path.stem().string() : entry.name;
+    m.model = std::make_shared<const scenes::Model>(std::move(*model));
+    m.model_to_screen = Eigen::Affine3d(entry.transform().matrix()) * Eigen::Scaling(entry.scale);
+    m.point_size_px = entry.point_size_px;
+    m.point_style = entry.point_style;
+    m.source = entry.path;
+    content.models.push_back(std::move(m));
+  }
+  return content;
+}
+
+}  // namespace fog::viewer
