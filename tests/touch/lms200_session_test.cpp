@@ -99,7 +99,7 @@ Lms200Options options_for(int baud, int fov_deg, double resolution_deg) {
   return o;
 }
 
-void expect_scan_matches_world(const Scan& scan, const EmulatorWorld& world, int fov_deg, double res_deg) {
+[[maybe_unused]] void expect_scan_matches_world(const Scan& scan, const EmulatorWorld& world, int fov_deg, double res_deg) {
   const auto ideal = simulate_ranges(world, 0.5, fov_deg, res_deg);
   ASSERT_EQ(scan.size(), ideal.size());
   EXPECT_NEAR(scan.start_angle_rad, (180.0 - fov_deg) / 2.0 * M_PI / 180.0, 1e-9);

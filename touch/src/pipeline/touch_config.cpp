@@ -110,7 +110,8 @@ Result<TouchConfig> load_touch_config(const std::filesystem::path& file) {
   TouchConfig config;
   JsonObject root(*json, "", diag);
   if (auto screen = root.object("screen")) {
-    screen->get("size_m", config.pipeline.film_size_m, false, 0.01, 100.0);
+    screen->get("width_m", config.pipeline.film_size_m[0], true, 0.01, 100.0);
+    screen->get("height_m", config.pipeline.film_size_m[1], true, 0.01, 100.0);
   }
   if (auto touch = root.object("touch", true)) parse_touch_section(*touch, config);
   if (!diag.ok()) return diag.to_error();

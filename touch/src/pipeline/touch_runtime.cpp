@@ -34,6 +34,7 @@ struct TouchRuntime::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable cv;
+  std::condition_variable space;  // lossless mode: the source waits here for room
   std::deque<Scan> queue;
   bool stopping = false;
   std::thread worker;
@@ -42,9 +43,10 @@ struct TouchRuntime::Impl {
   double total_process_s = 0;
   std::optional<Time> last_snapshot;
   bool recording_failed = false;
+  TouchRuntimeOptions options;
 
   void on_scan(const Scan& scan) {
-    std::lock_guard lock(mutex);
+    std::unique_lock lock(mutex);
     if (recorder && !recording_failed) {
       // On the source's thread: a slow worker must never cost recorded data.
       Status s = recorder->write(scan);
@@ -53,6 +55,7 @@ struct TouchRuntime::Impl {
         log().error("touch: {}", s.error().message);
       }
     }
+    if (options.lossless) space.wait(lock, [&] { return stopping || queue.size() < kMaxQueuedScans; });
     if (queue.size() >= kMaxQueuedScans) {
       queue.pop_front();
       ++stats.scans_dropped;
@@ -71,6 +74,7 @@ struct TouchRuntime::Impl {
         scan = std::move(queue.front());
         queue.pop_front();
       }
+      space.notify_one();
       process(scan);
     }
   }
@@ -110,8 +114,10 @@ struct TouchRuntime::Impl {
 TouchRuntime::TouchRuntime(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 TouchRuntime::~TouchRuntime() { stop(); }
 
-Result<std::unique_ptr<TouchRuntime>> TouchRuntime::create(TouchConfig config, std::unique_ptr<ScanSource> source) {
+Result<std::unique_ptr<TouchRuntime>> TouchRuntime::create(TouchConfig config, std::unique_ptr<ScanSource> source,
+                                                           TouchRuntimeOptions options) {
   auto impl = std::make_unique<Impl>();
+  impl->options = options;
   auto map = touch_map_from_config(config);
   if (!map) return map.error();
   impl->pipeline = std::make_unique<TouchPipeline>(config.pipeline, *map);
@@ -161,11 +167,13 @@ Status TouchRuntime::start() {
 
 void TouchRuntime::stop() {
   auto& d = *impl_;
-  if (d.source) d.source->stop();
   {
+    // Lossless: a source blocked on a full queue must wake up to see the stop.
     std::lock_guard lock(d.mutex);
     d.stopping = true;
   }
+  d.space.notify_all();
+  if (d.source) d.source->stop();
   d.cv.notify_all();
   if (d.worker.joinable()) d.worker.join();
 }

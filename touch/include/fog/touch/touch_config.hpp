@@ -41,7 +41,7 @@ struct TouchConfig {
 void parse_touch_section(JsonObject& section, TouchConfig& out);
 
 // A whole installation document's `touch` section (for tools that do not load the scenes module):
-// also reads the film size from the top level (`screen.size_m` [w, h]) into pipeline.film_size_m
+// also reads the film size from the top level (`screen.width_m`, `screen.height_m`) into pipeline.film_size_m
 // and resolves relative paths against the file's folder. Errors name the file and the field.
 Result<TouchConfig> load_touch_config(const std::filesystem::path& installation_file);
 

@@ -28,6 +28,12 @@ struct TouchRuntimeStats {
   ScanStats source;
 };
 
+struct TouchRuntimeOptions {
+  // Replays: the source waits for the worker instead of scans being dropped when it falls behind,
+  // so every recorded scan reaches the pipeline (bit-identical events).
+  bool lossless = false;
+};
+
 class TouchRuntime {
  public:
   // Called on the worker thread after each frame's outputs; must not block for long.
@@ -36,7 +42,8 @@ class TouchRuntime {
   // `config.pipeline.film_size_m` must hold the film size. The map comes from the calibration file
   // or the placement (an error if neither loads). Outputs that fail to open are logged, listed in
   // output_errors() and skipped; an unwritable recording is an error (data would be lost).
-  static Result<std::unique_ptr<TouchRuntime>> create(TouchConfig config, std::unique_ptr<ScanSource> source);
+  static Result<std::unique_ptr<TouchRuntime>> create(TouchConfig config, std::unique_ptr<ScanSource> source,
+                                                      TouchRuntimeOptions options = {});
   ~TouchRuntime();
   TouchRuntime(const TouchRuntime&) = delete;
   TouchRuntime& operator=(const TouchRuntime&) = delete;
