@@ -260,6 +260,9 @@ std::optional<HeadSample> MarkerTracker::process(const GrayImage& frame, Time st
   std::vector<cv::Point2d> image(corners[size_t(pick)].begin(), corners[size_t(pick)].end());
   cv::Mat rvec, tvec;
   if (!cv::solvePnP(I.object, image, I.K, I.dist, rvec, tvec, false, cv::SOLVEPNP_IPPE_SQUARE)) return std::nullopt;
+  // IPPE's closed form is exact for exact corners; a Levenberg-Marquardt pass spreads the noise
+  // of the four corners over all six parameters.
+  cv::solvePnPRefineLM(I.object, image, I.K, I.dist, rvec, tvec);
   cv::Mat Rcv;
   cv::Rodrigues(rvec, Rcv);
   Mat3 R;

@@ -1,6 +1,9 @@
 #include "fog/tracking/head_filter.hpp"
 
 #include <algorithm>
+#include <cmath>
+
+#include "fog/core/units.hpp"
 
 namespace fog::tracking {
 
@@ -19,6 +22,7 @@ void HeadFilter::seed(const HeadSample& s) {
   for (int i = 0; i < 3; ++i) axis_[i].filter(s.position_m[i], seconds_since_epoch(s.stamp));
   last_raw_ = s;
   last_ = s;
+  velocity_ = Vec3::Zero();
   candidate_.reset();
   outlier_run_ = 0;
 }
@@ -70,14 +74,17 @@ std::optional<HeadSample> HeadFilter::update(const HeadSample& raw, SampleFrame 
   HeadSample out = s;
   for (int i = 0; i < 3; ++i) out.position_m[i] = axis_[i].filter(s.position_m[i], t);
   out.side = side_of_z(out.position_m.z());
+  double fdt = to_seconds(out.stamp - last_->stamp);
+  if (fdt > 0) {
+    double tau = 1.0 / (2 * kPi * options_.one_euro.d_cutoff_hz);
+    velocity_ += (1.0 / (1.0 + tau / fdt)) * ((out.position_m - last_->position_m) / fdt - velocity_);
+  }
   last_ = out;
   ++stats_.accepted;
   return out;
 }
 
-Vec3 HeadFilter::velocity_mps() const {
-  return {axis_[0].derivative(), axis_[1].derivative(), axis_[2].derivative()};
-}
+Vec3 HeadFilter::velocity_mps() const { return velocity_; }
 
 bool HeadFilter::tracking(Time t) const {
   return last_ && to_seconds(t - last_->stamp) <= options_.timeout_s;

@@ -14,8 +14,11 @@
 namespace fog::tracking {
 
 struct HeadFilterOptions {
-  // 1-euro defaults tuned on the synthetic 60 Hz trajectory of tests/tracking (2 mm noise).
-  OneEuroParams one_euro{.min_cutoff_hz = 1.0, .beta = 2.0, .d_cutoff_hz = 1.0};
+  // 1-euro defaults tuned on the synthetic 60 Hz trajectories of tests/tracking (2 mm noise per
+  // axis): at rest jitter drops 4.5x (3.5 -> 0.8 mm rms), walking at 1 m/s lags 1 cm (removed by
+  // prediction_s), a 0.25 Hz sway keeps its shape within 6 mm rms. A higher beta trades rest
+  // jitter for less lag (beta 40: 1.1 mm at rest, 4 mm lag).
+  OneEuroParams one_euro{.min_cutoff_hz = 0.5, .beta = 10.0, .d_cutoff_hz = 1.0};
   double max_jump_m = 0.30;        // a sample further than this from the last accepted one
                                    // (plus max_speed_mps * dt) is an outlier
   double max_speed_mps = 3.0;      // fastest plausible head speed (a brisk walk through the film)
@@ -60,6 +63,10 @@ class HeadFilter {
   std::optional<HeadSample> last_;          // filtered, in S
   std::optional<HeadSample> last_raw_;      // last accepted raw sample, in S
   std::optional<HeadSample> candidate_;     // first of a run of consecutive outliers
+  // Velocity of the filtered position, low-passed at d_cutoff_hz. (OneEuroFilter::derivative()
+  // is taken against the lagging filtered value, so it overestimates speed: fine for adapting
+  // the cutoff, wrong for extrapolating.)
+  Vec3 velocity_ = Vec3::Zero();
   int outlier_run_ = 0;
   HeadFilterStats stats_;
 };

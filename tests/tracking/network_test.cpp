@@ -1,0 +1,181 @@
+// The network trackers through real loopback sockets with the emulated senders: opentrack UDP and
+// the VRPN TCP protocol, including malformed packets and a server that drops and comes back.
+#include <gtest/gtest.h>
+
+#include <condition_variable>
+#include <mutex>
+
+#include "fog/tracking/opentrack.hpp"
+#include "fog/tracking/vrpn.hpp"
+
+namespace fog::tracking {
+namespace {
+
+constexpr double kWaitS = 20;  // generous: the CI machine is a loaded 2-core box
+
+class Collector {
+ public:
+  SampleCallback callback() {
+    return [this](const HeadSample& s) {
+      std::lock_guard lock(m_);
+      samples_.push_back(s);
+      cv_.notify_all();
+    };
+  }
+  std::vector<HeadSample> wait_for(size_t n) {
+    std::unique_lock lock(m_);
+    cv_.wait_for(lock, std::chrono::duration<double>(kWaitS), [&] { return samples_.size() >= n; });
+    return samples_;
+  }
+  size_t size() {
+    std::lock_guard lock(m_);
+    return samples_.size();
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::vector<HeadSample> samples_;
+};
+
+template <class Pred>
+bool eventually(Pred pred) {
+  auto deadline = now() + from_seconds(kWaitS);
+  while (now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return pred();
+}
+
+TEST(OpentrackUdp, ReceivesDatagramsAndCountsRejects) {
+  auto source = make_opentrack_source("127.0.0.1", 0);
+  Collector c;
+  ASSERT_TRUE(source->start(c.callback()));
+  int port = opentrack_bound_port(*source);
+  ASSERT_GT(port, 0);
+  auto sender = OpentrackSender::open("127.0.0.1", port);
+  ASSERT_TRUE(sender) << sender.error().message;
+  // Malformed first, then one good datagram: all of the bad ones must be counted, none delivered.
+  std::vector<uint8_t> short_packet(40, 0);
+  ASSERT_TRUE((*sender)->send_raw(short_packet));
+  std::vector<uint8_t> long_packet(56, 0);
+  ASSERT_TRUE((*sender)->send_raw(long_packet));
+  ASSERT_TRUE((*sender)->send({std::nan(""), 0, 0, 0, 0, 0}));
+  ASSERT_TRUE((*sender)->send({0, 0, 1e5, 0, 0, 0}));
+  ASSERT_TRUE((*sender)->send({10, 20, 150, 5, 0, 0}));
+  auto got = c.wait_for(1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_NEAR((got[0].position_m - Vec3(0.1, 0.2, 1.5)).norm(), 0, 1e-12);
+  ASSERT_TRUE(eventually([&] { return source->stats().rejected == 4; }));
+  auto st = source->stats();
+  EXPECT_EQ(st.rejected_by_reason["size"], 2u);
+  EXPECT_EQ(st.rejected_by_reason["not-finite"], 1u);
+  EXPECT_EQ(st.rejected_by_reason["out-of-range"], 1u);
+  EXPECT_TRUE(st.connected);
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE((*sender)->send({double(i), 0, 100, 0, 0, 0}));
+  EXPECT_EQ(c.wait_for(21).size(), 21u);  // UDP on loopback: nothing lost at this rate
+  source->stop();
+  EXPECT_FALSE(source->stats().connected);
+}
+
+TEST(OpentrackUdp, BindFailureNamesTheAddress) {
+  auto a = make_opentrack_source("127.0.0.1", 0);
+  ASSERT_TRUE(a->start({}));
+  auto b = make_opentrack_source("127.0.0.1", opentrack_bound_port(*a));
+  auto st = b->start({});
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("127.0.0.1:" + std::to_string(opentrack_bound_port(*a))), std::string::npos);
+  EXPECT_FALSE(make_opentrack_source("not a host!", 4242)->start({}));
+}
+
+TEST(VrpnTcp, ReceivesTrackerReportsForTheChosenSensor) {
+  auto server = VrpnTestServer::start("Head");
+  ASSERT_TRUE(server) << server.error().message;
+  VrpnClientOptions o;
+  o.port = (*server)->port();
+  o.tracker = "Head";
+  o.sensor = 1;
+  auto source = make_vrpn_source(o);
+  Collector c;
+  ASSERT_TRUE(source->start(c.callback()));
+  ASSERT_TRUE((*server)->wait_for_clients(1, kWaitS));
+  ASSERT_TRUE(eventually([&] { return source->stats().connected; }));
+  ASSERT_TRUE((*server)->send_pose({0, {9, 9, 9}, {0, 0, 0, 1}}));  // another sensor: ignored
+  Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
+  ASSERT_TRUE((*server)->send_pose({1, {0.25, 1.6, 2.0}, {q.x(), q.y(), q.z(), q.w()}}));
+  auto got = c.wait_for(1);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_NEAR((got[0].position_m - Vec3(0.25, 1.6, 2.0)).norm(), 0, 1e-12);
+  ASSERT_TRUE(got[0].orientation);
+  EXPECT_NEAR(got[0].orientation->angularDistance(q), 0, 1e-9);
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE((*server)->send_pose({1, {0.01 * i, 1.6, 2.0}, {0, 0, 0, 1}}));
+  EXPECT_EQ(c.wait_for(51).size(), 51u);  // TCP: every report arrives, in order
+  source->stop();
+}
+
+TEST(VrpnTcp, RejectsBadReportsAndReconnectsAfterAFramingError) {
+  auto server = VrpnTestServer::start("Tracker0");
+  ASSERT_TRUE(server);
+  VrpnClientOptions o;
+  o.port = (*server)->port();
+  o.reconnect_interval_s = 0.05;
+  auto source = make_vrpn_source(o);
+  Collector c;
+  ASSERT_TRUE(source->start(c.callback()));
+  ASSERT_TRUE((*server)->wait_for_clients(1, kWaitS));
+  // A NaN report and a wrong-size report are counted and dropped; the stream stays up.
+  ASSERT_TRUE((*server)->send_pose({0, {std::nan(""), 0, 0}, {0, 0, 0, 1}}));
+  std::vector<uint8_t> short_payload(40, 0);
+  auto bad = encode_vrpn_message(0, 0, short_payload);
+  ASSERT_TRUE((*server)->send_raw(bad));
+  // A message of an undescribed type id is refused too.
+  auto undescribed = encode_vrpn_message(0, 77, encode_vrpn_pos_quat({0, {0, 0, 1}, {0, 0, 0, 1}}));
+  ASSERT_TRUE((*server)->send_raw(undescribed));
+  ASSERT_TRUE((*server)->send_pose({0, {0, 0, 1}, {0, 0, 0, 1}}));
+  ASSERT_EQ(c.wait_for(1).size(), 1u);
+  auto st = source->stats();
+  EXPECT_EQ(st.rejected_by_reason["not-finite"], 1u);
+  EXPECT_EQ(st.rejected_by_reason["size"], 1u);
+  EXPECT_EQ(st.rejected_by_reason["undescribed"], 1u);
+  // An impossible length breaks TCP framing: the client drops the connection and comes back.
+  std::vector<uint8_t> garbage(24, 0xff);
+  ASSERT_TRUE((*server)->send_raw(garbage));
+  ASSERT_TRUE((*server)->wait_for_clients(2, kWaitS));
+  EXPECT_EQ(source->stats().rejected_by_reason["framing"], 1u);
+  ASSERT_TRUE(eventually([&] { return source->stats().connected; }));
+  // Wait until the new connection is the one the server talks to (the old socket is still listed).
+  (*server)->drop_clients();
+  ASSERT_TRUE((*server)->wait_for_clients(3, kWaitS));
+  ASSERT_TRUE((*server)->send_pose({0, {0, 0, 2}, {0, 0, 0, 1}}));
+  auto got = c.wait_for(2);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[1].position_m.z(), 2);
+  source->stop();
+}
+
+TEST(VrpnTcp, StartsBeforeTheServerAndConnectsWhenItAppears) {
+  // Find a free port, then start the client against it with no server listening yet.
+  int port = 0;
+  {
+    auto probe = VrpnTestServer::start();
+    ASSERT_TRUE(probe);
+    port = (*probe)->port();
+  }
+  VrpnClientOptions o;
+  o.port = port;
+  o.reconnect_interval_s = 0.05;
+  auto source = make_vrpn_source(o);
+  Collector c;
+  ASSERT_TRUE(source->start(c.callback()));
+  EXPECT_FALSE(source->stats().connected);
+  auto server = VrpnTestServer::start("Tracker0", port);
+  ASSERT_TRUE(server) << server.error().message;
+  ASSERT_TRUE((*server)->wait_for_clients(1, kWaitS));
+  ASSERT_TRUE((*server)->send_pose({0, {0, 1, 2}, {0, 0, 0, 1}}));
+  EXPECT_EQ(c.wait_for(1).size(), 1u);
+  source->stop();
+}
+
+}  // namespace
+}  // namespace fog::tracking
