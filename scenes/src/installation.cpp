@@ -89,19 +89,21 @@ void parse_output(JsonObject& o, OutputConfig& out) {
   if (o.get_points("warp_corners_px", 2, corners, 4)) {
     std::array<std::array<double, 2>, 4> w{};
     for (size_t i = 0; i < 4; ++i) w[i] = {corners[i][0], corners[i][1]};
-    // The four corners must form a convex quadrilateral in order, or the homography folds.
-    double sign = 0;
+    // The four corners must form a convex quadrilateral turning clockwise on the image (pixel y
+    // down), as the image's own corners do; otherwise the homography folds or mirrors the image
+    // (mirroring is mirror_x's job). The renderer applies the same rule.
     bool convex = true;
     for (size_t i = 0; i < 4; ++i) {
       const auto& a = w[i];
       const auto& b = w[(i + 1) % 4];
       const auto& c = w[(i + 2) % 4];
       double cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
-      if (std::abs(cross) < 1e-9 || (sign != 0 && (cross > 0) != (sign > 0))) convex = false;
-      sign = cross;
+      if (!(cross > 1e-9)) convex = false;
     }
     if (!convex) {
-      o.error("warp_corners_px", "the corners (top-left, top-right, bottom-right, bottom-left) must form a convex quadrilateral");
+      o.error("warp_corners_px",
+              "the corners (top-left, top-right, bottom-right, bottom-left) must form a convex quadrilateral "
+              "in that order, clockwise on the image (use mirror_x to mirror)");
     } else {
       out.warp_corners_px = w;
     }
