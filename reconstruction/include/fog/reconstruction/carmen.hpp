@@ -1,0 +1,29 @@
+// Reader for CARMEN robot logs (the Radish "-corrected" logs of ../shared/data/lms): FLASER lines
+// give the L1 input of the localization; every other message type is skipped.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fog/core/geometry.hpp"
+#include "fog/core/result.hpp"
+
+namespace fog::reconstruction {
+
+struct CarmenScan {
+  double stamp_s = 0;          // the message's timestamp field
+  std::vector<float> range_m;  // reading i at start_angle_rad + i * angle_step_rad
+  double start_angle_rad = 0;  // -90 deg
+  double angle_step_rad = 0;   // 180 deg / n (n even) or 180 deg / (n - 1) (n odd)
+  Pose2 pose;                  // the laser pose the file carries ("corrected" logs: SLAM result)
+  Pose2 odometry;              // raw odometry (the localization ignores it)
+};
+
+// Reads a log (gzip or plain). Errors name the file and the line ("intel.log:17: FLASER: ...").
+Result<std::vector<CarmenScan>> read_carmen_log(const std::filesystem::path& path);
+// The same over text in memory; `name` prefixes errors (fuzzer entry point).
+Result<std::vector<CarmenScan>> parse_carmen_log(std::string_view text, const std::string& name);
+
+}  // namespace fog::reconstruction

@@ -1,0 +1,140 @@
+// 2D localization without odometry (source paper, section 5): scan matching with the Normal
+// Distributions Transform (Biber and Strasser), a pose graph of pairwise registrations optimised
+// over all poses at once with loop closures, then every scan localised against the finished map.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "fog/core/geometry.hpp"
+#include "fog/core/result.hpp"
+#include "fog/reconstruction/acquisition.hpp"
+#include "fog/reconstruction/flows.hpp"
+
+namespace fog::reconstruction {
+
+// A scan reduced to its valid returns, in the scanner's own frame.
+struct PlanarScan {
+  double stamp_s = 0;
+  std::vector<Vec2> points;  // metres
+};
+
+struct NdtOptions {
+  std::vector<double> cell_sizes_m{2.0, 1.0, 0.5};  // coarse to fine: the coarse grids widen the basin
+  int max_iterations = 25;           // Newton steps per cell size
+  double converged_step_m = 1e-4;    // stop when the step is below this (and the angle step below
+  double converged_step_rad = 1e-4;  // this)
+  int min_points_per_cell = 3;       // cells with fewer points carry no distribution
+  double min_eigen_ratio = 0.01;     // covariance eigenvalues raised to this fraction of the largest
+  double min_sigma_m = 0.02;         // and to at least this squared: keeps thin walls well posed
+};
+
+struct NdtMatch {
+  Pose2 pose;                  // of the scan in the reference frame
+  double score = 0;            // sum of Gaussians at the finest level
+  double score_per_point = 0;  // score / (4 x points): 1 = every point at a cell mean
+  double overlap = 0;          // fraction of points inside a populated cell at the finest level
+  int iterations = 0;          // Newton steps, all levels
+  bool converged = false;      // the finest level converged within max_iterations
+};
+
+// The reference side: four overlapping grids (shifted by half a cell in x, y and both) of normal
+// distributions. Immutable after construction; match() is thread-safe.
+class NdtGrid {
+ public:
+  NdtGrid(const std::vector<Vec2>& reference, double cell_size_m, const NdtOptions& options = {});
+  ~NdtGrid();
+  NdtGrid(NdtGrid&&) noexcept;
+  NdtGrid& operator=(NdtGrid&&) noexcept;
+
+  double cell_size_m() const;
+  // Score (sum of Gaussians) of the scan placed at `pose`, with analytic gradient and Hessian of
+  // the score with respect to (x, y, theta) when the pointers are given.
+  double score(const std::vector<Vec2>& scan, const Pose2& pose, Eigen::Vector3d* gradient = nullptr,
+               Eigen::Matrix3d* hessian = nullptr, size_t* inside = nullptr) const;
+  // Newton's method from `initial` (Hessian made positive definite when it is not).
+  NdtMatch match(const std::vector<Vec2>& scan, const Pose2& initial, const NdtOptions& options = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A window of poses searched exhaustively around a guess (score only, on the coarsest grid).
+struct SearchWindow {
+  double half_width_m = 1.2;              // +- in x and y
+  double step_m = 0.3;
+  double half_angle_rad = 3.14159265358979;  // +- in theta (pi: all headings)
+  double step_rad = 0.0872664626;         // 5 deg
+};
+
+// The grids of one reference at every cell size of the options, built once, matched many times.
+// Immutable after construction; thread-safe.
+class NdtPyramid {
+ public:
+  NdtPyramid(const std::vector<Vec2>& reference, const NdtOptions& options = {});
+  // Newton coarse to fine from `initial` (from level `first_level` on).
+  NdtMatch match(const std::vector<Vec2>& scan, const Pose2& initial, size_t first_level = 0) const;
+  // Exhaustive search over `window` around `center` on the coarsest grid with a thinned scan,
+  // then match() from the best few candidates; the best of those by final score. Widens the basin
+  // where scans lie far apart (logs thinned to one scan per metre, loop closures after drift).
+  NdtMatch search(const std::vector<Vec2>& scan, const Pose2& center, const SearchWindow& window) const;
+  const std::vector<NdtGrid>& levels() const { return levels_; }
+
+ private:
+  NdtOptions options_;
+  std::vector<NdtGrid> levels_;
+};
+
+// Coarse to fine over options.cell_sizes_m: the pose of `scan` in the frame of `reference`.
+NdtMatch ndt_match(const std::vector<Vec2>& reference, const std::vector<Vec2>& scan, const Pose2& initial,
+                   const NdtOptions& options = {});
+
+struct LocalizationOptions {
+  NdtOptions ndt;
+  double min_range_m = 0.1;             // returns closer than this are the cart itself
+  double max_range_m = 40.0;            // farther returns are too sparse to match (and 81.91 = none)
+  double keyframe_distance_m = 0.4;     // a scan becomes a graph node after this much travel
+  double keyframe_angle_rad = 0.35;     // or this much turning (20 deg)
+  int local_map_keyframes = 8;          // scan-to-map odometry against the last N nodes
+  double loop_radius_m = 5.0;           // loop candidates: earlier nodes within this distance
+  int loop_min_separation = 25;         // and at least this many nodes back
+  int loop_candidates = 2;              // closest candidates tried per new node
+  double loop_min_score = 0.25;         // acceptance: score_per_point at the finest level
+  double loop_min_overlap = 0.75;       // and overlap
+  double loop_max_correction_m = 2.5;   // and a correction no larger than this
+  int optimize_every = 5;               // re-optimise the graph after this many loop edges
+  double edge_sigma_m = 0.03;           // registration uncertainty for the graph edges
+  double edge_sigma_rad = 0.01;
+  bool refine_against_map = true;       // final pass: every scan against the whole map
+  double map_cell_size_m = 0.5;         // finest cell size of the final map
+};
+
+struct LocalizationResult {
+  std::vector<TimedPose2> poses;   // one per input scan, scanner frame in the map frame
+  size_t keyframes = 0;
+  size_t loop_closures = 0;
+  size_t graph_iterations = 0;
+};
+
+// Runs mapping and localization over `scans` (ordered by time). Fails only on empty input.
+// Single-threaded; reports progress 0..1.
+Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, const LocalizationOptions& options = {},
+                                          const ProgressFn& progress = {});
+// The L1 scans of a data set, localised, turned into cart poses through L1's mounting pose.
+Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& dataset,
+                                                 const LocalizationOptions& options = {},
+                                                 const ProgressFn& progress = {});
+
+// Accuracy against a reference trajectory with corresponding entries (same length).
+struct TrajectoryErrors {
+  double ate_rms_m = 0;          // absolute trajectory error after the best rigid 2D alignment
+  double rpe_1m_rms_m = 0;       // relative pose error (translation) over 1 m of reference travel
+  double rpe_1m_rms_rad = 0;     // (rotation)
+  double rpe_5m_rms_m = 0;       // over 5 m
+  double rpe_5m_rms_rad = 0;
+  size_t count = 0;
+};
+TrajectoryErrors compare_trajectories(const std::vector<Pose2>& estimate, const std::vector<Pose2>& reference);
+
+}  // namespace fog::reconstruction

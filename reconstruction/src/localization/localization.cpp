@@ -1,0 +1,241 @@
+// Mapping and localization (source paper, section 5): scan-to-local-map NDT odometry builds a
+// chain of key scans, loop closures match a key scan against earlier nearby ones, the pose graph is
+// optimised over all poses at once, and a last pass localises every scan against the whole map.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "fog/reconstruction/localization.hpp"
+#include "localization/pose_graph.hpp"
+
+namespace fog::reconstruction {
+namespace {
+
+constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not trusted; keep the prior
+constexpr int kLoopNeighbourhood = 2;        // a loop candidate's map: its node +- this many
+constexpr int kGraphIterations = 10;
+constexpr double kGoodTrackingScore = 0.3;   // below this per-point score a wider search runs
+constexpr double kGoodTrackingOverlap = 0.7;
+const SearchWindow kTrackWindow{1.2, 0.3, 3.14159265358979323846, 0.0873};  // any heading, 5 deg
+const SearchWindow kLoopWindow{2.0, 0.4, 0.35, 0.0873};
+
+Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse().compose(b); }
+
+std::vector<Vec2> transformed(const std::vector<Vec2>& pts, const Pose2& pose) {
+  std::vector<Vec2> out;
+  out.reserve(pts.size());
+  for (const auto& p : pts) out.push_back(pose.apply(p));
+  return out;
+}
+
+}  // namespace
+
+Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, const LocalizationOptions& o,
+                                          const ProgressFn& progress) {
+  if (scans.empty()) return Error("localize: no scans");
+  const NdtOptions& ndt = o.ndt;
+  PoseGraph graph;
+  std::vector<size_t> key_scan;       // scan index of each node
+  std::vector<int> anchor(scans.size());  // node each scan's pose is kept relative to
+  std::vector<Pose2> relative(scans.size());  // pose of the scan in its anchor node's frame
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  info(0, 0) = info(1, 1) = 1.0 / (o.edge_sigma_m * o.edge_sigma_m);
+  info(2, 2) = 1.0 / (o.edge_sigma_rad * o.edge_sigma_rad);
+  LocalizationResult result;
+
+  auto world_of = [&](size_t i) { return graph.nodes[static_cast<size_t>(anchor[i])].compose(relative[i]); };
+  auto local_map = [&](int first_node, int last_node) {
+    std::vector<Vec2> pts;
+    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(graph.nodes.size()); ++k) {
+      auto t = transformed(scans[key_scan[static_cast<size_t>(k)]].points, graph.nodes[static_cast<size_t>(k)]);
+      pts.insert(pts.end(), t.begin(), t.end());
+    }
+    return pts;
+  };
+
+  graph.nodes.push_back(Pose2{});
+  key_scan.push_back(0);
+  anchor[0] = 0;
+  std::unique_ptr<NdtPyramid> tracker;
+  bool tracker_stale = true;
+  Pose2 velocity;  // motion between the last two scans: the prior for the next one
+  size_t loop_edges_pending = 0;
+  const size_t total = scans.size();
+
+  for (size_t i = 1; i < total; ++i) {
+    const int last_node = static_cast<int>(graph.nodes.size()) - 1;
+    if (tracker_stale) {
+      tracker = std::make_unique<NdtPyramid>(local_map(last_node - o.local_map_keyframes + 1, last_node), ndt);
+      tracker_stale = false;
+    }
+    Pose2 previous = world_of(i - 1);
+    Pose2 guess = previous.compose(velocity);
+    Pose2 pose = guess;
+    if (!scans[i].points.empty()) {
+      // Constant velocity first, standing still second, a wide search when neither fits.
+      NdtMatch m = tracker->match(scans[i].points, guess);
+      if (m.score_per_point < kGoodTrackingScore || m.overlap < kGoodTrackingOverlap) {
+        NdtMatch still = tracker->match(scans[i].points, previous);
+        if (still.score > m.score) m = still;
+      }
+      if (m.score_per_point < kGoodTrackingScore || m.overlap < kGoodTrackingOverlap) {
+        NdtMatch wide = tracker->search(scans[i].points, previous, kTrackWindow);
+        if (wide.score > m.score) m = wide;
+      }
+      if (m.overlap >= kMinTrackingOverlap) pose = m.pose;
+    }
+    velocity = between(previous, pose);
+    anchor[i] = last_node;
+    relative[i] = between(graph.nodes[static_cast<size_t>(last_node)], pose);
+
+    const Pose2& rel = relative[i];
+    bool key = std::hypot(rel.x, rel.y) >= o.keyframe_distance_m || std::abs(rel.theta) >= o.keyframe_angle_rad;
+    if (key && !scans[i].points.empty()) {
+      const int node = static_cast<int>(graph.nodes.size());
+      graph.nodes.push_back(pose);
+      key_scan.push_back(i);
+      graph.edges.push_back({last_node, node, rel, info, false});
+      anchor[i] = node;
+      relative[i] = Pose2{};
+      tracker_stale = true;
+
+      // Loop closure: earlier nodes close by (by the current estimate), nearest first.
+      std::vector<std::pair<double, int>> candidates;
+      for (int k = 0; k + o.loop_min_separation <= node; ++k) {
+        const auto& p = graph.nodes[static_cast<size_t>(k)];
+        double d = std::hypot(p.x - pose.x, p.y - pose.y);
+        if (d <= o.loop_radius_m) candidates.push_back({d, k});
+      }
+      std::sort(candidates.begin(), candidates.end());
+      if (static_cast<int>(candidates.size()) > o.loop_candidates) candidates.resize(static_cast<size_t>(o.loop_candidates));
+      for (const auto& [dist, k] : candidates) {
+        NdtPyramid ref(local_map(k - kLoopNeighbourhood, k + kLoopNeighbourhood), ndt);
+        NdtMatch fine = ref.search(scans[i].points, pose, kLoopWindow);
+        double correction = std::hypot(fine.pose.x - pose.x, fine.pose.y - pose.y);
+        if (fine.score_per_point >= o.loop_min_score && fine.overlap >= o.loop_min_overlap &&
+            correction <= o.loop_max_correction_m) {
+          graph.edges.push_back({k, node, between(graph.nodes[static_cast<size_t>(k)], fine.pose), info, true});
+          ++result.loop_closures;
+          ++loop_edges_pending;
+        }
+      }
+      if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every))) {
+        result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
+        loop_edges_pending = 0;
+      }
+    }
+    if (progress && i % 50 == 0) progress(0.7 * static_cast<double>(i) / total, "mapping");
+  }
+  result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
+  result.keyframes = graph.nodes.size();
+
+  std::vector<Pose2> mapped(total);
+  for (size_t i = 0; i < total; ++i) mapped[i] = world_of(i);
+  std::vector<Pose2> final_poses = mapped;
+  if (o.refine_against_map && graph.nodes.size() > 1) {
+    NdtOptions map_options = ndt;
+    map_options.cell_sizes_m = {2 * o.map_cell_size_m, o.map_cell_size_m};
+    NdtPyramid map(local_map(0, static_cast<int>(graph.nodes.size()) - 1), map_options);
+    for (size_t i = 0; i < total; ++i) {
+      // Prior: the previous scan's localised pose moved by the mapped relative motion.
+      Pose2 prior = i == 0 ? mapped[0] : final_poses[i - 1].compose(between(mapped[i - 1], mapped[i]));
+      if (!scans[i].points.empty()) {
+        NdtMatch m = map.match(scans[i].points, prior);
+        final_poses[i] = m.overlap >= kMinTrackingOverlap ? m.pose : prior;
+      } else {
+        final_poses[i] = prior;
+      }
+      if (progress && i % 50 == 0) progress(0.7 + 0.3 * static_cast<double>(i) / total, "localizing");
+    }
+  }
+  result.poses.reserve(total);
+  for (size_t i = 0; i < total; ++i) result.poses.push_back({scans[i].stamp_s, final_poses[i]});
+  if (progress) progress(1.0, "localized");
+  return result;
+}
+
+Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& ds, const LocalizationOptions& o,
+                                                 const ProgressFn& progress) {
+  const LaserSensor* l1 = ds.localization_laser();
+  if (!l1) return Error(ds.dir.string() + ": no laser with role \"localization\" (L1)");
+  if (l1->scans.empty()) return Error(ds.dir.string() + ": " + l1->name + " has no scans");
+  std::vector<PlanarScan> scans;
+  scans.reserve(l1->scans.size());
+  for (const auto& s : l1->scans) {
+    PlanarScan p;
+    p.stamp_s = s.stamp_s;
+    for (size_t b = 0; b < s.range_m.size(); ++b) {
+      double r = s.range_m[b];
+      if (r < o.min_range_m || r > o.max_range_m || r >= l1->max_range_m) continue;
+      double a = l1->beam_angle(static_cast<int>(b));
+      p.points.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    scans.push_back(std::move(p));
+  }
+  auto loc = localize_scans(scans, o, progress);
+  if (!loc) return loc.error();
+  // L1 is mounted flat; its pose on the cart in the floor plane converts scanner to cart poses, and
+  // the first cart pose defines the map frame.
+  const auto& m = l1->mount;
+  Pose2 mount2{m.translation().x(), m.translation().y(), std::atan2(m.linear()(1, 0), m.linear()(0, 0))};
+  Pose2 to_cart = mount2.inverse();
+  Pose2 first = loc->poses.front().pose.compose(to_cart);
+  Pose2 origin = first.inverse();
+  std::vector<TimedPose2> out;
+  out.reserve(loc->poses.size());
+  for (const auto& p : loc->poses) out.push_back({p.stamp_s, origin.compose(p.pose.compose(to_cart))});
+  return out;
+}
+
+TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::vector<Pose2>& ref) {
+  TrajectoryErrors out;
+  size_t n = std::min(est.size(), ref.size());
+  out.count = n;
+  if (n < 2) return out;
+  // Best rigid alignment of the estimate onto the reference (2D Kabsch on the positions).
+  Eigen::Vector2d ce = Eigen::Vector2d::Zero(), cr = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    ce += Eigen::Vector2d(est[i].x, est[i].y);
+    cr += Eigen::Vector2d(ref[i].x, ref[i].y);
+  }
+  ce /= static_cast<double>(n);
+  cr /= static_cast<double>(n);
+  double sxx = 0, sxy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::Vector2d a = Eigen::Vector2d(est[i].x, est[i].y) - ce, b = Eigen::Vector2d(ref[i].x, ref[i].y) - cr;
+    sxx += a.dot(b);
+    sxy += a.x() * b.y() - a.y() * b.x();
+  }
+  double angle = std::atan2(sxy, sxx);
+  Eigen::Matrix2d r;
+  r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  double sq = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::Vector2d a = r * (Eigen::Vector2d(est[i].x, est[i].y) - ce) + cr;
+    sq += (a - Eigen::Vector2d(ref[i].x, ref[i].y)).squaredNorm();
+  }
+  out.ate_rms_m = std::sqrt(sq / static_cast<double>(n));
+
+  std::vector<double> travelled(n, 0.0);
+  for (size_t i = 1; i < n; ++i) travelled[i] = travelled[i - 1] + std::hypot(ref[i].x - ref[i - 1].x, ref[i].y - ref[i - 1].y);
+  auto rpe = [&](double segment, double& trans_rms, double& rot_rms) {
+    double st = 0, sr = 0;
+    size_t count = 0, j = 0;
+    for (size_t i = 0; i < n; ++i) {
+      j = std::max(j, i);
+      while (j < n && travelled[j] - travelled[i] < segment) ++j;
+      if (j >= n) break;
+      Pose2 e = between(between(ref[i], ref[j]), between(est[i], est[j]));
+      st += e.x * e.x + e.y * e.y;
+      sr += e.theta * e.theta;
+      ++count;
+    }
+    trans_rms = count ? std::sqrt(st / count) : 0;
+    rot_rms = count ? std::sqrt(sr / count) : 0;
+  };
+  rpe(1.0, out.rpe_1m_rms_m, out.rpe_1m_rms_rad);
+  rpe(5.0, out.rpe_5m_rms_m, out.rpe_5m_rms_rad);
+  return out;
+}
+
+}  // namespace fog::reconstruction

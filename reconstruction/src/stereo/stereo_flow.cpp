@@ -1,0 +1,251 @@
+// The "stereo" reconstruction flow: every panorama of the run as a reference, matched against its
+// previous and next one, post-processed, merged into one coloured model; plus the evaluation of a
+// model against ground-truth geometry or a reference model.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+
+#include "fog/core/log.hpp"
+#include "fog/reconstruction/stereo_flow.hpp"
+
+namespace fog::reconstruction::stereo {
+namespace {
+
+// A pose is accepted this long past the ends of the trajectory (the camera may fire just after
+// the last localized scan).
+constexpr double kPoseExtrapolationS = 0.5;
+// Neighbours farther than this many frames away are not searched when the cart stood still.
+constexpr int kMaxNeighbourSearch = 4;
+constexpr size_t kMaxEvaluatedPoints = 200000;
+constexpr double kNearestCellM = 0.05;   // hash-grid cell of distances_to_points
+constexpr int kNearestMaxRings = 40;     // distances are capped at kNearestCellM * rings (2 m)
+
+DistanceStats summarize(std::vector<double>& d) {
+  DistanceStats s;
+  s.count = d.size();
+  if (d.empty()) return s;
+  double sum = 0;
+  size_t near = 0;
+  for (double v : d) {
+    sum += v;
+    near += v <= 0.05;
+  }
+  s.mean_m = sum / d.size();
+  s.within_5cm = static_cast<double>(near) / d.size();
+  auto at = [&](double q) {
+    const size_t i = std::min(d.size() - 1, static_cast<size_t>(q * (d.size() - 1) + 0.5));
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(i), d.end());
+    return d[i];
+  };
+  s.median_m = at(0.5);
+  s.p95_m = at(0.95);
+  return s;
+}
+
+size_t stride_for(size_t n) { return std::max<size_t>(1, (n + kMaxEvaluatedPoints - 1) / kMaxEvaluatedPoints); }
+
+Result<scenes::Model> flow_entry(const std::filesystem::path& dir, const FlowOptions& flow, const ProgressFn& progress) {
+  Result<PanoramicStereoOptions> options = parse_panoramic_options(flow.params);
+  if (!options) return options.error();
+  if (flow.threads > 0) options->threads = flow.threads;
+  Result<AcquisitionDataset> dataset = load_acquisition(dir);
+  if (!dataset) return dataset.error();
+  return run_stereo_flow(*dataset, *options, progress);
+}
+
+const bool kRegistered = register_flow("stereo", flow_entry);
+
+}  // namespace
+
+Result<PanoramicStereoOptions> parse_panoramic_options(const Json& params) {
+  PanoramicStereoOptions o;
+  Diagnostics diag("stereo flow params");
+  JsonObject obj(params, "", diag);
+  obj.get("azimuth_samples", o.azimuth_samples, false, 16, 8192);
+  obj.get("elevation_step_deg", o.elevation_step_deg, false, 0.05, 10);
+  obj.get("min_distance_m", o.min_distance_m, false, 0.05, 1000);
+  obj.get("max_distance_m", o.max_distance_m, false, 0.1, 10000);
+  obj.get("label_step_cells", o.label_step_cells, false, 0.1, 100);
+  obj.get("max_labels", o.max_labels, false, 8, 1024);
+  obj.get("window_radius", o.window_radius, false, 0, 10);
+  obj.get("truncation", o.truncation, false, 1, 1e6);
+  obj.get("smoothness", o.smoothness, false, 0, 1e6);
+  obj.get("edge_threshold", o.edge_threshold, false, 0, 255);
+  obj.get("same_surface_factor", o.same_surface_factor, false, 0, 100);
+  obj.get("subpixel", o.subpixel);
+  obj.get("epipole_exclusion_deg", o.epipole_exclusion_deg, false, 0, 90);
+  obj.get("floor_correction", o.floor_correction);
+  obj.get("floor_tolerance_m", o.floor_tolerance_m, false, 0, 10);
+  obj.get("max_hole_deg", o.max_hole_deg, false, 0, 360);
+  obj.get("unreliable_cost_fraction", o.unreliable_cost_fraction, false, 0, 1);
+  obj.get("frame_step", o.frame_step, false, 1, 1000);
+  obj.get("min_baseline_m", o.min_baseline_m, false, 0, 100);
+  obj.get_enum("poses", o.poses, {"ground_truth", "localized"});
+  obj.get("trajectory", o.trajectory_file);
+  int seed = static_cast<int>(o.expansion.seed);
+  obj.get("seed", seed, false, 0);
+  o.expansion.seed = static_cast<unsigned>(seed);
+  obj.get("max_cycles", o.expansion.max_cycles, false, 1, 1000);
+  obj.get("threads", o.threads, false, 0, 1024);
+  obj.finish();
+  if (!diag.ok()) return diag.to_error();
+  if (o.max_distance_m <= o.min_distance_m) return Error("stereo flow params: max_distance_m must exceed min_distance_m");
+  return o;
+}
+
+Result<scenes::Model> run_stereo_flow(const AcquisitionDataset& dataset, const PanoramicStereoOptions& options,
+                                      const ProgressFn& progress) {
+  const std::string where = (dataset.dir / kAcquisitionFileName).string();
+  if (!dataset.camera) return Error(where + ": camera: the data set has no panoramic camera");
+  const PanoramicCamera& camera = *dataset.camera;
+  const size_t frame_count = camera.frames.size();
+  if (frame_count < 2) return Error(where + ": camera.frames: stereo needs at least 2 panoramas");
+
+  std::vector<TimedPose2> trajectory;
+  if (options.poses == "ground_truth") {
+    trajectory = dataset.ground_truth.trajectory;
+    if (trajectory.empty()) return Error(where + ": ground_truth: no trajectory (use poses = \"localized\")");
+  } else {
+    Result<std::vector<TimedPose2>> t = read_trajectory(dataset.dir / options.trajectory_file);
+    if (!t) return t.error();
+    trajectory = std::move(*t);
+  }
+  std::vector<std::optional<Isometry3>> poses(frame_count);
+  for (size_t i = 0; i < frame_count; ++i) {
+    const std::optional<Pose2> pose = interpolate_pose(trajectory, camera.frames[i].stamp_s, kPoseExtrapolationS);
+    if (pose) poses[i] = cart_to_world(*pose) * camera.mount;
+  }
+
+  std::map<size_t, Image8> cache;  // the few panoramas the current pairs need
+  auto image = [&](size_t i) -> Result<const Image8*> {
+    auto it = cache.find(i);
+    if (it == cache.end()) {
+      Result<Image8> im = read_image(camera.frames[i].file);
+      if (!im) return im.error();
+      it = cache.emplace(i, std::move(*im)).first;
+    }
+    return &it->second;
+  };
+  auto neighbour = [&](size_t ref, int direction) -> std::optional<size_t> {
+    for (int s = 1; s <= kMaxNeighbourSearch; ++s) {
+      const long j = static_cast<long>(ref) + direction * s;
+      if (j < 0 || j >= static_cast<long>(frame_count)) return std::nullopt;
+      if (!poses[j]) continue;
+      if ((poses[j]->translation() - poses[ref]->translation()).norm() >= options.min_baseline_m) {
+        return static_cast<size_t>(j);
+      }
+    }
+    return std::nullopt;
+  };
+
+  std::vector<size_t> references;
+  for (size_t i = 0; i < frame_count; i += options.frame_step) {
+    if (poses[i]) references.push_back(i);
+  }
+  scenes::Model merged;
+  size_t pairs = 0, skipped = 0;
+  for (size_t r = 0; r < references.size(); ++r) {
+    const size_t ref = references[r];
+    if (progress) {
+      progress(static_cast<double>(r) / references.size(),
+               "matching panorama " + std::to_string(r + 1) + "/" + std::to_string(references.size()));
+    }
+    std::vector<size_t> nb_index;
+    for (int dir : {-1, 1}) {
+      if (auto j = neighbour(ref, dir)) nb_index.push_back(*j);
+    }
+    if (nb_index.empty()) {
+      ++skipped;
+      continue;
+    }
+    for (auto it = cache.begin(); it != cache.end();) {  // drop panoramas behind the window
+      it = it->first + kMaxNeighbourSearch < ref ? cache.erase(it) : std::next(it);
+    }
+    Result<const Image8*> ref_image = image(ref);
+    if (!ref_image) return ref_image.error();
+    std::vector<PosedPanorama> nbs;
+    for (size_t j : nb_index) {
+      Result<const Image8*> im = image(j);
+      if (!im) return im.error();
+      nbs.push_back({*im, *poses[j]});
+    }
+    Result<PanoramicDepth> depth = match_panoramic(camera.model, {*ref_image, *poses[ref]}, nbs, options);
+    if (!depth) return depth.error().with_context(camera.frames[ref].file.string());
+    log().debug("stereo: panorama {}: {} labels, energy {:.0f} -> {:.0f}, {} cycles; removed {} near epipoles, "
+                "{} unreliable, {} on the floor, {} filled",
+                ref, depth->labels, depth->initial_energy, depth->energy, depth->cycles, depth->removed_epipole,
+                depth->unreliable, depth->floor_snapped, depth->holes_filled);
+    merged.append(depth_to_model(*depth));
+    ++pairs;
+  }
+  if (progress) progress(1.0, "stereo done");
+  if (pairs == 0) return Error(where + ": camera.frames: no panorama has a posed neighbour far enough away");
+  merged.recompute_bounds();
+  merged.format = "stereo flow";
+  merged.metadata.push_back("fogscreen stereo flow: " + std::to_string(pairs) + " reference panoramas, " +
+                            std::to_string(skipped) + " skipped");
+  return merged;
+}
+
+DistanceStats distances_to_scene(const scenes::Model& model, const SyntheticScene& scene) {
+  std::vector<double> d;
+  const size_t n = model.point_count();
+  for (size_t i = 0; i < n; i += stride_for(n)) {
+    d.push_back(scene.distance(Vec3(model.positions[3 * i], model.positions[3 * i + 1], model.positions[3 * i + 2])));
+  }
+  return summarize(d);
+}
+
+DistanceStats distances_to_points(const scenes::Model& model, const scenes::Model& reference) {
+  struct Key {
+    int x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      return static_cast<size_t>(k.x) * 73856093u ^ static_cast<size_t>(k.y) * 19349663u ^
+             static_cast<size_t>(k.z) * 83492791u;
+    }
+  };
+  auto key_of = [](const float* p) {
+    return Key{static_cast<int>(std::floor(p[0] / kNearestCellM)), static_cast<int>(std::floor(p[1] / kNearestCellM)),
+               static_cast<int>(std::floor(p[2] / kNearestCellM))};
+  };
+  std::unordered_map<Key, std::vector<uint32_t>, Hash> grid;
+  for (size_t i = 0; i < reference.point_count(); ++i) grid[key_of(&reference.positions[3 * i])].push_back(static_cast<uint32_t>(i));
+  std::vector<double> d;
+  const size_t n = model.point_count();
+  if (grid.empty()) return {};
+  for (size_t i = 0; i < n; i += stride_for(n)) {
+    const float* p = &model.positions[3 * i];
+    const Key c = key_of(p);
+    double best2 = std::numeric_limits<double>::infinity();
+    for (int ring = 0; ring <= kNearestMaxRings; ++ring) {
+      // Only the shell at Chebyshev distance `ring`: inner cells were searched already.
+      for (int dx = -ring; dx <= ring; ++dx) {
+        for (int dy = -ring; dy <= ring; ++dy) {
+          for (int dz = -ring; dz <= ring; ++dz) {
+            if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != ring) continue;
+            auto it = grid.find(Key{c.x + dx, c.y + dy, c.z + dz});
+            if (it == grid.end()) continue;
+            for (uint32_t j : it->second) {
+              const float* q = &reference.positions[3 * j];
+              const double e = (double(p[0]) - q[0]) * (double(p[0]) - q[0]) + (double(p[1]) - q[1]) * (double(p[1]) - q[1]) +
+                               (double(p[2]) - q[2]) * (double(p[2]) - q[2]);
+              best2 = std::min(best2, e);
+            }
+          }
+        }
+      }
+      // Every point outside the searched cube is at least ring * cell away.
+      if (std::sqrt(best2) <= ring * kNearestCellM) break;
+    }
+    d.push_back(std::min(std::sqrt(best2), kNearestMaxRings * kNearestCellM));
+  }
+  return summarize(d);
+}
+
+}  // namespace fog::reconstruction::stereo

@@ -1,0 +1,76 @@
+// The graph-cut matcher on the Middlebury pairs of ../shared/data/stereo (skipped when absent):
+// bad-pixel percentages must stay under bounds measured with margin (see docs/stereo.md). The
+// figures, and OpenCV StereoSGBM's on the same pairs, are printed and recorded as test properties.
+#include <chrono>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "fog/reconstruction/stereo.hpp"
+#include "fog/test/support.hpp"
+
+namespace fog::reconstruction::stereo {
+namespace {
+
+struct Pair {
+  const char* scene;
+  const char* left;
+  const char* right;
+  const char* truth;
+  double truth_scale;
+  int max_disparity;
+  int border_px;            // as the Middlebury evaluation ignores
+  double bound_nonocc;      // measured figure plus margin
+  double bound_all;
+};
+
+void run_pair(const Pair& pair) {
+  const auto dir = fog::test::shared_data_dir() / "stereo" / pair.scene;
+  Result<Image8> left = read_image(dir / pair.left);
+  Result<Image8> right = read_image(dir / pair.right);
+  Result<DisparityMap> truth = read_disparity(dir / pair.truth, pair.truth_scale);
+  ASSERT_TRUE(left.ok()) << left.error().message;
+  ASSERT_TRUE(right.ok()) << right.error().message;
+  ASSERT_TRUE(truth.ok()) << truth.error().message;
+
+  MatcherOptions options;
+  options.max_disparity = pair.max_disparity;
+  options.subpixel = false;  // the ground truth is integer (tsukuba) or 1/8 px (venus): see docs/stereo.md
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<DisparityMap> gc = match_rectified(*left, *right, options);
+  const auto t1 = std::chrono::steady_clock::now();
+  Result<DisparityMap> sgbm = match_sgbm(*left, *right, pair.max_disparity);
+  const auto t2 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(gc.ok()) << gc.error().message;
+  ASSERT_TRUE(sgbm.ok()) << sgbm.error().message;
+
+  const DisparityScore s_gc = score_disparity(*gc, *truth, 1.0, pair.border_px);
+  const DisparityScore s_sgbm = score_disparity(*sgbm, *truth, 1.0, pair.border_px);
+  const double gc_s = std::chrono::duration<double>(t1 - t0).count();
+  const double sgbm_s = std::chrono::duration<double>(t2 - t1).count();
+  std::printf("%s graph-cut: bad>1 nonocc %.2f%% all %.2f%% (n=%zu/%zu) energy %.0f (start %.0f) cycles %d %s %.2fs\n",
+              pair.scene, s_gc.bad_percent_nonocc, s_gc.bad_percent_all, s_gc.scored_nonocc, s_gc.scored_all,
+              gc->energy, gc->initial_energy, gc->cycles, gc->converged ? "converged" : "max cycles", gc_s);
+  std::printf("%s StereoSGBM: bad>1 nonocc %.2f%% all %.2f%% (unknown %zu, counted bad) energy of its "
+              "labelling n/a %.2fs\n",
+              pair.scene, s_sgbm.bad_percent_nonocc, s_sgbm.bad_percent_all, s_sgbm.unknown, sgbm_s);
+  ::testing::Test::RecordProperty(std::string(pair.scene) + "_gc_bad_nonocc", std::to_string(s_gc.bad_percent_nonocc));
+  ::testing::Test::RecordProperty(std::string(pair.scene) + "_gc_bad_all", std::to_string(s_gc.bad_percent_all));
+  EXPECT_TRUE(gc->converged);
+  EXPECT_LT(gc->energy, gc->initial_energy);
+  EXPECT_LT(s_gc.bad_percent_nonocc, pair.bound_nonocc);
+  EXPECT_LT(s_gc.bad_percent_all, pair.bound_all);
+}
+
+TEST(StereoMiddlebury, Tsukuba) {
+  FOG_REQUIRE_SHARED_DATA("stereo/tsukuba/disp3.pgm");
+  run_pair({"tsukuba", "im3.png", "im4.png", "disp3.pgm", 16.0, 16, 18, 2.6, 5.0});  // measured 2.03 / 4.23
+}
+
+TEST(StereoMiddlebury, Venus) {
+  FOG_REQUIRE_SHARED_DATA("stereo/venus/disp2.pgm");
+  run_pair({"venus", "im2.png", "im6.png", "disp2.pgm", 8.0, 20, 10, 3.0, 4.3});  // measured 2.37 / 3.63
+}
+
+}  // namespace
+}  // namespace fog::reconstruction::stereo
