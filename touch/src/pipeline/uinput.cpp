@@ -30,7 +30,7 @@ std::string uinput_error_message(const std::string& path, int err) {
            "/etc/modules-load.d/ to load it at boot)";
   } else if (err == EACCES || err == EPERM || err == EROFS) {
     msg += "no write permission; install docs/udev/99-fogscreen-uinput.rules into /etc/udev/rules.d/, "
-           "add the exhibit user to the `input` group, run `sudo udevadm control --reload && sudo "
+           "add the exhibit user to the `uinput` group (sudo groupadd --system uinput; sudo usermod -aG uinput USER), run `sudo udevadm control --reload && sudo "
            "udevadm trigger /dev/uinput` and log in again";
   } else {
     msg += "see docs/touch.md (uinput)";
