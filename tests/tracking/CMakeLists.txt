@@ -14,3 +14,10 @@ foreach(parser opentrack vrpn_stream head_recording tracker_calibration)
   fog_fuzzer(fuzz_tracking_${parser} SOURCES fuzz/fuzz_${parser}.cpp LIBS fog::tracking
              CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_${parser})
 endforeach()
+
+# `fogscreen track` end to end: path source with --json/--record, replay, opentrack over loopback.
+if(TARGET fogscreen)
+  add_test(NAME tracking.track_cli
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_cli_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/track_cli)
+  set_tests_properties(tracking.track_cli PROPERTIES LABELS integration TIMEOUT 120)
+endif()
