@@ -27,6 +27,11 @@ include(FogDependencies)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
 
+if(FOG_FUZZ)
+  # Coverage instrumentation in every library too, so the fuzzers are guided by the parsers' own
+  # branches, not only by their harness (the harness itself links with -fsanitize=fuzzer).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(FOG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

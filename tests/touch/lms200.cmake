@@ -20,3 +20,7 @@ fog_test(lms200_soak_tests
   LIBS fog::touch
   LABELS soak TIMEOUT 900)
 target_compile_definitions(lms200_soak_tests PRIVATE FOG_LMS200_SOAK=1)
+
+# libFuzzer target for the telegram stream parser (asan preset; short run by default, long behind fuzz-long).
+fog_fuzzer(fuzz_lms200_stream SOURCES ${CMAKE_CURRENT_LIST_DIR}/fuzz/fuzz_lms200_stream.cpp LIBS fog::touch
+           CORPUS ${CMAKE_CURRENT_LIST_DIR}/fuzz/corpus_lms200_stream)
