@@ -1,5 +1,5 @@
-# reconstruction: acquisition data sets -> models. Laser flow and localization (src/laser/,
-# src/acquisition/), graph-cut panoramic stereo (src/stereo/). OpenCV and maxflow stay PRIVATE.
+# reconstruction: acquisition data sets -> models. Laser flow (src/laser/), localization (src/localization/),
+# data sets (src/acquisition/), graph-cut panoramic stereo (src/stereo/). OpenCV and maxflow stay PRIVATE.
 fog_module(reconstruction)
 target_link_libraries(fog_reconstruction
   PUBLIC fog::core fog::scenes

@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "fog/reconstruction/localization.hpp"
-#include "localization/pose_graph.hpp"
+#include "fog/reconstruction/pose_graph.hpp"
 
 namespace fog::reconstruction {
 namespace {
@@ -14,6 +14,7 @@ namespace {
 constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not trusted; keep the prior
 constexpr int kLoopNeighbourhood = 2;        // a loop candidate's map: its node +- this many
 constexpr int kGraphIterations = 10;
+constexpr double kLoopOutlierSigma = 10.0;   // a closure this many sigma off after optimising is false
 constexpr double kGoodTrackingScore = 0.3;   // below this per-point score a wider search runs
 constexpr double kGoodTrackingOverlap = 0.7;
 const SearchWindow kTrackWindow{1.2, 0.3, 3.14159265358979323846, 0.0873};  // any heading, 5 deg
@@ -127,6 +128,11 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     if (progress && i % 50 == 0) progress(0.7 * static_cast<double>(i) / total, "mapping");
   }
   result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
+  // Closures the rest of the graph contradicts were false matches: drop them, optimise again.
+  if (size_t removed = graph.remove_outliers(kLoopOutlierSigma); removed > 0) {
+    result.loop_closures -= removed;
+    result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
+  }
   result.keyframes = graph.nodes.size();
 
   std::vector<Pose2> mapped(total);
@@ -161,16 +167,10 @@ Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& ds, c
   if (l1->scans.empty()) return Error(ds.dir.string() + ": " + l1->name + " has no scans");
   std::vector<PlanarScan> scans;
   scans.reserve(l1->scans.size());
+  // Also below the laser's own max range: at or beyond it a reading means "no return".
+  const double max_range = std::min(o.max_range_m, std::nextafter(l1->max_range_m, 0.0));
   for (const auto& s : l1->scans) {
-    PlanarScan p;
-    p.stamp_s = s.stamp_s;
-    for (size_t b = 0; b < s.range_m.size(); ++b) {
-      double r = s.range_m[b];
-      if (r < o.min_range_m || r > o.max_range_m || r >= l1->max_range_m) continue;
-      double a = l1->beam_angle(static_cast<int>(b));
-      p.points.emplace_back(r * std::cos(a), r * std::sin(a));
-    }
-    scans.push_back(std::move(p));
+    scans.push_back(make_planar_scan(s.stamp_s, s.range_m, l1->start_angle_rad, l1->angle_step_rad, o.min_range_m, max_range));
   }
   auto loc = localize_scans(scans, o, progress);
   if (!loc) return loc.error();
@@ -187,12 +187,32 @@ Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& ds, c
   return out;
 }
 
-TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::vector<Pose2>& ref) {
-  TrajectoryErrors out;
-  size_t n = std::min(est.size(), ref.size());
-  out.count = n;
-  if (n < 2) return out;
-  // Best rigid alignment of the estimate onto the reference (2D Kabsch on the positions).
+PlanarScan make_planar_scan(double stamp_s, const std::vector<float>& range_m, double start_angle_rad,
+                            double angle_step_rad, double min_range_m, double max_range_m) {
+  PlanarScan p;
+  p.stamp_s = stamp_s;
+  p.points.reserve(range_m.size());
+  for (size_t b = 0; b < range_m.size(); ++b) {
+    const double r = range_m[b];
+    if (!(r >= min_range_m && r <= max_range_m) || !(r > 0)) continue;  // also drops NaN
+    const double a = start_angle_rad + static_cast<double>(b) * angle_step_rad;
+    p.points.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return p;
+}
+
+std::vector<PlanarScan> planar_scans(const std::vector<CarmenScan>& log, const LocalizationOptions& o) {
+  std::vector<PlanarScan> out;
+  out.reserve(log.size());
+  for (const auto& s : log) {
+    out.push_back(make_planar_scan(s.stamp_s, s.range_m, s.start_angle_rad, s.angle_step_rad, o.min_range_m, o.max_range_m));
+  }
+  return out;
+}
+
+Pose2 align_trajectory(const std::vector<Pose2>& est, const std::vector<Pose2>& ref) {
+  const size_t n = std::min(est.size(), ref.size());
+  if (n < 2) return {};
   Eigen::Vector2d ce = Eigen::Vector2d::Zero(), cr = Eigen::Vector2d::Zero();
   for (size_t i = 0; i < n; ++i) {
     ce += Eigen::Vector2d(est[i].x, est[i].y);
@@ -206,13 +226,24 @@ TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::
     sxx += a.dot(b);
     sxy += a.x() * b.y() - a.y() * b.x();
   }
-  double angle = std::atan2(sxy, sxx);
+  const double angle = std::atan2(sxy, sxx);
+  // x -> R (x - ce) + cr = R x + (cr - R ce).
   Eigen::Matrix2d r;
   r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  const Eigen::Vector2d t = cr - r * ce;
+  return {t.x(), t.y(), angle};
+}
+
+TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::vector<Pose2>& ref) {
+  TrajectoryErrors out;
+  size_t n = std::min(est.size(), ref.size());
+  out.count = n;
+  if (n < 2) return out;
+  const Pose2 align = align_trajectory(est, ref);
   double sq = 0;
   for (size_t i = 0; i < n; ++i) {
-    Eigen::Vector2d a = r * (Eigen::Vector2d(est[i].x, est[i].y) - ce) + cr;
-    sq += (a - Eigen::Vector2d(ref[i].x, ref[i].y)).squaredNorm();
+    const Vec2 a = align.apply(Vec2(est[i].x, est[i].y));
+    sq += (a - Vec2(ref[i].x, ref[i].y)).squaredNorm();
   }
   out.ate_rms_m = std::sqrt(sq / static_cast<double>(n));
 

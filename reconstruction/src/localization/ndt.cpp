@@ -17,7 +17,8 @@ constexpr double kMaxStepRad = 0.25;     // and turns at most ~15 deg
 constexpr int kBacktrackSteps = 6;       // halvings of a step that lowered the score
 constexpr double kMinCurvature = 1e-6;   // Hessian eigenvalue floor when forcing definiteness
 constexpr size_t kSearchThinning = 3;    // every third point scores a search candidate
-constexpr size_t kSearchStarts = 4;      // Newton runs from the best few candidates
+constexpr size_t kSearchStarts = 8;      // Newton runs from the best few candidates
+constexpr double kSearchSeparationSteps = 1.01;  // not a translation neighbour at the same heading
 
 struct Cell {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -88,7 +89,8 @@ NdtGrid::NdtGrid(const std::vector<Vec2>& reference, double cell_size_m, const N
       Eigen::Matrix2d cov = (a.sq - a.n * mean * mean.transpose()) / (a.n - 1);
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
       Eigen::Vector2d ev = eig.eigenvalues();
-      double floor = std::max(ev.maxCoeff() * options.min_eigen_ratio, options.min_sigma_m * options.min_sigma_m);
+      const double sigma = std::max(options.min_sigma_m, options.min_sigma_cell_ratio * cell_size_m);
+      double floor = std::max(ev.maxCoeff() * options.min_eigen_ratio, sigma * sigma);
       ev = ev.cwiseMax(floor);
       Cell& c = grid.cells[i];
       c.mean = mean;
@@ -226,22 +228,38 @@ NdtMatch NdtPyramid::search(const std::vector<Vec2>& scan, const Pose2& center, 
     double score;
     Pose2 pose;
   };
-  std::vector<Start> best;
+  std::vector<Start> all;
   const NdtGrid& coarse = levels_.front();
   const int nt = w.step_m > 0 ? static_cast<int>(std::round(w.half_width_m / w.step_m)) : 0;
   const int nr = w.step_rad > 0 ? static_cast<int>(std::round(w.half_angle_rad / w.step_rad)) : 0;
-  for (int r = -nr; r <= nr; ++r) {
+  // A full circle of headings must not visit +-pi twice.
+  const int nr_high = (w.step_rad > 0 && (2 * nr + 1) * w.step_rad > 2 * M_PI + 1e-9) ? nr - 1 : nr;
+  all.reserve(static_cast<size_t>((2 * nt + 1) * (2 * nt + 1) * (nr + nr_high + 1)));
+  for (int r = -nr; r <= nr_high; ++r) {
     for (int ix = -nt; ix <= nt; ++ix) {
       for (int iy = -nt; iy <= nt; ++iy) {
         Pose2 p{center.x + ix * w.step_m, center.y + iy * w.step_m, wrap_angle(center.theta + r * w.step_rad)};
-        double s = coarse.score(thin, p);
-        if (best.size() < kSearchStarts || s > best.back().score) {
-          if (best.size() == kSearchStarts) best.pop_back();
-          best.push_back({s, p});
-          std::sort(best.begin(), best.end(), [](const Start& a, const Start& b) { return a.score > b.score; });
-        }
+        all.push_back({coarse.score(thin, p), p});
       }
     }
+  }
+  std::sort(all.begin(), all.end(), [](const Start& a, const Start& b) { return a.score > b.score; });
+  // The best few candidates, skipping translation neighbours (same heading) of one already taken:
+  // they score almost as high and descend into the same basin. Heading neighbours are kept: on
+  // the blurry coarse grid the true basin is often a heading step away from the best score.
+  std::vector<Start> best;
+  const double min_dt = kSearchSeparationSteps * w.step_m, min_dr = 0.5 * w.step_rad;
+  for (const auto& c : all) {
+    if (best.size() >= kSearchStarts) break;
+    bool distinct = true;
+    for (const auto& b : best) {
+      if (std::hypot(c.pose.x - b.pose.x, c.pose.y - b.pose.y) < min_dt &&
+          std::abs(wrap_angle(c.pose.theta - b.pose.theta)) < min_dr) {
+        distinct = false;
+        break;
+      }
+    }
+    if (distinct) best.push_back(c);
   }
   result.score = -1;
   for (const auto& start : best) {

@@ -1,6 +1,7 @@
-#include "localization/pose_graph.hpp"
+#include "fog/reconstruction/pose_graph.hpp"
 
 #include <cmath>
+#include <vector>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -17,7 +18,35 @@ Eigen::Matrix2d rot(double t) {
   return r;
 }
 
+Eigen::Vector3d edge_error(const PoseEdge& e, const Pose2& xi, const Pose2& xj) {
+  const Eigen::Matrix2d ri = rot(xi.theta), rz = rot(e.measurement.theta);
+  const Eigen::Vector2d dt(xj.x - xi.x, xj.y - xi.y);
+  Eigen::Vector3d err;
+  err.head<2>() = rz.transpose() * (ri.transpose() * dt - Eigen::Vector2d(e.measurement.x, e.measurement.y));
+  err.z() = wrap_angle(xj.theta - xi.theta - e.measurement.theta);
+  return err;
+}
+
 }  // namespace
+
+double PoseGraph::chi2() const {
+  double sum = 0;
+  for (const auto& e : edges) {
+    const Eigen::Vector3d err = edge_error(e, nodes[static_cast<size_t>(e.from)], nodes[static_cast<size_t>(e.to)]);
+    sum += err.dot(e.information * err);
+  }
+  return sum;
+}
+
+size_t PoseGraph::remove_outliers(double max_sigma) {
+  const size_t before = edges.size();
+  std::erase_if(edges, [&](const PoseEdge& e) {
+    if (!e.robust) return false;
+    const Eigen::Vector3d err = edge_error(e, nodes[static_cast<size_t>(e.from)], nodes[static_cast<size_t>(e.to)]);
+    return std::sqrt(err.dot(e.information * err)) > max_sigma;
+  });
+  return before - edges.size();
+}
 
 int PoseGraph::optimize(int max_iterations, double huber_k) {
   const int n = static_cast<int>(nodes.size());
@@ -32,11 +61,8 @@ int PoseGraph::optimize(int max_iterations, double huber_k) {
       const Pose2& xj = nodes[static_cast<size_t>(e.to)];
       const Eigen::Matrix2d ri = rot(xi.theta), rz = rot(e.measurement.theta);
       const Eigen::Vector2d dt(xj.x - xi.x, xj.y - xi.y);
-      const Eigen::Vector2d tz(e.measurement.x, e.measurement.y);
       // Error of the edge: t2v(Z^-1 Xi^-1 Xj).
-      Eigen::Vector3d err;
-      err.head<2>() = rz.transpose() * (ri.transpose() * dt - tz);
-      err.z() = wrap_angle(xj.theta - xi.theta - e.measurement.theta);
+      const Eigen::Vector3d err = edge_error(e, xi, xj);
       Eigen::Matrix2d dri;  // d R_i^T / d theta_i
       dri << -std::sin(xi.theta), std::cos(xi.theta), -std::cos(xi.theta), -std::sin(xi.theta);
       Eigen::Matrix3d a = Eigen::Matrix3d::Zero(), bj = Eigen::Matrix3d::Zero();

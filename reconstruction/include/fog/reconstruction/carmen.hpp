@@ -21,9 +21,14 @@ struct CarmenScan {
   Pose2 odometry;              // raw odometry (the localization ignores it)
 };
 
-// Reads a log (gzip or plain). Errors name the file and the line ("intel.log:17: FLASER: ...").
-Result<std::vector<CarmenScan>> read_carmen_log(const std::filesystem::path& path);
-// The same over text in memory; `name` prefixes errors (fuzzer entry point).
-Result<std::vector<CarmenScan>> parse_carmen_log(std::string_view text, const std::string& name);
+// Reads a log (gzip or plain). A malformed FLASER line is skipped and described in `skipped`
+// (when given) as "intel.log:17: FLASER: ..." (file and line); every other line is still read.
+// Fails when the file cannot be read or holds no valid FLASER line (the message then also names
+// the first malformed line, if any).
+Result<std::vector<CarmenScan>> read_carmen_log(const std::filesystem::path& path,
+                                                std::vector<std::string>* skipped = nullptr);
+// The same over text in memory; `name` prefixes the messages (fuzzer entry point).
+Result<std::vector<CarmenScan>> parse_carmen_log(std::string_view text, const std::string& name,
+                                                 std::vector<std::string>* skipped = nullptr);
 
 }  // namespace fog::reconstruction

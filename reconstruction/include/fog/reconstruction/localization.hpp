@@ -9,6 +9,7 @@
 #include "fog/core/geometry.hpp"
 #include "fog/core/result.hpp"
 #include "fog/reconstruction/acquisition.hpp"
+#include "fog/reconstruction/carmen.hpp"
 #include "fog/reconstruction/flows.hpp"
 
 namespace fog::reconstruction {
@@ -27,6 +28,9 @@ struct NdtOptions {
   int min_points_per_cell = 3;       // cells with fewer points carry no distribution
   double min_eigen_ratio = 0.01;     // covariance eigenvalues raised to this fraction of the largest
   double min_sigma_m = 0.02;         // and to at least this squared: keeps thin walls well posed
+  // and to at least (this x the cell size) squared: a wall is a few centimetres thin otherwise, on
+  // the coarse grids too, and attracts only points already within a few centimetres of it.
+  double min_sigma_cell_ratio = 0.0;
 };
 
 struct NdtMatch {
@@ -126,6 +130,14 @@ Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& datas
                                                  const LocalizationOptions& options = {},
                                                  const ProgressFn& progress = {});
 
+// The returns of one sweep with min_range_m <= r <= max_range_m as points in the scanner frame
+// (beam i at start_angle_rad + i * angle_step_rad); 0, NaN and out-of-range readings are dropped.
+PlanarScan make_planar_scan(double stamp_s, const std::vector<float>& range_m, double start_angle_rad,
+                            double angle_step_rad, double min_range_m, double max_range_m);
+// The FLASER scans of a CARMEN log as localization input (ranges filtered by the options; the
+// logged poses and odometry are not used).
+std::vector<PlanarScan> planar_scans(const std::vector<CarmenScan>& log, const LocalizationOptions& options = {});
+
 // Accuracy against a reference trajectory with corresponding entries (same length).
 struct TrajectoryErrors {
   double ate_rms_m = 0;          // absolute trajectory error after the best rigid 2D alignment
@@ -136,5 +148,9 @@ struct TrajectoryErrors {
   size_t count = 0;
 };
 TrajectoryErrors compare_trajectories(const std::vector<Pose2>& estimate, const std::vector<Pose2>& reference);
+// The rigid 2D transform A minimising sum |A * estimate_i - reference_i|^2 over the positions
+// (2D Kabsch; the first min(size) entries); identity for fewer than 2 poses. A.compose(estimate_i)
+// is estimate_i in the reference frame.
+Pose2 align_trajectory(const std::vector<Pose2>& estimate, const std::vector<Pose2>& reference);
 
 }  // namespace fog::reconstruction

@@ -1,0 +1,85 @@
+// NDT scan matching and whole-map building on real logs: ms per match of a 361-beam CSAIL scan
+// against the previous one (grids built once), the grid build itself, and localize_scans on the
+// first 200 scans and on the whole Intel log (910 scans; odometry ignored).
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "fog/reconstruction/carmen.hpp"
+#include "fog/reconstruction/localization.hpp"
+
+namespace {
+
+namespace rc = fog::reconstruction;
+
+const std::vector<rc::PlanarScan>* load(const std::string& name) {
+  static std::map<std::string, std::optional<std::vector<rc::PlanarScan>>> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    auto log = rc::read_carmen_log(std::filesystem::path(FOG_SHARED_DATA_DIR) / "lms" / name);
+    std::optional<std::vector<rc::PlanarScan>> scans;
+    if (log) scans = rc::planar_scans(*log);
+    it = cache.emplace(name, std::move(scans)).first;
+  }
+  return it->second ? &*it->second : nullptr;
+}
+
+void BM_NdtMatch361(benchmark::State& state) {
+  const auto* scans = load("csail-corrected.log.gz");
+  if (!scans) return state.SkipWithError("../shared/data/lms/csail-corrected.log.gz is absent");
+  const auto& ref = (*scans)[100];
+  const auto& scan = (*scans)[101];
+  rc::NdtPyramid pyramid(ref.points);
+  int iterations = 0;
+  for (auto _ : state) {
+    rc::NdtMatch m = pyramid.match(scan.points, fog::Pose2{});
+    iterations += m.iterations;
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["points"] = static_cast<double>(scan.points.size());
+  state.counters["newton_steps"] = static_cast<double>(iterations) / state.iterations();
+}
+BENCHMARK(BM_NdtMatch361)->Unit(benchmark::kMillisecond);
+
+void BM_NdtPyramidBuild361(benchmark::State& state) {
+  const auto* scans = load("csail-corrected.log.gz");
+  if (!scans) return state.SkipWithError("../shared/data/lms/csail-corrected.log.gz is absent");
+  for (auto _ : state) {
+    rc::NdtPyramid pyramid((*scans)[100].points);
+    benchmark::DoNotOptimize(pyramid);
+  }
+}
+BENCHMARK(BM_NdtPyramidBuild361)->Unit(benchmark::kMillisecond);
+
+void BM_NdtSearch361(benchmark::State& state) {
+  const auto* scans = load("csail-corrected.log.gz");
+  if (!scans) return state.SkipWithError("../shared/data/lms/csail-corrected.log.gz is absent");
+  rc::NdtPyramid pyramid((*scans)[100].points);
+  for (auto _ : state) benchmark::DoNotOptimize(pyramid.search((*scans)[101].points, fog::Pose2{}, rc::SearchWindow{}));
+}
+BENCHMARK(BM_NdtSearch361)->Unit(benchmark::kMillisecond);
+
+// state.range(0) scans of the Intel log (0 = all 910).
+void BM_IntelMapBuild(benchmark::State& state) {
+  const auto* all = load("intel-corrected.log.gz");
+  if (!all) return state.SkipWithError("../shared/data/lms/intel-corrected.log.gz is absent");
+  std::vector<rc::PlanarScan> scans = *all;
+  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0))) scans.resize(static_cast<size_t>(state.range(0)));
+  size_t loops = 0;
+  for (auto _ : state) {
+    auto r = rc::localize_scans(scans);
+    loops = r ? r->loop_closures : 0;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["scans"] = static_cast<double>(scans.size());
+  state.counters["loop_closures"] = static_cast<double>(loops);
+}
+BENCHMARK(BM_IntelMapBuild)->Arg(200)->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

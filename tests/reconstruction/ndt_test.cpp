@@ -1,0 +1,194 @@
+// NDT scan matching on synthetic scans with a known transform: scans ray-cast in a small 2D
+// room from two poses, so the two scans sample the walls at different points (as real ones do).
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fog/reconstruction/localization.hpp"
+
+namespace fog::reconstruction {
+namespace {
+
+struct Segment {
+  Vec2 a, b;
+};
+
+// An irregular room (8 x 6 m) with a pillar and a cupboard: no symmetry that could alias a match.
+std::vector<Segment> room() {
+  std::vector<Vec2> outline = {{0, 0}, {8, 0}, {8, 4}, {6.5, 4}, {6.5, 6}, {0, 6}};
+  std::vector<Segment> walls;
+  for (size_t i = 0; i < outline.size(); ++i) walls.push_back({outline[i], outline[(i + 1) % outline.size()]});
+  auto box = [&](Vec2 lo, Vec2 hi) {
+    walls.push_back({{lo.x(), lo.y()}, {hi.x(), lo.y()}});
+    walls.push_back({{hi.x(), lo.y()}, {hi.x(), hi.y()}});
+    walls.push_back({{hi.x(), hi.y()}, {lo.x(), hi.y()}});
+    walls.push_back({{lo.x(), hi.y()}, {lo.x(), lo.y()}});
+  };
+  box({5.0, 1.5}, {5.4, 1.9});  // pillar
+  box({0.0, 4.0}, {1.2, 4.6});  // cupboard against the west wall
+  walls.push_back({{2.5, 6.0}, {3.0, 5.0}});  // a slanted panel
+  return walls;
+}
+
+// A 361-beam, 0.5 deg, 180 deg scan from `pose` (LMS200 geometry), points in the scanner frame.
+std::vector<Vec2> raycast(const std::vector<Segment>& walls, const Pose2& pose, double noise_m = 0,
+                          unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Vec2> out;
+  for (int i = 0; i < 361; ++i) {
+    const double a = -M_PI / 2 + i * M_PI / 360;
+    const Vec2 o(pose.x, pose.y);
+    const Vec2 d(std::cos(pose.theta + a), std::sin(pose.theta + a));
+    double best = 30.0;
+    for (const auto& w : walls) {
+      const Vec2 e = w.b - w.a;
+      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
+      if (std::abs(den) < 1e-12) continue;
+      const Vec2 r = w.a - o;
+      const double t = (r.x() * (-e.y()) - r.y() * (-e.x())) / den;
+      const double u = (d.x() * r.y() - d.y() * r.x()) / den;
+      if (t > 1e-6 && u >= 0 && u <= 1) best = std::min(best, t);
+    }
+    if (best >= 30.0) continue;
+    const double range = best + noise_m * n(rng);
+    out.emplace_back(range * std::cos(a), range * std::sin(a));
+  }
+  return out;
+}
+
+double translation_error(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+double angle_error(const Pose2& a, const Pose2& b) { return std::abs(wrap_angle(a.theta - b.theta)); }
+
+const Pose2 kReferencePose{2.0, 2.5, 0.3};
+
+TEST(NdtTest, RecoversSmallTransformWithinMillimetres) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose);
+  // The scan's true pose in the reference scanner's frame.
+  const Pose2 truth{0.12, -0.07, 0.04};
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(truth), 0.0, 2);
+  NdtOptions fine;
+  fine.cell_sizes_m = {0.5};
+  NdtMatch m = ndt_match(reference, scan, Pose2{}, fine);
+  std::printf("small offset, one 0.5 m level: error %.2f mm, %.3f mrad, %d iterations, score/point %.3f\n",
+              1e3 * translation_error(m.pose, truth), 1e3 * angle_error(m.pose, truth), m.iterations, m.score_per_point);
+  EXPECT_TRUE(m.converged);
+  EXPECT_LT(translation_error(m.pose, truth), 0.005);
+  EXPECT_LT(angle_error(m.pose, truth), 0.002);
+  EXPECT_GT(m.overlap, 0.95);
+}
+
+TEST(NdtTest, IdenticalScansMatchExactly) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose);
+  // The same points moved by a known transform: the optimum is the transform itself.
+  const Pose2 truth{-0.2, 0.15, -0.08};
+  std::vector<Vec2> scan;
+  const Pose2 inv = truth.inverse();
+  for (const auto& p : reference) scan.push_back(inv.apply(p));
+  NdtMatch m = ndt_match(reference, scan, Pose2{});
+  std::printf("identical points: error %.4f mm, %.4f mrad\n", 1e3 * translation_error(m.pose, truth),
+              1e3 * angle_error(m.pose, truth));
+  EXPECT_LT(translation_error(m.pose, truth), 0.001);
+  EXPECT_LT(angle_error(m.pose, truth), 0.001);
+}
+
+TEST(NdtTest, NoisyScansStayWithinMillimetres) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose, 0.01, 3);
+  const Pose2 truth{0.25, 0.1, -0.06};
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(truth), 0.01, 4);
+  NdtMatch m = ndt_match(reference, scan, Pose2{});
+  std::printf("1 cm range noise: error %.2f mm, %.3f mrad\n", 1e3 * translation_error(m.pose, truth),
+              1e3 * angle_error(m.pose, truth));
+  EXPECT_LT(translation_error(m.pose, truth), 0.01);
+  EXPECT_LT(angle_error(m.pose, truth), 0.004);
+}
+
+// Coarse to fine widens the basin: an offset of 2.5 fine cells converges through the 2 m and 1 m
+// grids, where the 0.5 m grid alone is stuck in a local maximum.
+TEST(NdtTest, CoarseToFineWidensTheBasin) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose);
+  const Pose2 truth{-1.0, 0.8, -0.3};
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(truth), 0.0, 5);
+  NdtOptions fine_only;
+  fine_only.cell_sizes_m = {0.5};
+  NdtMatch fine = ndt_match(reference, scan, Pose2{}, fine_only);
+  NdtMatch pyramid = ndt_match(reference, scan, Pose2{});
+  std::printf("wide offset (1.28 m, 17 deg): 0.5 m only %.3f m / %.2f deg; 2-1-0.5 m %.2f mm / %.3f mrad\n",
+              translation_error(fine.pose, truth), angle_error(fine.pose, truth) * 57.3,
+              1e3 * translation_error(pyramid.pose, truth), 1e3 * angle_error(pyramid.pose, truth));
+  EXPECT_GT(translation_error(fine.pose, truth), 0.05) << "the fine grid alone should not reach this far";
+  EXPECT_LT(translation_error(pyramid.pose, truth), 0.005);
+  EXPECT_LT(angle_error(pyramid.pose, truth), 0.002);
+  // The pyramid object gives the same result as the free function.
+  NdtPyramid levels(reference);
+  NdtMatch again = levels.match(scan, Pose2{});
+  EXPECT_LT(translation_error(again.pose, pyramid.pose), 1e-9);
+}
+
+TEST(NdtTest, SearchFindsAnyHeading) {
+  const auto walls = room();
+  // A local map all around (two scans back to back), as the tracker and loop closures search.
+  std::vector<Vec2> reference = raycast(walls, kReferencePose);
+  const Pose2 turned{0, 0, M_PI};
+  for (const auto& p : raycast(walls, kReferencePose.compose(turned), 0.0, 9)) reference.push_back(turned.apply(p));
+  const Pose2 truth{0.6, 0.4, 1.9};  // turned by 109 deg
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(truth), 0.0, 6);
+  NdtPyramid levels(reference);
+  NdtMatch local = levels.match(scan, Pose2{});
+  NdtMatch found = levels.search(scan, Pose2{}, SearchWindow{});
+  std::printf("search over all headings: Newton alone %.2f m off; search %.2f mm / %.3f mrad\n",
+              translation_error(local.pose, truth), 1e3 * translation_error(found.pose, truth),
+              1e3 * angle_error(found.pose, truth));
+  EXPECT_LT(translation_error(found.pose, truth), 0.01);
+  EXPECT_LT(angle_error(found.pose, truth), 0.005);
+}
+
+TEST(NdtTest, AnalyticDerivativesMatchFiniteDifferences) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose);
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose({0.1, 0.05, 0.03}), 0.0, 7);
+  NdtGrid grid(reference, 1.0);
+  const Pose2 at{0.03, 0.02, 0.01};
+  Eigen::Vector3d g;
+  Eigen::Matrix3d h;
+  grid.score(scan, at, &g, &h);
+  const double eps = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Pose2 plus = at, minus = at;
+    (k == 0 ? plus.x : k == 1 ? plus.y : plus.theta) += eps;
+    (k == 0 ? minus.x : k == 1 ? minus.y : minus.theta) -= eps;
+    const double numeric = (grid.score(scan, plus) - grid.score(scan, minus)) / (2 * eps);
+    EXPECT_NEAR(g[k], numeric, 1e-4 * std::max(1.0, std::abs(numeric))) << "gradient " << k;
+    Eigen::Vector3d gp, gm;
+    grid.score(scan, plus, &gp);
+    grid.score(scan, minus, &gm);
+    const Eigen::Vector3d column = (gp - gm) / (2 * eps);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(h(r, k), column[r], 1e-3 * std::max(1.0, std::abs(column[r]))) << "hessian " << r << "," << k;
+    }
+  }
+}
+
+TEST(NdtTest, EmptyInputsAreHarmless) {
+  const std::vector<Vec2> none;
+  const std::vector<Vec2> some = raycast(room(), kReferencePose);
+  NdtMatch a = ndt_match(none, some, Pose2{0.1, 0.2, 0.3});
+  EXPECT_DOUBLE_EQ(a.pose.x, 0.1);
+  EXPECT_EQ(a.overlap, 0.0);
+  NdtMatch b = ndt_match(some, none, Pose2{0.1, 0.2, 0.3});
+  EXPECT_DOUBLE_EQ(b.pose.theta, 0.3);
+  NdtPyramid empty(none);
+  NdtMatch c = empty.search(some, Pose2{}, SearchWindow{});
+  EXPECT_EQ(c.overlap, 0.0);
+}
+
+}  // namespace
+}  // namespace fog::reconstruction

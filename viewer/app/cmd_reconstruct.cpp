@@ -1,0 +1,101 @@
+// `fogscreen reconstruct DATASET --flow laser|stereo --out model.ply [--mesh]`: runs a
+// reconstruction flow on an acquisition data set (docs/reconstruction.md) and writes the model as
+// PLY, with a progress bar on stderr. --params passes the flow's parameters as a JSON object;
+// --evaluate scores the model against the data set's ground-truth geometry (simulated runs).
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "command.hpp"
+#include "fog/core/config.hpp"
+#include "fog/reconstruction/acquisition.hpp"
+#include "fog/reconstruction/flows.hpp"
+#include "fog/reconstruction/stereo_flow.hpp"
+#include "fog/scenes/loaders.hpp"
+
+namespace {
+
+namespace rc = fog::reconstruction;
+
+struct ReconstructArgs {
+  std::string dataset;
+  std::string flow = "laser";
+  std::string out;
+  std::string params = "{}";
+  bool mesh = false;
+  bool ascii = false;
+  bool evaluate = false;
+  int threads = 0;
+};
+
+class ProgressBar {
+ public:
+  void operator()(double fraction, const std::string& stage) {
+    const int percent = static_cast<int>(fraction * 100);
+    if (percent == last_percent_ && stage == last_stage_) return;
+    last_percent_ = percent;
+    last_stage_ = stage;
+    const size_t filled = static_cast<size_t>(std::clamp(fraction, 0.0, 1.0) * 40);
+    std::fprintf(stderr, "\r[%-40s] %3d%% %-32.32s", std::string(filled, '#').c_str(), percent, stage.c_str());
+    std::fflush(stderr);
+  }
+
+ private:
+  int last_percent_ = -1;
+  std::string last_stage_;
+};
+
+int run_reconstruct(const ReconstructArgs& a) {
+  auto flow = rc::find_flow(a.flow);
+  if (!flow) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", flow.error().message.c_str()), 1;
+  rc::FlowOptions options;
+  options.mesh = a.mesh;
+  options.threads = a.threads;
+  auto params = fog::parse_json(a.params, "--params");
+  if (!params) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", params.error().message.c_str()), 1;
+  options.params = std::move(*params);
+  const auto start = std::chrono::steady_clock::now();
+  auto bar = std::make_shared<ProgressBar>();
+  auto model = (*flow)(a.dataset, options, [bar](double f, const std::string& stage) { (*bar)(f, stage); });
+  std::fprintf(stderr, "\n");
+  if (!model) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", model.error().message.c_str()), 1;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto format = a.ascii ? fog::scenes::PlyFormat::kAscii : fog::scenes::PlyFormat::kBinaryLittleEndian;
+  if (auto st = fog::scenes::write_ply(a.out, *model, format); !st) {
+    return std::fprintf(stderr, "fogscreen reconstruct: %s\n", st.error().message.c_str()), 1;
+  }
+  std::printf("%s: %zu points, %zu triangles (flow %s, %.1f s)\n", a.out.c_str(), model->point_count(),
+              model->triangle_count(), a.flow.c_str(), seconds);
+  if (a.evaluate) {
+    auto ds = rc::load_acquisition(a.dataset);
+    if (!ds) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", ds.error().message.c_str()), 1;
+    if (!ds->ground_truth.geometry) {
+      return std::fprintf(stderr, "fogscreen reconstruct: %s: no ground-truth geometry to evaluate against\n",
+                          a.dataset.c_str()),
+             1;
+    }
+    const auto d = rc::stereo::distances_to_scene(*model, *ds->ground_truth.geometry);
+    std::printf("point-to-surface distance: mean %.4f m, median %.4f m, 95th %.4f m, %.1f %% within 5 cm (%zu points)\n",
+                d.mean_m, d.median_m, d.p95_m, 100 * d.within_5cm, d.count);
+  }
+  return 0;
+}
+
+}  // namespace
+
+FOG_COMMAND(reconstruct, "reconstruct", "Run a reconstruction flow on an acquisition data set -> PLY model",
+            [](CLI::App& sub) {
+              auto a = std::make_shared<ReconstructArgs>();
+              sub.add_option("dataset", a->dataset, "acquisition data set folder")->required()->check(CLI::ExistingDirectory);
+              sub.add_option("--flow", a->flow, "reconstruction flow (laser, stereo)")->capture_default_str();
+              sub.add_option("--out", a->out, "PLY file to write")->required();
+              sub.add_flag("--mesh", a->mesh, "also build a mesh where the flow can (laser)");
+              sub.add_option("--params", a->params, "flow parameters as a JSON object (docs/reconstruction.md)")
+                  ->capture_default_str();
+              sub.add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
+              sub.add_flag("--ascii", a->ascii, "write ASCII PLY instead of binary");
+              sub.add_flag("--evaluate", a->evaluate,
+                           "print point-to-surface distances against the ground-truth geometry (simulated runs)");
+              return [a] { return run_reconstruct(*a); };
+            });
