@@ -1,9 +1,9 @@
-# Localization part of the reconstruction tests (included from laser.cmake): NDT, the pose graph
-# and the CARMEN reader on synthetic input (unit), localization accuracy on the Radish logs of
+# Localization part of the reconstruction tests (included from laser.cmake): NDT and the pose graph
+# on synthetic input (unit; the CARMEN reader is core's, tested in tests/core), localization accuracy on the Radish logs of
 # ../shared/data/lms (integration: a prefix of each log; soak: the whole logs).
 fog_test(localization_unit_test
          SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ndt_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pose_graph_test.cpp
-                 ${CMAKE_CURRENT_SOURCE_DIR}/carmen_test.cpp
+                 ${CMAKE_CURRENT_SOURCE_DIR}/planar_scan_test.cpp
          LIBS fog::reconstruction LABELS unit TIMEOUT 120)
 fog_test(localization_logs_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/localization_logs_test.cpp
          LIBS fog::reconstruction LABELS integration TIMEOUT 600)

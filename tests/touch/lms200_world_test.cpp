@@ -5,7 +5,6 @@
 
 #include "fog/test/support.hpp"
 #include "fog/touch/lms200_emulator.hpp"
-#include "lms200/carmen.hpp"
 
 namespace fog::touch {
 namespace {
@@ -79,29 +78,6 @@ TEST(Lms200World, SimulatedRangesHitWallsAndFingers) {
   auto r100 = simulate_ranges(*w, 0.0, 100, 0.25);
   ASSERT_EQ(r100.size(), 401u);
   EXPECT_NEAR(r100[200], 2.0, 1e-5);                              // 40 + 200 * 0.25 = 90 deg
-}
-
-TEST(Lms200Carmen, ParsesFlaserLines) {
-  const std::string log =
-      "# comment\nODOM 0 0 0\nFLASER 4 1.5 2.0 81.9 0.5 0 0 0 0 0 0 1.0 host 1.0\nFLASER 2 1 2 0 0 0\n";
-  auto scans = detail::parse_carmen_flaser(log, "t.log");
-  ASSERT_TRUE(scans) << scans.error().message;
-  ASSERT_EQ(scans->size(), 2u);
-  EXPECT_FLOAT_EQ((*scans)[0].range_m[1], 2.0f);
-  EXPECT_FLOAT_EQ(detail::carmen_range_at((*scans)[0], 45.0), 2.0f);  // 4 readings: 45 deg steps
-  auto bad = detail::parse_carmen_flaser("FLASER 3 1 2\n", "t.log");
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("t.log:1"), std::string::npos);
-  EXPECT_FALSE(detail::parse_carmen_flaser("FLASER 2 1 x\n", "t.log"));
-  EXPECT_FALSE(detail::parse_carmen_flaser("ODOM 1 2 3\n", "t.log"));
-}
-
-TEST(Lms200Carmen, ReadsSharedLog) {
-  FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");
-  auto scans = detail::read_carmen_flaser(fog::test::shared_data_dir() / "lms/intel-corrected.log.gz");
-  ASSERT_TRUE(scans) << scans.error().message;
-  EXPECT_GT(scans->size(), 100u);
-  EXPECT_EQ((*scans)[0].range_m.size(), 180u);
 }
 
 }  // namespace

@@ -18,10 +18,10 @@
 #include <random>
 #include <thread>
 
+#include "fog/core/carmen.hpp"
 #include "fog/core/log.hpp"
 #include "fog/core/units.hpp"
 #include "fog/touch/lms200_protocol.hpp"
-#include "lms200/carmen.hpp"
 #include "lms200/termios2.hpp"
 
 namespace fog::touch {
@@ -68,7 +68,7 @@ std::vector<uint8_t> default_config_block(bool realtime_index, Units units) {
 struct Lms200Emulator::Impl {
   EmulatorWorld world;
   EmulatorOptions options;
-  std::vector<detail::CarmenScan> replay;
+  std::vector<CarmenScan> replay;
   std::string pty_path;  // what a driver opens
 
   // ---- shared with control calls (mutex) ----
@@ -265,7 +265,8 @@ struct Lms200Emulator::Impl {
       ranges = simulate_ranges(only_fingers, world_t, variant.fov_deg, res);
       const auto& rec = replay[replay_pos % replay.size()];
       for (size_t i = 0; i < ranges.size(); ++i) {
-        const float r = detail::carmen_range_at(rec, variant.start_deg() + static_cast<double>(i) * res);
+        // The emulator's 0 deg is the scanner's right; CARMEN's 0 is straight ahead.
+        const float r = carmen_range_at(rec, deg_to_rad(variant.start_deg() + static_cast<double>(i) * res - 90.0));
         if (r < world.max_range_m) ranges[i] = std::min(ranges[i], r);
       }
     } else {
@@ -587,7 +588,7 @@ Result<std::unique_ptr<Lms200Emulator>> Lms200Emulator::create(EmulatorWorld wor
                  std::to_string(world.resolution_deg) + " deg is not an LMS200 variant");
   }
   if (!world.replay_log.empty()) {
-    auto rec = detail::read_carmen_flaser(world.replay_log);
+    auto rec = read_carmen_log(world.replay_log);
     if (!rec) return rec.error();
     impl->replay = std::move(*rec);
   }

@@ -1,14 +1,15 @@
-#include "fog/reconstruction/carmen.hpp"
+#include "fog/core/carmen.hpp"
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <system_error>
 
 #include "fog/core/file.hpp"
 #include "fog/core/strings.hpp"
 #include "fog/core/units.hpp"
 
-namespace fog::reconstruction {
+namespace fog {
 namespace {
 
 constexpr int kMaxReadings = 10000;  // far above any LMS; guards the reserve() below
@@ -93,4 +94,11 @@ Result<std::vector<CarmenScan>> read_carmen_log(const std::filesystem::path& pat
   return parse_carmen_log(*text, path.string(), skipped);
 }
 
-}  // namespace fog::reconstruction
+float carmen_range_at(const CarmenScan& scan, double angle_rad) {
+  if (scan.range_m.empty() || !(scan.angle_step_rad > 0)) return std::numeric_limits<float>::infinity();
+  const double index = std::round((angle_rad - scan.start_angle_rad) / scan.angle_step_rad);
+  if (index < 0 || index >= static_cast<double>(scan.range_m.size())) return std::numeric_limits<float>::infinity();
+  return scan.range_m[static_cast<size_t>(index)];
+}
+
+}  // namespace fog

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include "fog/reconstruction/carmen.hpp"
-#include "fog/reconstruction/localization.hpp"
+#include "fog/core/carmen.hpp"
+#include "fog/core/units.hpp"
 #include "fog/test/support.hpp"
 
-namespace fog::reconstruction {
+namespace fog {
 namespace {
 
 std::string flaser(int n, double range, double x, double y, double theta, double stamp) {
@@ -89,18 +89,6 @@ TEST(CarmenTest, ReadsAFileWithCrLf) {
   EXPECT_EQ(log->size(), 1u);
 }
 
-TEST(CarmenTest, PlanarScansDropNoReturnsAndFarReadings) {
-  CarmenScan s;
-  s.range_m = {0.05f, 1.0f, 81.91f, 50.0f, 2.0f};
-  s.start_angle_rad = -M_PI / 2;
-  s.angle_step_rad = M_PI / 4;
-  std::vector<PlanarScan> p = planar_scans({s});
-  ASSERT_EQ(p.size(), 1u);
-  ASSERT_EQ(p[0].points.size(), 2u);  // 0.05 is the robot, 81.91 none, 50 beyond max_range_m
-  EXPECT_NEAR(p[0].points[0].x(), std::cos(-M_PI / 4), 1e-12);
-  EXPECT_NEAR(p[0].points[1].y(), 2.0, 1e-6);
-}
-
 struct RealLog {
   const char* file;
   size_t scans;
@@ -120,5 +108,16 @@ TEST(CarmenTest, ReadsTheRadishLogs) {
   }
 }
 
+TEST(CarmenTest, RangeAtAngleUsesTheScansOwnGeometry) {
+  // 4 readings over 180 deg: -90, -45, 0, 45 deg (the LMS200 emulator replays them this way).
+  auto log = parse_carmen_log("FLASER 4 1.5 2.0 81.9 0.5 0 0 0 0 0 0 1.0 host 1.0\n", "t.log");
+  ASSERT_TRUE(log) << log.error().message;
+  const auto& scan = (*log)[0];
+  EXPECT_FLOAT_EQ(carmen_range_at(scan, deg_to_rad(-90)), 1.5f);
+  EXPECT_FLOAT_EQ(carmen_range_at(scan, deg_to_rad(-44)), 2.0f);
+  EXPECT_FLOAT_EQ(carmen_range_at(scan, deg_to_rad(45)), 0.5f);
+  EXPECT_TRUE(std::isinf(carmen_range_at(scan, deg_to_rad(100))));
+}
+
 }  // namespace
-}  // namespace fog::reconstruction
+}  // namespace fog
