@@ -98,6 +98,10 @@ void run_renderer(benchmark::State& state, const std::string& key, const Rendere
   if (Status s = (*r)->set_scene(content); !s) return state.SkipWithError(s.error().message.c_str());
   (*r)->finish();
   const double upload_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // One untimed frame: llvmpipe compiles shaders and lays out buffers on the first draw.
+  (void)(*r)->render_view(view(Side::kFront), 0);
+  (void)(*r)->render_view(view(Side::kBack), 1);
+  (*r)->finish();
   (*r)->reset_stats();
   for (auto _ : state) {
     (void)(*r)->render_view(view(Side::kFront), 0);
@@ -175,8 +179,7 @@ void main() { frag_color = v_color; })";
   gl.UseProgram(program);
   const GLint loc = gl.GetUniformLocation(program, "mvp");
   gl.Enable(GL_DEPTH_TEST);
-  gl.Finish();
-  for (auto _ : state) {
+  auto frame = [&] {
     for (int i = 0; i < 2; ++i) {
       gl.BindFramebuffer(GL_FRAMEBUFFER, fbo[i]);
       gl.Viewport(0, 0, kW, kH);
@@ -190,7 +193,9 @@ void main() { frag_color = v_color; })";
       }
     }
     gl.Finish();
-  }
+  };
+  frame();  // untimed, as for the renderer: shader compilation and buffer layout on first draw
+  for (auto _ : state) frame();
   const double per_frame = m.is_mesh() ? double(m.triangle_count()) * 2 : double(m.point_count()) * 2;
   state.counters[m.is_mesh() ? "triangles_per_s" : "points_per_s"] =
       benchmark::Counter(per_frame * double(state.iterations()), benchmark::Counter::kIsRate);
