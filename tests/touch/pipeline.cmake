@@ -16,3 +16,8 @@ if(TARGET fogscreen)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touch_e2e_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
   set_tests_properties(touch.emulator_to_tuio PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
+
+# Recorded buildings (../shared/data/lms) as clutter: no touch without a finger, every finger found.
+fog_test(touch_real_clutter_test
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/touch_real_clutter_test.cpp
+  LIBS fog::touch LABELS unit TIMEOUT 120)
