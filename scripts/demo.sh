@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # The main job on a fresh machine: installs the missing Debian packages, builds the release tree
-# (both only when needed, so a second run is fast) and runs the demo exhibit on the bundled default
-# installation. Until the live runtime (`fogscreen run` / `fogscreen demo`) lands, the demo is:
-# `fogscreen info` on the bundled models, then off-screen renders of both projector outputs and of
-# what a viewer sees on each side, from a viewer in front of the film, one close to it off-centre,
-# and one behind it. Images go to ./fogscreen-demo/ (or the folder given as the first argument).
-# Works as root and as a user with sudo.
+# (both only when needed, so a second run is fast), prints `fogscreen info` of the bundled models
+# and runs the demo exhibit: `fogscreen demo` on the bundled default installation with an emulated
+# LMS200 (a scripted finger taps the fog, turns, pinches and turns the sculpture again from the
+# back) and a simulated viewer who walks up to the film, moves side to side, walks through it and
+# looks back. With a display it opens the preview window (Esc quits; arrows, +/-, R, H, Tab work);
+# without one it renders ~20 s off-screen into an MJPG video and PNG frames of both outputs in
+# ./fogscreen-demo/ (or the folder given as the first argument). Further arguments go to
+# `fogscreen demo` (e.g. --offscreen, --duration 30). Works as root and as a user with sudo.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="$(realpath -m "${1:-fogscreen-demo}")"
+shift || true
 "$root/scripts/setup.sh" release
 app="$root/build/release/viewer/app/fogscreen"
 content="$root/build/release/content/default"
@@ -16,13 +19,9 @@ content="$root/build/release/content/default"
 echo "== fogscreen info: the bundled models"
 "$app" info "$content/room.ply" "$content/sculpture.obj"
 
-mkdir -p "$out"
-# name : eye midpoint X,Y,Z in the screen frame S (metres; +z is the front side)
-for shot in "front-centre:0,0.1,2.2" "front-close-left:-0.6,0.2,0.8" "back-right:0.5,0.1,-1.8"; do
-  name="${shot%%:*}"
-  eye="${shot#*:}"
-  echo "== fogscreen render: viewer at $eye ($name)"
-  "$app" render --eye "$eye" --views --out "$out/$name"
-done
-echo "demo: wrote the projector outputs and both views of each viewer position to $out/"
-ls "$out"/*
+echo "== fogscreen demo: the bundled installation with an emulated scanner and viewer"
+"$app" demo --out "$out" "$@"
+if [ -d "$out" ]; then
+  echo "demo: files in $out/:"
+  ls "$out"
+fi

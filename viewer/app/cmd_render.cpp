@@ -8,19 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "app_support.hpp"
 #include "command.hpp"
 #include "fog/core/eye_path.hpp"
 #include "fog/core/log.hpp"
 #include "fog/scenes/installation.hpp"
-#include "fog/scenes/loaders.hpp"
 #include "fog/scenes/scene.hpp"
 #include "fog/viewer/gl_context.hpp"
 #include "fog/viewer/image.hpp"
 #include "fog/viewer/renderer.hpp"
 #include "fog/viewer/view_planner.hpp"
-#ifdef FOG_HAVE_RECONSTRUCTION
-#include "fog/reconstruction/flows.hpp"
-#endif
 
 namespace fs = std::filesystem;
 
@@ -37,33 +34,6 @@ struct RenderArgs {
   double fps = 30.0;
   size_t point_budget = viewer::RendererOptions{}.point_budget_per_view;
 };
-
-fs::path default_installation() {
-  for (const fs::path& dir : {fs::path(FOG_BUILD_CONTENT_DIR), fs::path(FOG_INSTALL_CONTENT_DIR)}) {
-    const fs::path candidate = dir / "default" / "installation.json";
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-  }
-  return {};
-}
-
-Result<scenes::Model> load_entry(const scenes::ModelEntry& entry) {
-  if (!entry.dataset.empty()) {
-#ifdef FOG_HAVE_RECONSTRUCTION
-    return reconstruction::build_model_cached(entry.dataset, entry.flow);
-#else
-    return Error(entry.dataset.string() + ": this build has no reconstruction library for data sets");
-#endif
-  }
-  scenes::LoadOptions options;
-  int last_tenth = -1;
-  options.progress = [&](double f) {
-    const int tenth = static_cast<int>(f * 10);
-    if (tenth != last_tenth) log().debug("loading {}: {}%", entry.path.string(), tenth * 10);
-    last_tenth = tenth;
-  };
-  return scenes::load_model(entry.path, options);
-}
 
 std::string frame_suffix(std::optional<size_t> frame) {
   if (!frame) return "";
@@ -152,7 +122,7 @@ int run_render(const RenderArgs& args) {
     return 1;
   }
 
-  auto content = viewer::load_scene_content(*scene, load_entry);
+  auto content = viewer::load_scene_content(*scene, load_model_entry);
   if (!content) {
     log().error("{}", content.error().message);
     return 1;

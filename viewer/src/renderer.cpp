@@ -123,7 +123,8 @@ struct Renderer::Impl {
   GlContext& context;
   const GlFunctions& gl;
   RendererOptions options;
-  Program points, mesh, compose;
+  Program points, mesh, compose, overlay;
+  GLuint overlay_texture = 0;  // draw_overlay's image, re-uploaded per call
   GLuint empty_vao = 0;
   std::vector<GpuModel> models;
   SceneContent scene;
@@ -141,7 +142,8 @@ struct Renderer::Impl {
     for (auto& t : targets) release_target(t);
     release_target(output_target);
     if (empty_vao) gl.DeleteVertexArrays(1, &empty_vao);
-    for (Program* p : {&points, &mesh, &compose}) {
+    if (overlay_texture) gl.DeleteTextures(1, &overlay_texture);
+    for (Program* p : {&points, &mesh, &compose, &overlay}) {
       if (p->id) gl.DeleteProgram(p->id);
     }
   }
@@ -156,6 +158,9 @@ struct Renderer::Impl {
     auto c = link(gl, shaders::kComposeVertex, shaders::kComposeFragment, "compose");
     if (!c) return c.error();
     compose = *c;
+    auto o = link(gl, shaders::kComposeVertex, shaders::kOverlayFragment, "overlay");
+    if (!o) return o.error();
+    overlay = *o;
     gl.GenVertexArrays(1, &empty_vao);
     return check("renderer initialisation");
   }
@@ -597,6 +602,64 @@ Status Renderer::set_scene(const SceneContent& content, const std::function<void
 }
 
 const SceneContent& Renderer::scene() const { return impl_->scene; }
+
+Status Renderer::set_model_transform(size_t model, const Eigen::Affine3d& model_to_screen) {
+  if (model >= impl_->models.size()) {
+    return Error("renderer: set_model_transform: no model " + std::to_string(model) + " (the scene has " +
+                 std::to_string(impl_->models.size()) + ")");
+  }
+  impl_->models[model].model_to_screen = model_to_screen;
+  impl_->scene.models[model].model_to_screen = model_to_screen;
+  return {};
+}
+
+Status Renderer::clear_default_framebuffer(std::array<double, 3> color) {
+  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
+  const auto& gl = impl_->gl;
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  const auto size = impl_->context.framebuffer_size_px();
+  gl.Viewport(0, 0, size[0], size[1]);
+  gl.ClearColor(float(color[0]), float(color[1]), float(color[2]), 1.0f);
+  gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  return impl_->check("clearing the window");
+}
+
+Status Renderer::draw_overlay(const Image& image, std::array<int, 4> viewport_px) {
+  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
+    return Error("renderer: draw_overlay: the image is empty or its size does not match its pixels");
+  }
+  auto& impl = *impl_;
+  const auto& gl = impl.gl;
+  if (!impl.overlay_texture) {
+    gl.GenTextures(1, &impl.overlay_texture);
+    gl.BindTexture(GL_TEXTURE_2D, impl.overlay_texture);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  }
+  gl.ActiveTexture(GL_TEXTURE0);
+  gl.BindTexture(GL_TEXTURE_2D, impl.overlay_texture);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  gl.Disable(GL_DEPTH_TEST);
+  gl.Enable(GL_BLEND);
+  gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  gl.Viewport(viewport_px[0], viewport_px[1], viewport_px[2], viewport_px[3]);
+  gl.UseProgram(impl.overlay.id);
+  gl.Uniform1i(impl.overlay.loc(gl, "overlay_image"), 0);
+  gl.Uniform4f(impl.overlay.loc(gl, "viewport"), float(viewport_px[0]), float(viewport_px[1]), float(viewport_px[2]),
+               float(viewport_px[3]));
+  gl.BindVertexArray(impl.empty_vao);
+  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  gl.BindVertexArray(0);
+  gl.Disable(GL_BLEND);
+  gl.Enable(GL_DEPTH_TEST);
+  return impl.check("drawing an overlay");
+}
 
 Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) { return impl_->render(view, slot); }
 

@@ -115,4 +115,16 @@ void main() {
 }
 )";
 
+// An RGBA image (HUD text, labels) drawn over a window's framebuffer inside a viewport, 1:1 and
+// alpha-blended; the same full-screen triangle as the compose pass.
+inline constexpr const char* kOverlayFragment = R"(#version 330 core
+uniform sampler2D overlay_image;
+uniform vec4 viewport;
+out vec4 frag_color;
+void main() {
+  vec2 local = (gl_FragCoord.xy - viewport.xy) / viewport.zw;
+  frag_color = texture(overlay_image, vec2(local.x, 1.0 - local.y));
+}
+)";
+
 }  // namespace fog::viewer::shaders

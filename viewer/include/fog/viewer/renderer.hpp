@@ -94,6 +94,9 @@ class Renderer {
   // `progress` (0..1, calling thread). An error names the model; nothing is half-replaced.
   Status set_scene(const SceneContent& content, const std::function<void(double)>& progress = {});
   const SceneContent& scene() const;
+  // Moves model `model` (index into the scene's models) for the following renders without
+  // uploading anything (interaction); an index out of range is an error.
+  Status set_model_transform(size_t model, const Eigen::Affine3d& model_to_screen);
 
   // Renders `view` into target `slot` (0..7; one per view in flight per frame). Stereo modes:
   // side-by-side/top-bottom pack both eyes, anaglyph masks red/cyan, quad-buffer renders both eyes
@@ -107,6 +110,13 @@ class Renderer {
   // Draws the output into the current context's default framebuffer inside `viewport_px`
   // (x, y from the bottom-left, width, height; the aspect is the caller's business). Windows only.
   Status compose_output(ViewHandle view, const scenes::OutputConfig& output, std::array<int, 4> viewport_px);
+
+  // Clears the whole window (colour and depth). Windows only.
+  Status clear_default_framebuffer(std::array<double, 3> color = {0, 0, 0});
+  // Draws `image` (RGBA8, row 0 = top; alpha-blended, nearest sampling) into the window's default
+  // framebuffer inside `viewport_px` (x, y from the bottom-left, width, height): HUD text and
+  // labels. The image is uploaded on every call, so keep it small. Windows only.
+  Status draw_overlay(const Image& image, std::array<int, 4> viewport_px);
 
   // Reads back a rectangle (x, y from the bottom-left, width, height) of the window's back buffer
   // (screenshots, window tests). Windows only.
