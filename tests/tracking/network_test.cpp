@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <mutex>
 
+#include "sample_collector.hpp"
 #include "fog/tracking/opentrack.hpp"
 #include "fog/tracking/vrpn.hpp"
 
@@ -13,30 +14,7 @@ namespace {
 
 constexpr double kWaitS = 20;  // generous: the CI machine is a loaded 2-core box
 
-class Collector {
- public:
-  SampleCallback callback() {
-    return [this](const HeadSample& s) {
-      std::lock_guard lock(m_);
-      samples_.push_back(s);
-      cv_.notify_all();
-    };
-  }
-  std::vector<HeadSample> wait_for(size_t n) {
-    std::unique_lock lock(m_);
-    cv_.wait_for(lock, std::chrono::duration<double>(kWaitS), [&] { return samples_.size() >= n; });
-    return samples_;
-  }
-  size_t size() {
-    std::lock_guard lock(m_);
-    return samples_.size();
-  }
-
- private:
-  std::mutex m_;
-  std::condition_variable cv_;
-  std::vector<HeadSample> samples_;
-};
+using test::Collector;
 
 template <class Pred>
 bool eventually(Pred pred) {

@@ -5,32 +5,14 @@
 #include <mutex>
 
 #include "fog/test/support.hpp"
+#include "sample_collector.hpp"
 #include "fog/tracking/head_filter.hpp"
 #include "fog/tracking/simulated.hpp"
 
 namespace fog::tracking {
 namespace {
 
-class Collector {
- public:
-  SampleCallback callback() {
-    return [this](const HeadSample& s) {
-      std::lock_guard lock(m_);
-      samples_.push_back(s);
-      cv_.notify_all();
-    };
-  }
-  std::vector<HeadSample> wait_for(size_t n, double timeout_s = 30) {
-    std::unique_lock lock(m_);
-    cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return samples_.size() >= n; });
-    return samples_;
-  }
-
- private:
-  std::mutex m_;
-  std::condition_variable cv_;
-  std::vector<HeadSample> samples_;
-};
+using test::Collector;
 
 HeadRecording odd_recording() {
   HeadRecording rec;
