@@ -60,17 +60,17 @@ void check_log(const LogCase& c) {
   EXPECT_LT(e.rpe_5m_rms_rad, b.rpe_5m_rad);
 }
 
-// Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad)}, measured (RelWithDebInfo, this commit) x ~1.3.
-// They are poor: the tracker loses these logs (scans ~1 m and up to 80 deg apart, 180 beams), see
-// docs/reconstruction.md "Not yet"; the bounds guard against it getting worse, and the figures
-// are printed so that an improvement shows.
-// Measured prefix (150 scans): intel 15.1 m, 0.93 m / 0.26 rad, 2.73 m / 0.56 rad;
-//   aces 16.1 m, 0.89 m / 0.64 rad, 3.39 m / 1.13 rad; csail 11.7 m, 1.09 m / 0.79 rad, 3.59 m / 1.29 rad.
-// Measured whole logs: intel 15.4 m, 0.93 m / 0.67 rad, 2.90 m / 1.19 rad;
-//   aces 24.8 m, 0.86 m / 0.51 rad, 3.28 m / 0.85 rad; csail 19.0 m, 0.91 m / 0.80 rad, 3.33 m / 1.30 rad.
-const LogCase kIntel{"intel-corrected.log.gz", 150, {20, 1.2, 0.4, 3.6, 0.75}, {20, 1.2, 0.9, 3.8, 1.55}};
-const LogCase kAces{"aces-corrected.log.gz", 150, {21, 1.2, 0.85, 4.4, 1.5}, {32, 1.2, 0.7, 4.3, 1.1}};
-const LogCase kCsail{"csail-corrected.log.gz", 150, {15, 1.4, 1.05, 4.7, 1.7}, {25, 1.2, 1.05, 4.4, 1.7}};
+// Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad)}, measured (RelWithDebInfo, correlative
+// tracker) with margin. The prefixes localise to about 0.1-0.2 m; of the whole logs only aces stays
+// that good: intel breaks once (a 90 deg heading alias, ATE 1.9 m) and csail loses its heading in a
+// turn into a new area (ATE 12 m); see docs/reconstruction.md "Not yet". The figures are printed.
+// Measured prefix (150 scans): intel 0.086 m, 0.084 m / 0.53 deg, 0.088 m / 0.47 deg;
+//   aces 0.194 m, 0.048 m / 0.50 deg, 0.058 m / 0.73 deg; csail 0.136 m, 0.061 m / 1.39 deg, 0.128 m / 1.66 deg.
+// Measured whole logs: intel 1.86 m, 0.167 m / 1.84 deg, 0.518 m / 3.28 deg;
+//   aces 0.144 m, 0.062 m / 0.48 deg, 0.087 m / 0.61 deg; csail 11.9 m, 0.104 m / 4.88 deg, 0.286 m / 10.6 deg.
+const LogCase kIntel{"intel-corrected.log.gz", 150, {0.25, 0.2, 0.02, 0.25, 0.02}, {2.5, 0.25, 0.045, 0.7, 0.08}};
+const LogCase kAces{"aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03}, {0.3, 0.1, 0.015, 0.15, 0.02}};
+const LogCase kCsail{"csail-corrected.log.gz", 150, {0.4, 0.15, 0.04, 0.3, 0.05}, {16, 0.15, 0.12, 0.4, 0.25}};
 
 TEST(LocalizationLogsTest, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");

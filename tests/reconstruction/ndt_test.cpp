@@ -1,5 +1,7 @@
 // NDT scan matching on synthetic scans with a known transform: scans ray-cast in a small 2D
 // room from two poses, so the two scans sample the walls at different points (as real ones do).
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -149,6 +151,67 @@ TEST(NdtTest, SearchFindsAnyHeading) {
               1e3 * angle_error(found.pose, truth));
   EXPECT_LT(translation_error(found.pose, truth), 0.01);
   EXPECT_LT(angle_error(found.pose, truth), 0.005);
+}
+
+// The correlative search is exhaustive: its result is the window's maximum on the pose lattice
+// (translation steps of a cell, angle steps of 0.5 deg), found by branch and bound.
+TEST(CorrelativeTest, SearchFindsTheWindowMaximum) {
+  const auto walls = room();
+  const std::vector<Vec2> reference = raycast(walls, kReferencePose, 0.005, 3);
+  const Pose2 truth{1.1, -0.6, 1.2};  // 1.25 m and 69 deg away: far outside NDT's basin
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(truth), 0.005, 4);
+  CorrelativeOptions o;  // no prior
+  const CorrelativeGrid grid(reference, o);
+  const CorrelativeWindow window{2.0, M_PI / 2};
+  const auto start = std::chrono::steady_clock::now();
+  const CorrelativeMatch found = grid.search(scan, Pose2{}, window);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("correlative search +-2 m, +-90 deg: %.1f mm / %.2f deg off, score %.3f, %zu poses scored, %.1f ms\n",
+              1e3 * translation_error(found.pose, truth), angle_error(found.pose, truth) * 180 / M_PI, found.score,
+              found.evaluated, ms);
+  EXPECT_LT(translation_error(found.pose, truth), 0.08);
+  EXPECT_LT(angle_error(found.pose, truth), 0.02);
+  EXPECT_NEAR(grid.score(scan, found.pose), found.score, 1e-9);
+  // No lattice pose of a sparser exhaustive sweep scores higher.
+  double best = 0;
+  for (int a = -180; a <= 180; a += 6) {
+    for (int ix = -40; ix <= 40; ix += 2) {
+      for (int iy = -40; iy <= 40; iy += 2) {
+        best = std::max(best, grid.score(scan, Pose2{ix * o.resolution_m, iy * o.resolution_m, a * o.angle_step_rad}));
+      }
+    }
+  }
+  EXPECT_LE(best, found.score + 1e-9);
+}
+
+// The motion prior settles near-ties toward the predicted pose, and the lateral term penalises
+// sideways motion relative to `from`.
+TEST(CorrelativeTest, PriorPrefersThePrediction) {
+  // A long featureless corridor (walls y = +-1): every shift along x scores the same.
+  std::vector<Vec2> reference, scan;
+  for (double x = -10; x <= 10; x += 0.05) {
+    reference.emplace_back(x, 1.0);
+    reference.emplace_back(x, -1.0);
+  }
+  for (double x = -5; x <= 5; x += 0.1) {
+    scan.emplace_back(x, 1.0);
+    scan.emplace_back(x, -1.0);
+  }
+  CorrelativeOptions o;
+  o.prior_weight = 0.05;
+  const CorrelativeGrid grid(reference, o);
+  const Pose2 predicted{0.75, 0.0, 0.0};
+  const CorrelativeMatch m = grid.search(scan, predicted, CorrelativeWindow{1.0, 0.2});
+  EXPECT_LT(translation_error(m.pose, predicted), 0.051);
+  EXPECT_LT(angle_error(m.pose, predicted), 0.01);
+  // The same with a pose to move from that is turned by 90 deg: forward is now +y, so the
+  // prediction's x offset is sideways and the lateral term pulls toward x = 0.
+  o.lateral_sigma_m = 0.3;
+  const CorrelativeGrid lateral(reference, o);
+  const Pose2 from{0, 0, M_PI / 2};
+  const CorrelativeMatch l = lateral.search(scan, predicted, CorrelativeWindow{1.0, 0.2}, &from);
+  EXPECT_LT(std::abs(l.pose.x), 0.6);
+  EXPECT_LT(std::abs(l.pose.y), 0.051);
 }
 
 TEST(NdtTest, AnalyticDerivativesMatchFiniteDifferences) {

@@ -1,4 +1,4 @@
-// `fogscreen localize LOG --out FILE`: 2D localization without odometry (NDT scan matching, a
+// `fogscreen localize LOG --out FILE`: 2D localization without odometry (correlative + NDT scan matching, a
 // pose graph with loop closures, every scan against the final map) of a CARMEN log or of the L1
 // scans of an acquisition data set; writes "timestamp x y theta" per scan. With --evaluate the
 // result is scored against the poses the log carries (or the data set's ground truth).

@@ -1,4 +1,5 @@
-// Mapping and localization (source paper, section 5): scan-to-local-map NDT odometry builds a
+// Mapping and localization (source paper, section 5): scan-to-local-map odometry (a correlative
+// search with a motion prior, refined by NDT) builds a
 // chain of key scans, loop closures match a key scan against earlier nearby ones, the pose graph is
 // optimised over all poses at once, and a last pass localises every scan against the whole map.
 #include <algorithm>
@@ -15,9 +16,6 @@ constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not truste
 constexpr int kLoopNeighbourhood = 2;        // a loop candidate's map: its node +- this many
 constexpr int kGraphIterations = 10;
 constexpr double kLoopOutlierSigma = 10.0;   // a closure this many sigma off after optimising is false
-constexpr double kGoodTrackingScore = 0.3;   // below this per-point score a wider search runs
-constexpr double kGoodTrackingOverlap = 0.7;
-const SearchWindow kTrackWindow{1.2, 0.3, 3.14159265358979323846, 0.0873};  // any heading, 5 deg
 const SearchWindow kLoopWindow{2.0, 0.4, 0.35, 0.0873};
 
 Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse().compose(b); }
@@ -54,10 +52,24 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     return pts;
   };
 
+  auto local_segments = [&](int first_node, int last_node) {
+    std::vector<std::pair<Vec2, Vec2>> segs;
+    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(graph.nodes.size()); ++k) {
+      const auto& pts = scans[key_scan[static_cast<size_t>(k)]].points;
+      const Pose2& at = graph.nodes[static_cast<size_t>(k)];
+      for (size_t j = 1; j < pts.size(); ++j) {
+        const double gap = (pts[j] - pts[j - 1]).norm();
+        const double range = std::min(pts[j].norm(), pts[j - 1].norm());
+        if (gap <= o.link_max_m && gap <= o.link_gap_ratio * range) segs.emplace_back(at.apply(pts[j - 1]), at.apply(pts[j]));
+      }
+    }
+    return segs;
+  };
   graph.nodes.push_back(Pose2{});
   key_scan.push_back(0);
   anchor[0] = 0;
   std::unique_ptr<NdtPyramid> tracker;
+  std::unique_ptr<CorrelativeGrid> correlative;
   bool tracker_stale = true;
   Pose2 velocity;  // motion between the last two scans: the prior for the next one
   size_t loop_edges_pending = 0;
@@ -66,24 +78,36 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   for (size_t i = 1; i < total; ++i) {
     const int last_node = static_cast<int>(graph.nodes.size()) - 1;
     if (tracker_stale) {
-      tracker = std::make_unique<NdtPyramid>(local_map(last_node - o.local_map_keyframes + 1, last_node), ndt);
+      auto pts = local_map(last_node - o.local_map_keyframes + 1, last_node);
+      tracker = std::make_unique<NdtPyramid>(pts, ndt);
+      correlative = std::make_unique<CorrelativeGrid>(pts, o.correlative, local_segments(last_node - o.local_map_keyframes + 1, last_node));
       tracker_stale = false;
     }
     Pose2 previous = world_of(i - 1);
     Pose2 guess = previous.compose(velocity);
     Pose2 pose = guess;
     if (!scans[i].points.empty()) {
-      // Constant velocity first, standing still second, a wide search when neither fits.
-      NdtMatch m = tracker->match(scans[i].points, guess);
-      if (m.score_per_point < kGoodTrackingScore || m.overlap < kGoodTrackingOverlap) {
-        NdtMatch still = tracker->match(scans[i].points, previous);
-        if (still.score > m.score) m = still;
+      const auto& pts = scans[i].points;
+      // The correlative maximum around the constant-velocity prediction (small window first
+      // while the motion is slow), then NDT on the finest grid for sub-cell accuracy.
+      const bool slow = std::hypot(velocity.x, velocity.y) < o.slow_motion_m && std::abs(velocity.theta) < o.slow_motion_rad;
+      CorrelativeMatch c;
+      bool found = false;
+      if (slow) {
+        c = correlative->search(pts, guess, o.slow_window, &previous);
+        found = c.score >= o.slow_min_score;
       }
-      if (m.score_per_point < kGoodTrackingScore || m.overlap < kGoodTrackingOverlap) {
-        NdtMatch wide = tracker->search(scans[i].points, previous, kTrackWindow);
-        if (wide.score > m.score) m = wide;
+      if (!found) {
+        CorrelativeMatch wide = correlative->search(pts, guess, o.track_window, &previous);
+        if (!slow || wide.objective > c.objective) c = wide;
       }
-      if (m.overlap >= kMinTrackingOverlap) pose = m.pose;
+      pose = c.pose;
+      const size_t finest = tracker->levels().empty() ? 0 : tracker->levels().size() - 1;
+      NdtMatch m = tracker->match(pts, c.pose, finest);
+      if (m.overlap >= kMinTrackingOverlap && std::hypot(m.pose.x - c.pose.x, m.pose.y - c.pose.y) <= o.ndt_max_shift_m &&
+          std::abs(wrap_angle(m.pose.theta - c.pose.theta)) <= o.ndt_max_shift_rad) {
+        pose = m.pose;
+      }
     }
     velocity = between(previous, pose);
     anchor[i] = last_node;

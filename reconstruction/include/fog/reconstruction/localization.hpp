@@ -1,9 +1,11 @@
-// 2D localization without odometry (source paper, section 5): scan matching with the Normal
+// 2D localization without odometry (source paper, section 5): correlative scan matching (Olson) with a
+// motion prior refined by the Normal
 // Distributions Transform (Biber and Strasser), a pose graph of pairwise registrations optimised
 // over all poses at once with loop closures, then every scan localised against the finished map.
 #pragma once
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "fog/core/geometry.hpp"
@@ -90,6 +92,65 @@ class NdtPyramid {
   std::vector<NdtGrid> levels_;
 };
 
+// Correlative scan matching (Olson, ICRA 2009): the reference becomes a likelihood field (each
+// cell: the largest exp(-d^2 / 2 sigma^2) over the reference points, d their distance to the cell
+// centre); a pose scores the mean field value at the transformed scan points (0..1). search()
+// finds the best pose of a window exhaustively (every angle step, every cell of translation) by
+// branch and bound over a max-pooled grid: the result is the window's global maximum, not a local
+// one, so it cannot slide down a corridor toward less travel as Newton on NDT does.
+struct CorrelativeOptions {
+  double resolution_m = 0.05;   // likelihood-field cell = translation step
+  double sigma_m = 0.1;         // blur of the field
+  double angle_step_rad = 0.00872664626;  // 0.5 deg
+  int coarse_cells = 8;         // branch-and-bound block: coarse_cells^2 fine offsets
+  size_t max_points = 180;      // the scan is thinned evenly to at most this many points
+  double max_range_m = 30.0;    // scan points farther from the scanner are not scored
+  // Motion prior: score - prior_weight x (|dt|^2 / prior_sigma_m^2 + dtheta^2 / prior_sigma_rad^2) / 2
+  // for the offset (dt, dtheta) from the window's centre (the predicted pose).
+  double prior_weight = 0.0;
+  double prior_sigma_m = 1.0;
+  double prior_sigma_rad = 1.0;
+  // and - prior_weight x lateral^2 / (2 lateral_sigma_m^2), lateral = the sideways displacement in
+  // the frame of search()'s `from` pose (a wheeled robot does not move sideways; 0 = off).
+  double lateral_sigma_m = 0.0;
+};
+
+struct CorrelativeWindow {
+  double half_width_m = 2.0;        // +- in x and y around the centre
+  double half_angle_rad = 1.5707963267948966;  // +- in theta (90 deg)
+};
+
+struct CorrelativeMatch {
+  Pose2 pose;
+  double score = 0;       // mean field value at the thinned scan points (without the prior)
+  double objective = 0;   // score minus the prior penalty: what the search maximised
+  size_t evaluated = 0;   // poses scored (coarse bounds and fine poses)
+};
+
+// Immutable after construction; thread-safe.
+class CorrelativeGrid {
+ public:
+  // `segments` (optional): wall pieces between neighbouring returns of the reference scans, drawn
+  // into the field as lines. Points alone leave gaps along walls seen at a grazing angle, and a scan
+  // then scores highest where its beams fall where the reference's beams fell: at the reference's
+  // own pose (a bias toward no travel in corridors).
+  CorrelativeGrid(const std::vector<Vec2>& reference, const CorrelativeOptions& options = {},
+                  const std::vector<std::pair<Vec2, Vec2>>& segments = {});
+  ~CorrelativeGrid();
+  CorrelativeGrid(CorrelativeGrid&&) noexcept;
+  CorrelativeGrid& operator=(CorrelativeGrid&&) noexcept;
+  // Mean field value of the (thinned) scan at `pose`.
+  double score(const std::vector<Vec2>& scan, const Pose2& pose) const;
+  // The window's best pose (to a resolution step and an angle step), branch and bound.
+  // `from` (optional): the pose the motion starts at, for the lateral prior.
+  CorrelativeMatch search(const std::vector<Vec2>& scan, const Pose2& center, const CorrelativeWindow& window,
+                          const Pose2* from = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // Coarse to fine over options.cell_sizes_m: the pose of `scan` in the frame of `reference`.
 NdtMatch ndt_match(const std::vector<Vec2>& reference, const std::vector<Vec2>& scan, const Pose2& initial,
                    const NdtOptions& options = {});
@@ -101,6 +162,26 @@ struct LocalizationOptions {
   double keyframe_distance_m = 0.4;     // a scan becomes a graph node after this much travel
   double keyframe_angle_rad = 0.35;     // or this much turning (20 deg)
   int local_map_keyframes = 8;          // scan-to-map odometry against the last N nodes
+  // Tracking: a correlative search (global maximum of the window, with a constant-velocity motion
+  // prior) around the constant-velocity prediction, then NDT from there on the finest grid; the NDT
+  // pose is kept only when it stays within ndt_max_shift of the correlative one (NDT slides along
+  // corridors, the correlative maximum does not).
+  // The prior of the correlative search (weight 0.05; sigma 1 m, 1.5 rad, lateral 0.3 m): enough
+  // to settle near-ties (corridors, symmetric rooms), too weak to override a clear match.
+  CorrelativeOptions correlative{0.05, 0.1, 0.00872664626, 8, 180, 30.0, 0.05, 1.0, 1.5, 0.3};
+  CorrelativeWindow track_window{2.0, 2.0943951023931953};  // +-2 m, +-120 deg
+  // When the predicted motion is below this (dense logs), a small window first, the wide one only
+  // when its best score is under slow_min_score.
+  double slow_motion_m = 0.1;
+  double slow_motion_rad = 0.05;
+  CorrelativeWindow slow_window{0.3, 0.2};
+  double slow_min_score = 0.5;
+  // Neighbouring returns of a key scan closer than link_gap_ratio x range (and link_max_m) are
+  // joined into wall segments in the correlative field.
+  double link_gap_ratio = 0.1;
+  double link_max_m = 1.5;
+  double ndt_max_shift_m = 0.1;
+  double ndt_max_shift_rad = 0.03;
   double loop_radius_m = 5.0;           // loop candidates: earlier nodes within this distance
   int loop_min_separation = 25;         // and at least this many nodes back
   int loop_candidates = 2;              // closest candidates tried per new node

@@ -1,0 +1,258 @@
+// Correlative scan matching after Olson ("Real-time correlative scan matching", ICRA 2009): a
+// likelihood field of the reference, an exhaustive search of a pose window made fast by branch and
+// bound over a max-pooled copy of the field (each pooled cell holds the largest field value of the
+// block of translations it stands for, so a block's pooled score bounds every pose inside it).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fog/reconstruction/localization.hpp"
+
+namespace fog::reconstruction {
+
+struct CorrelativeGrid::Impl {
+  CorrelativeOptions o;
+  double origin_x = 0, origin_y = 0;  // corner of cell (0, 0)
+  double inv_res = 1;
+  int nx = 0, ny = 0;
+  std::vector<float> field;   // nx x ny
+  int k = 1;                  // pooling block
+  int px = 0, py = 0;         // pooled dims: (nx + k - 1) x (ny + k - 1); pooled cell p = cell c + k - 1
+  std::vector<float> pooled;  // max of field over cells [c, c + k - 1] in x and y
+
+  float at(int x, int y) const {
+    if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) || static_cast<unsigned>(y) >= static_cast<unsigned>(ny))
+      return 0.f;
+    return field[static_cast<size_t>(y) * static_cast<size_t>(nx) + static_cast<size_t>(x)];
+  }
+  float pooled_at(int x, int y) const {  // x, y: fine cell of the block's low corner
+    x += k - 1;
+    y += k - 1;
+    if (static_cast<unsigned>(x) >= static_cast<unsigned>(px) || static_cast<unsigned>(y) >= static_cast<unsigned>(py))
+      return 0.f;
+    return pooled[static_cast<size_t>(y) * static_cast<size_t>(px) + static_cast<size_t>(x)];
+  }
+  std::vector<Vec2> thin(const std::vector<Vec2>& scan) const {
+    std::vector<Vec2> near;
+    near.reserve(scan.size());
+    const double r2 = o.max_range_m * o.max_range_m;
+    for (const auto& p : scan) {
+      if (p.squaredNorm() <= r2) near.push_back(p);
+    }
+    if (o.max_points == 0 || near.size() <= o.max_points) return near;
+    std::vector<Vec2> out;
+    out.reserve(o.max_points);
+    const double stride = static_cast<double>(near.size()) / static_cast<double>(o.max_points);
+    for (size_t i = 0; i < o.max_points; ++i) out.push_back(near[static_cast<size_t>(static_cast<double>(i) * stride)]);
+    return out;
+  }
+};
+
+CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const CorrelativeOptions& options,
+                                 const std::vector<std::pair<Vec2, Vec2>>& segments)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& g = *impl_;
+  g.o = options;
+  const double res = options.resolution_m;
+  g.inv_res = 1.0 / res;
+  g.k = std::max(1, options.coarse_cells);
+  if (reference.empty()) return;
+  double min_x = std::numeric_limits<double>::max(), min_y = min_x;
+  double max_x = std::numeric_limits<double>::lowest(), max_y = max_x;
+  for (const auto& p : reference) {
+    min_x = std::min(min_x, p.x());
+    min_y = std::min(min_y, p.y());
+    max_x = std::max(max_x, p.x());
+    max_y = std::max(max_y, p.y());
+  }
+  const double reach = 3.0 * options.sigma_m;  // the kernel is cut off here
+  const int rc = static_cast<int>(std::ceil(reach * g.inv_res));
+  g.origin_x = min_x - (rc + 1) * res;
+  g.origin_y = min_y - (rc + 1) * res;
+  g.nx = static_cast<int>(std::ceil((max_x - g.origin_x) * g.inv_res)) + rc + 2;
+  g.ny = static_cast<int>(std::ceil((max_y - g.origin_y) * g.inv_res)) + rc + 2;
+  g.field.assign(static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny), 0.f);
+  const double inv_2s2 = 1.0 / (2.0 * options.sigma_m * options.sigma_m);
+  for (const auto& p : reference) {
+    const double fx = (p.x() - g.origin_x) * g.inv_res, fy = (p.y() - g.origin_y) * g.inv_res;
+    const int cx = static_cast<int>(std::floor(fx)), cy = static_cast<int>(std::floor(fy));
+    for (int y = std::max(0, cy - rc); y <= std::min(g.ny - 1, cy + rc); ++y) {
+      const double dy = (y + 0.5 - fy) * res;
+      for (int x = std::max(0, cx - rc); x <= std::min(g.nx - 1, cx + rc); ++x) {
+        const double dx = (x + 0.5 - fx) * res;
+        const float v = static_cast<float>(std::exp(-(dx * dx + dy * dy) * inv_2s2));
+        float& f = g.field[static_cast<size_t>(y) * static_cast<size_t>(g.nx) + static_cast<size_t>(x)];
+        f = std::max(f, v);
+      }
+    }
+  }
+  for (const auto& [a, b] : segments) {
+    const Vec2 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double fx0 = (std::min(a.x(), b.x()) - g.origin_x) * g.inv_res, fx1 = (std::max(a.x(), b.x()) - g.origin_x) * g.inv_res;
+    const double fy0 = (std::min(a.y(), b.y()) - g.origin_y) * g.inv_res, fy1 = (std::max(a.y(), b.y()) - g.origin_y) * g.inv_res;
+    const int x0 = std::max(0, static_cast<int>(std::floor(fx0)) - rc), x1 = std::min(g.nx - 1, static_cast<int>(std::floor(fx1)) + rc);
+    const int y0 = std::max(0, static_cast<int>(std::floor(fy0)) - rc), y1 = std::min(g.ny - 1, static_cast<int>(std::floor(fy1)) + rc);
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2 c(g.origin_x + (x + 0.5) * res, g.origin_y + (y + 0.5) * res);
+        const double t = len2 > 0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+        const double d2 = (c - (a + t * ab)).squaredNorm();
+        if (d2 > reach * reach) continue;
+        const float v = static_cast<float>(std::exp(-d2 * inv_2s2));
+        float& f = g.field[static_cast<size_t>(y) * static_cast<size_t>(g.nx) + static_cast<size_t>(x)];
+        f = std::max(f, v);
+      }
+    }
+  }
+  // Pooled: separable running maximum over k cells, first along x, then along y.
+  g.px = g.nx + g.k - 1;
+  g.py = g.ny + g.k - 1;
+  std::vector<float> rows(static_cast<size_t>(g.px) * static_cast<size_t>(g.ny), 0.f);
+  for (int y = 0; y < g.ny; ++y) {
+    for (int p = 0; p < g.px; ++p) {
+      const int c0 = p - (g.k - 1);
+      float m = 0.f;
+      for (int x = std::max(0, c0); x <= std::min(g.nx - 1, c0 + g.k - 1); ++x) m = std::max(m, g.at(x, y));
+      rows[static_cast<size_t>(y) * static_cast<size_t>(g.px) + static_cast<size_t>(p)] = m;
+    }
+  }
+  g.pooled.assign(static_cast<size_t>(g.px) * static_cast<size_t>(g.py), 0.f);
+  for (int q = 0; q < g.py; ++q) {
+    const int c0 = q - (g.k - 1);
+    for (int p = 0; p < g.px; ++p) {
+      float m = 0.f;
+      for (int y = std::max(0, c0); y <= std::min(g.ny - 1, c0 + g.k - 1); ++y) {
+        m = std::max(m, rows[static_cast<size_t>(y) * static_cast<size_t>(g.px) + static_cast<size_t>(p)]);
+      }
+      g.pooled[static_cast<size_t>(q) * static_cast<size_t>(g.px) + static_cast<size_t>(p)] = m;
+    }
+  }
+}
+
+CorrelativeGrid::~CorrelativeGrid() = default;
+CorrelativeGrid::CorrelativeGrid(CorrelativeGrid&&) noexcept = default;
+CorrelativeGrid& CorrelativeGrid::operator=(CorrelativeGrid&&) noexcept = default;
+
+double CorrelativeGrid::score(const std::vector<Vec2>& scan, const Pose2& pose) const {
+  const Impl& g = *impl_;
+  const std::vector<Vec2> pts = g.thin(scan);
+  if (pts.empty() || g.field.empty()) return 0;
+  double sum = 0;
+  for (const auto& p : pts) {
+    const Vec2 q = pose.apply(p);
+    sum += g.at(static_cast<int>(std::floor((q.x() - g.origin_x) * g.inv_res)),
+                static_cast<int>(std::floor((q.y() - g.origin_y) * g.inv_res)));
+  }
+  return sum / static_cast<double>(pts.size());
+}
+
+CorrelativeMatch CorrelativeGrid::search(const std::vector<Vec2>& scan, const Pose2& center,
+                                         const CorrelativeWindow& w, const Pose2* from) const {
+  const Impl& g = *impl_;
+  CorrelativeMatch out;
+  out.pose = center;
+  const std::vector<Vec2> pts = g.thin(scan);
+  if (pts.empty() || g.field.empty()) return out;
+  const double res = g.o.resolution_m;
+  const int half = std::max(0, static_cast<int>(std::round(w.half_width_m * g.inv_res)));
+  const double astep = g.o.angle_step_rad;
+  int nr = astep > 0 ? static_cast<int>(std::round(w.half_angle_rad / astep)) : 0;
+  // A full circle of headings must not visit +-pi twice.
+  const int nr_high = (astep > 0 && (2 * nr + 1) * astep > 2 * M_PI + 1e-9) ? nr - 1 : nr;
+  const size_t n = pts.size();
+  const double inv_n = 1.0 / static_cast<double>(n);
+  const double wt = g.o.prior_weight / (2.0 * g.o.prior_sigma_m * g.o.prior_sigma_m);
+  const double wr = g.o.prior_weight / (2.0 * g.o.prior_sigma_rad * g.o.prior_sigma_rad);
+
+  // Lateral displacement (in `from`'s frame) at offset (ox, oy) cells: l0 + lx ox + ly oy.
+  const bool lateral = from && g.o.lateral_sigma_m > 0;
+  const double wl = lateral ? g.o.prior_weight / (2.0 * g.o.lateral_sigma_m * g.o.lateral_sigma_m) : 0.0;
+  double l0 = 0, lx = 0, ly = 0;
+  if (lateral) {
+    const double sf = std::sin(from->theta), cf = std::cos(from->theta);
+    l0 = -sf * (center.x - from->x) + cf * (center.y - from->y);
+    lx = -sf * res;
+    ly = cf * res;
+  }
+  // Smallest |lateral| over a block of offsets (linear in the offsets: the box's corners bound it).
+  auto lateral_bound = [&](int x0, int x1, int y0, int y1) {
+    if (!lateral) return 0.0;
+    const double c[4] = {l0 + lx * x0 + ly * y0, l0 + lx * x1 + ly * y0, l0 + lx * x0 + ly * y1, l0 + lx * x1 + ly * y1};
+    const double lo = *std::min_element(c, c + 4), hi = *std::max_element(c, c + 4);
+    const double m = lo > 0 ? lo : (hi < 0 ? -hi : 0.0);
+    return wl * m * m;
+  };
+  // Fine cell of every scan point at every heading, translation offset zero.
+  const int angles = nr + nr_high + 1;
+  std::vector<int> cx(static_cast<size_t>(angles) * n), cy(cx.size());
+  for (int a = 0; a < angles; ++a) {
+    const double th = center.theta + (a - nr) * astep;
+    const double c = std::cos(th), s = std::sin(th);
+    for (size_t i = 0; i < n; ++i) {
+      const double x = c * pts[i].x() - s * pts[i].y() + center.x, y = s * pts[i].x() + c * pts[i].y() + center.y;
+      cx[static_cast<size_t>(a) * n + i] = static_cast<int>(std::floor((x - g.origin_x) * g.inv_res));
+      cy[static_cast<size_t>(a) * n + i] = static_cast<int>(std::floor((y - g.origin_y) * g.inv_res));
+    }
+  }
+  // Offsets closest to zero within a block [lo, hi] (in cells), for the prior's bound.
+  auto nearest = [](int lo, int hi) { return lo > 0 ? lo : (hi < 0 ? hi : 0); };
+  struct Block {
+    double bound;
+    int a, ox, oy;  // heading index, low corner of the translation block
+  };
+  std::vector<Block> blocks;
+  std::vector<int> lows;
+  for (int o = -half; o <= half; o += g.k) lows.push_back(o);
+  blocks.reserve(static_cast<size_t>(angles) * lows.size() * lows.size());
+  for (int a = 0; a < angles; ++a) {
+    const double dth = (a - nr) * astep;
+    const int* bx = &cx[static_cast<size_t>(a) * n];
+    const int* by = &cy[static_cast<size_t>(a) * n];
+    for (int ox : lows) {
+      const int hx = std::min(ox + g.k - 1, half);
+      for (int oy : lows) {
+        const int hy = std::min(oy + g.k - 1, half);
+        double sum = 0;
+        for (size_t i = 0; i < n; ++i) sum += g.pooled_at(bx[i] + ox, by[i] + oy);
+        const double ex = nearest(ox, hx) * res, ey = nearest(oy, hy) * res;
+        blocks.push_back({sum * inv_n - wt * (ex * ex + ey * ey) - wr * dth * dth - lateral_bound(ox, hx, oy, hy), a, ox, oy});
+      }
+    }
+  }
+  out.evaluated = blocks.size();
+  std::sort(blocks.begin(), blocks.end(), [](const Block& l, const Block& r) { return l.bound > r.bound; });
+  double best = -std::numeric_limits<double>::infinity();
+  int best_a = nr, best_x = 0, best_y = 0;
+  double best_score = 0;
+  for (const auto& b : blocks) {
+    if (b.bound <= best) break;  // no pose of this or any later block can beat the best
+    const double dth = (b.a - nr) * astep;
+    const int* bx = &cx[static_cast<size_t>(b.a) * n];
+    const int* by = &cy[static_cast<size_t>(b.a) * n];
+    for (int ox = b.ox; ox <= std::min(b.ox + g.k - 1, half); ++ox) {
+      for (int oy = b.oy; oy <= std::min(b.oy + g.k - 1, half); ++oy) {
+        double sum = 0;
+        for (size_t i = 0; i < n; ++i) sum += g.at(bx[i] + ox, by[i] + oy);
+        ++out.evaluated;
+        const double s = sum * inv_n;
+        const double ex = ox * res, ey = oy * res;
+        const double l = l0 + lx * ox + ly * oy;
+        const double obj = s - wt * (ex * ex + ey * ey) - wr * dth * dth - wl * l * l;
+        if (obj > best) {
+          best = obj;
+          best_score = s;
+          best_a = b.a;
+          best_x = ox;
+          best_y = oy;
+        }
+      }
+    }
+  }
+  out.pose = {center.x + best_x * res, center.y + best_y * res, wrap_angle(center.theta + (best_a - nr) * astep)};
+  out.score = best_score;
+  out.objective = best;
+  return out;
+}
+
+}  // namespace fog::reconstruction
