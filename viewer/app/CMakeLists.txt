@@ -19,3 +19,7 @@ target_compile_definitions(fogscreen PRIVATE
 if(TARGET fog_reconstruction)
   target_compile_definitions(fogscreen PRIVATE FOG_HAVE_RECONSTRUCTION=1)
 endif()
+# `run` warns about calibration files made for other devices (fog::calibration's check).
+if(TARGET fog_calibration)
+  target_compile_definitions(fogscreen PRIVATE FOG_HAVE_CALIBRATION=1)
+endif()

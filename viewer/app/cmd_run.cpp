@@ -9,6 +9,9 @@
 
 #include "app_support.hpp"
 #include "command.hpp"
+#ifdef FOG_HAVE_CALIBRATION
+#include "fog/calibration/calibration_check.hpp"
+#endif
 #include "fog/core/log.hpp"
 #include "fog/tracking/tracking_config.hpp"
 
@@ -40,6 +43,11 @@ int run_live(const RunArgs& args) {
     log().info("run: logging to {}", site->runtime.log_file.string());
   }
   install_runtime_signals();
+#ifdef FOG_HAVE_CALIBRATION
+  // Calibration files made for other devices (another scanner, film size, camera) still load, but
+  // the operator must know: one warning each, naming the file and what to re-run.
+  for (const auto& w : calibration::check_calibrations(args.installation)) log().warn("{}: {}", w.file, w.message);
+#endif
 
   DeviceSetup setup;
   setup.touch = site->touch;
