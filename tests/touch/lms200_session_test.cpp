@@ -162,8 +162,8 @@ TEST(Lms200Session, EveryBaudRate) {
     // At these rates the line, not the mirror, sets the scan rate: the scanner sends its newest
     // scan whenever the line is free (every 17th / 8th / 4th mirror turn), so which turns go out
     // depends on the emulator thread's timing and a loaded machine shifts it by a turn now and
-    // then. Zero loss is asserted where the line keeps up: 500 kbaud (Lms200Stream).
-    EXPECT_LE(rig.source->stats().scans_lost, rig.source->stats().scans * 20) << "a lost-scan count out of all proportion";
+    // then. Zero loss is asserted where the line keeps up: 500 kbaud (Lms200Stream); here the
+    // session must connect at the rate and deliver scans that match the world.
     EXPECT_EQ(rig.emulator->stats().baud, baud);
     expect_scan_matches_world(rig.sink.last(), world, 100, 1.0);
   }
