@@ -37,7 +37,9 @@ oscdump "$port" > tuio.txt 2> oscdump.err &
 client=$!
 trap 'kill $client $emulator 2>/dev/null || true' EXIT
 sleep 0.5
-"$app" touch --installation installation.json --tuio "127.0.0.1:$port" --print --duration 12 > events.txt 2> touch.err
+# --uinput too: where /dev/uinput is missing (CI containers) it must fail clearly while TUIO and
+# the events keep running; where it exists the device is created alongside.
+"$app" touch --installation installation.json --tuio "127.0.0.1:$port" --uinput --print --duration 12 > events.txt 2> touch.err
 sleep 0.3
 kill $client 2>/dev/null || true
 wait $emulator || true
@@ -62,4 +64,8 @@ awk -F'[ =]' '$3 == 2 && $1 == "up" { e = sqrt(($5-0.2)^2 + ($7-0.35)^2); printf
 grep -q '/tuio/2Dcur .* "set" 1 0\.6[45]' tuio.txt || fail "TUIO client saw no set for id 1 near x = 0.65"
 grep -q '/tuio/2Dcur .* "set" 2 ' tuio.txt || fail "TUIO client saw no set for id 2"
 grep -q '/tuio/2Dcur .* "fseq"' tuio.txt || fail "TUIO client saw no fseq"
+if [ ! -e /dev/uinput ]; then
+  grep -q 'uinput: cannot open /dev/uinput.*modprobe uinput.*other touch outputs keep running' touch.err \
+    || fail "no clear uinput error without /dev/uinput"
+fi
 echo "PASS: $(grep -c 2Dcur tuio.txt) TUIO messages decoded"
