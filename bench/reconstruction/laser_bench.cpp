@@ -68,7 +68,8 @@ void BM_IntelMapBuild(benchmark::State& state) {
   const auto* all = load("intel-corrected.log.gz");
   if (!all) return state.SkipWithError("../shared/data/lms/intel-corrected.log.gz is absent");
   std::vector<rc::PlanarScan> scans = *all;
-  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0))) scans.resize(static_cast<size_t>(state.range(0)));
+  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
+    scans.resize(static_cast<size_t>(state.range(0)));
   size_t loops = 0;
   for (auto _ : state) {
     auto r = rc::localize_scans(scans);

@@ -24,17 +24,17 @@ std::filesystem::path bench_file(const std::string& kind, size_t points, fog::sc
   for (auto& p : m.positions) p = u(rng);
   for (size_t i = 0; i < points; ++i) m.colors[i * 4] = static_cast<uint8_t>(i);
   // write_ply always writes alpha; drop it for the canonical x/y/z/rgb layout.
-  std::string header = std::string("ply\nformat ") +
-                       (format == fog::scenes::PlyFormat::kAscii ? "ascii" : "binary_little_endian") +
-                       " 1.0\nelement vertex " + std::to_string(points) +
-                       "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-                       "property uchar blue\nend_header\n";
+  std::string header =
+      std::string("ply\nformat ") + (format == fog::scenes::PlyFormat::kAscii ? "ascii" : "binary_little_endian") +
+      " 1.0\nelement vertex " + std::to_string(points) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nend_header\n";
   std::string body;
   if (format == fog::scenes::PlyFormat::kAscii) {
     char buf[96];
     for (size_t i = 0; i < points; ++i) {
-      int n = std::snprintf(buf, sizeof buf, "%g %g %g %d %d %d\n", m.positions[i * 3], m.positions[i * 3 + 1], m.positions[i * 3 + 2],
-                            m.colors[i * 4], 255, 255);
+      int n = std::snprintf(buf, sizeof buf, "%g %g %g %d %d %d\n", m.positions[i * 3], m.positions[i * 3 + 1],
+                            m.positions[i * 3 + 2], m.colors[i * 4], 255, 255);
       body.append(buf, static_cast<size_t>(n));
     }
   } else {
@@ -76,7 +76,8 @@ void BM_LoadPly(benchmark::State& state, const std::filesystem::path& (*file)())
     points = m->point_count();
     benchmark::DoNotOptimize(m->positions.data());
   }
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(points * state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(points * state.iterations()), benchmark::Counter::kIsRate);
 }
 
 BENCHMARK_CAPTURE(BM_ReadFile, binary_le_xyzrgb_10M, binary_file)->Unit(benchmark::kMillisecond)->MinTime(2.0);

@@ -104,7 +104,8 @@ void BM_PtyLatency(benchmark::State& state) {
       return;
     }
     // Let the session connect and configure, then measure.
-    for (int i = 0; i < 100 && source->stats().state != "streaming"; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (int i = 0; i < 100 && source->stats().state != "streaming"; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     {
       std::lock_guard lock(m);
       streaming = true;

@@ -53,7 +53,8 @@ scenes::Model grid_mesh(int side) {
   for (int j = 0; j < side; ++j) {
     for (int i = 0; i < side; ++i) {
       const float u = float(i) / (side - 1), v = float(j) / (side - 1);
-      m.positions.insert(m.positions.end(), {-1.0f + 2 * u, -0.75f + 1.5f * v, -0.3f + 0.1f * std::sin(u * 30) * std::cos(v * 20)});
+      m.positions.insert(m.positions.end(),
+                         {-1.0f + 2 * u, -0.75f + 1.5f * v, -0.3f + 0.1f * std::sin(u * 30) * std::cos(v * 20)});
     }
   }
   for (int j = 0; j + 1 < side; ++j) {
@@ -69,8 +70,10 @@ const scenes::Model& cached_model(const std::string& key) {
   static std::map<std::string, std::shared_ptr<scenes::Model>> cache;
   auto& slot = cache[key];
   if (!slot) {
-    if (key == "mesh1M") slot = std::make_shared<scenes::Model>(grid_mesh(708));
-    else slot = std::make_shared<scenes::Model>(random_cloud(std::stoul(key), 42));
+    if (key == "mesh1M")
+      slot = std::make_shared<scenes::Model>(grid_mesh(708));
+    else
+      slot = std::make_shared<scenes::Model>(random_cloud(std::stoul(key), 42));
   }
   return *slot;
 }
@@ -222,7 +225,9 @@ void BM_Points1M_RendererRound(benchmark::State& state) {
   run_renderer(state, "1000000", no_lod(), scenes::PointStyle::kRound);
 }
 void BM_Mesh1M_Bare(benchmark::State& state) { run_bare(state, "mesh1M"); }
-void BM_Mesh1M_Renderer(benchmark::State& state) { run_renderer(state, "mesh1M", no_lod(), scenes::PointStyle::kFixed); }
+void BM_Mesh1M_Renderer(benchmark::State& state) {
+  run_renderer(state, "mesh1M", no_lod(), scenes::PointStyle::kFixed);
+}
 
 void BM_Lod(benchmark::State& state) {
   RendererOptions o;
@@ -237,7 +242,13 @@ BENCHMARK(BM_Points1M_Renderer)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Points1M_RendererRound)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Mesh1M_Bare)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Mesh1M_Renderer)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Lod)->Arg(1'000'000)->Arg(5'000'000)->Arg(20'000'000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
+BENCHMARK(BM_Lod)
+    ->Arg(1'000'000)
+    ->Arg(5'000'000)
+    ->Arg(20'000'000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(10);
 
 }  // namespace
 }  // namespace fog::viewer

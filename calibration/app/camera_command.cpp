@@ -68,8 +68,8 @@ cv::Mat overlay(const cv::Mat& frame, const calibration::CameraCalibrator& cal, 
   }
   // Shade the regions no view has covered yet, so the operator knows where to hold the board.
   for (const auto& r : cal.uncovered_regions()) {
-    static const std::vector<std::string> names{"top-left", "top",  "top-right", "left",        "centre",
-                                                "right",    "bottom-left", "bottom", "bottom-right"};
+    static const std::vector<std::string> names{"top-left", "top",         "top-right", "left",        "centre",
+                                                "right",    "bottom-left", "bottom",    "bottom-right"};
     const auto idx = static_cast<int>(std::find(names.begin(), names.end(), r) - names.begin());
     const cv::Rect cell(idx % 3 * img.cols / 3, idx / 3 * img.rows / 3, img.cols / 3, img.rows / 3);
     cv::Mat roi = img(cell);
@@ -163,8 +163,8 @@ int run_camera(const CameraArgs& a) {
         if (!open_window(frame.cols, frame.rows)) return kExitUsage;
         const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(kImagePreviewS);
         while (std::chrono::steady_clock::now() < until && !window->should_close()) {
-          window->show(overlay(frame, cal, fmt::format("{}: {} views", std::filesystem::path(f).filename().string(),
-                                                       cal.views())));
+          window->show(overlay(frame, cal,
+                               fmt::format("{}: {} views", std::filesystem::path(f).filename().string(), cal.views())));
           window->poll(0.02);
         }
       }
@@ -207,7 +207,8 @@ int run_camera(const CameraArgs& a) {
     if (window) {
       for (const auto& k : window->take_keys()) {
         if (k.key == GLFW_KEY_SPACE) take = true;
-        if (k.key == GLFW_KEY_C || k.key == GLFW_KEY_ENTER) return finish(a, cal, fmt::format("/dev/video{}", a.device));
+        if (k.key == GLFW_KEY_C || k.key == GLFW_KEY_ENTER)
+          return finish(a, cal, fmt::format("/dev/video{}", a.device));
         if (k.key == GLFW_KEY_ESCAPE) return kExitAborted;
       }
       if (window->should_close()) return kExitAborted;
@@ -220,8 +221,8 @@ int run_camera(const CameraArgs& a) {
     }
     if (!open_window(frame.cols, frame.rows)) return kExitUsage;
     if (window) {
-      window->show(overlay(frame, cal, fmt::format("{}/{} views  Space: take now  C: calibrate  Esc: abort",
-                                                   cal.views(), a.views)));
+      window->show(overlay(
+          frame, cal, fmt::format("{}/{} views  Space: take now  C: calibrate  Esc: abort", cal.views(), a.views)));
     }
   }
   return finish(a, cal, fmt::format("/dev/video{}", a.device));
@@ -234,7 +235,9 @@ Runner add_camera_command(CLI::App& app) {
   auto* sub = app.add_subcommand("camera", "Camera intrinsics from chessboard/ChArUco views (files or live)");
   sub->add_option("images", a->images, "image files of the board (instead of --device)");
   sub->add_option("--out", a->out, "intrinsics file to write (OpenCV FileStorage YAML)");
-  sub->add_option("--board", a->board, "chessboard or charuco")->check(CLI::IsMember({"chessboard", "charuco"}))->capture_default_str();
+  sub->add_option("--board", a->board, "chessboard or charuco")
+      ->check(CLI::IsMember({"chessboard", "charuco"}))
+      ->capture_default_str();
   sub->add_option("--squares", a->squares, "squares COLUMNSxROWS of the printed board")->capture_default_str();
   sub->add_option("--square-mm", a->square_mm, "printed square side")->capture_default_str();
   sub->add_option("--marker-mm", a->marker_mm, "printed marker side (charuco)")->capture_default_str();

@@ -19,7 +19,7 @@ namespace {
 
 constexpr double kPickRadiusPx = 40;  // a click this close to a corner grabs it
 constexpr double kNudgePx = 1.0;
-constexpr double kFineNudgePx = 0.1;  // with Shift
+constexpr double kFineNudgePx = 0.1;     // with Shift
 constexpr double kCoarseNudgePx = 10.0;  // with Ctrl
 constexpr int kGridCells = 16;
 
@@ -74,14 +74,16 @@ cv::Mat preview(const cv::Mat& grid, const calibration::CornerPinEditor& ed, boo
     const cv::Point p(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
     const bool sel = i == ed.selected();
     cv::circle(out, p, sel ? 14 : 9, sel ? cv::Scalar(0, 255, 255) : cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
-    const cv::Point label(std::clamp(p.x + 12, 10, grid.cols - 260), std::clamp(p.y + (i < 2 ? 30 : -20), 30, grid.rows - 10));
+    const cv::Point label(std::clamp(p.x + 12, 10, grid.cols - 260),
+                          std::clamp(p.y + (i < 2 ? 30 : -20), 30, grid.rows - 10));
     draw_text(out, fmt::format("{} {:.1f}, {:.1f}", names[i], c.x(), c.y()), label, 0.6,
               sel ? cv::Scalar(0, 255, 255) : cv::Scalar(255, 0, 255));
   }
   if (show_help) {
-    draw_text(out, fmt::format("drag a corner | Tab/1-4 select | arrows 1 px, Shift 0.1 px, Ctrl 10 px | "
-                               "M mirror ({}) | R reset | S save | Esc quit{}",
-                               ed.mirror_x() ? "on" : "off", ed.dirty() ? " | UNSAVED" : ""),
+    draw_text(out,
+              fmt::format("drag a corner | Tab/1-4 select | arrows 1 px, Shift 0.1 px, Ctrl 10 px | "
+                          "M mirror ({}) | R reset | S save | Esc quit{}",
+                          ed.mirror_x() ? "on" : "off", ed.dirty() ? " | UNSAVED" : ""),
               {20, grid.rows / 2 + 80}, 0.55, {255, 255, 255});
   }
   return out;
@@ -141,8 +143,8 @@ int run_projector(const ProjectorArgs& a) {
     std::printf("wrote %s: outputs[%s].warp_corners_px = %s, mirror_x = %s\n", a.installation.c_str(),
                 out->name.c_str(),
                 identity ? "(none)"
-                         : fmt::format("[[{:.2f}, {:.2f}], [{:.2f}, {:.2f}], [{:.2f}, {:.2f}], [{:.2f}, {:.2f}]]", c[0].x(),
-                                       c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y())
+                         : fmt::format("[[{:.2f}, {:.2f}], [{:.2f}, {:.2f}], [{:.2f}, {:.2f}], [{:.2f}, {:.2f}]]",
+                                       c[0].x(), c[0].y(), c[1].x(), c[1].y(), c[2].x(), c[2].y(), c[3].x(), c[3].y())
                                .c_str(),
                 ed.mirror_x() ? "true" : "false");
     std::fflush(stdout);
@@ -181,21 +183,46 @@ int run_projector(const ProjectorArgs& a) {
     if (!window.mouse_down()) dragging = false;
     bool quit = false;
     for (const auto& k : window.take_keys()) {
-      const double step = (k.mods & GLFW_MOD_SHIFT) ? kFineNudgePx : (k.mods & GLFW_MOD_CONTROL) ? kCoarseNudgePx : kNudgePx;
+      const double step = (k.mods & GLFW_MOD_SHIFT)     ? kFineNudgePx
+                          : (k.mods & GLFW_MOD_CONTROL) ? kCoarseNudgePx
+                                                        : kNudgePx;
       switch (k.key) {
-        case GLFW_KEY_TAB: ed.select_next(); break;
-        case GLFW_KEY_1: case GLFW_KEY_2: case GLFW_KEY_3: case GLFW_KEY_4: ed.select(k.key - GLFW_KEY_1); break;
-        case GLFW_KEY_LEFT: ed.nudge(-step, 0); break;
-        case GLFW_KEY_RIGHT: ed.nudge(step, 0); break;
-        case GLFW_KEY_UP: ed.nudge(0, -step); break;
-        case GLFW_KEY_DOWN: ed.nudge(0, step); break;
-        case GLFW_KEY_M: ed.toggle_mirror(); break;
-        case GLFW_KEY_R: ed.reset(); break;
+        case GLFW_KEY_TAB:
+          ed.select_next();
+          break;
+        case GLFW_KEY_1:
+        case GLFW_KEY_2:
+        case GLFW_KEY_3:
+        case GLFW_KEY_4:
+          ed.select(k.key - GLFW_KEY_1);
+          break;
+        case GLFW_KEY_LEFT:
+          ed.nudge(-step, 0);
+          break;
+        case GLFW_KEY_RIGHT:
+          ed.nudge(step, 0);
+          break;
+        case GLFW_KEY_UP:
+          ed.nudge(0, -step);
+          break;
+        case GLFW_KEY_DOWN:
+          ed.nudge(0, step);
+          break;
+        case GLFW_KEY_M:
+          ed.toggle_mirror();
+          break;
+        case GLFW_KEY_R:
+          ed.reset();
+          break;
         case GLFW_KEY_S:
           if (ed.valid()) save();
           break;
-        case GLFW_KEY_ESCAPE: case GLFW_KEY_Q: quit = true; break;
-        default: break;
+        case GLFW_KEY_ESCAPE:
+        case GLFW_KEY_Q:
+          quit = true;
+          break;
+        default:
+          break;
       }
     }
     const cv::Mat img = preview(grid, ed, true);

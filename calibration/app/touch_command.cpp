@@ -57,12 +57,13 @@ cv::Mat draw_touch_screen(const calibration::TouchSessionSnapshot& s, const std:
     cv::line(img, c - cv::Point(static_cast<int>(1.5 * r), 0), c + cv::Point(static_cast<int>(1.5 * r), 0), color, 1);
     cv::line(img, c - cv::Point(0, static_cast<int>(1.5 * r)), c + cv::Point(0, static_cast<int>(1.5 * r)), color, 1);
     if (current && s.hold_progress > 0) {
-      cv::ellipse(img, c, cv::Size(static_cast<int>(r * 1.6), static_cast<int>(r * 1.6)), -90, 0,
-                  360 * s.hold_progress, cv::Scalar(0, 255, 0), 5, cv::LINE_AA);
+      cv::ellipse(img, c, cv::Size(static_cast<int>(r * 1.6), static_cast<int>(r * 1.6)), -90, 0, 360 * s.hold_progress,
+                  cv::Scalar(0, 255, 0), 5, cv::LINE_AA);
     }
     draw_text(img, std::to_string(i + 1), c + cv::Point(static_cast<int>(r), -static_cast<int>(r)), 0.6, color);
   }
-  for (const auto& p : s.contacts_m) cv::circle(img, to_canvas(p, film, canvas, mirror), 5, cv::Scalar(255, 160, 0), -1);
+  for (const auto& p : s.contacts_m)
+    cv::circle(img, to_canvas(p, film, canvas, mirror), 5, cv::Scalar(255, 160, 0), -1);
   if (s.cursor_m) cv::circle(img, to_canvas(*s.cursor_m, film, canvas, mirror), 9, cv::Scalar(255, 255, 0), 2);
   draw_text(img, s.status, cv::Point(20, canvas.height - 50), 0.8);
   draw_text(img, footer, cv::Point(20, canvas.height - 18), 0.55, cv::Scalar(180, 180, 180));
@@ -202,10 +203,14 @@ Runner add_touch_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   auto* port = sub->add_option("--port", a->port, "scanner port (overrides touch.scanner.port; an emulator pty)");
-  sub->add_option("--replay", a->replay, "a scan recording instead of the scanner")->excludes(port)->check(CLI::ExistingFile);
+  sub->add_option("--replay", a->replay, "a scan recording instead of the scanner")
+      ->excludes(port)
+      ->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "touch calibration file to write")->required();
   sub->add_option("--grid", a->grid, "targets COLUMNSxROWS at 10..90 % of the film")->capture_default_str();
-  sub->add_option("--hold-s", a->hold_s, "seconds a finger must hold still on a target")->capture_default_str()->check(CLI::Range(0.2, 10.0));
+  sub->add_option("--hold-s", a->hold_s, "seconds a finger must hold still on a target")
+      ->capture_default_str()
+      ->check(CLI::Range(0.2, 10.0));
   sub->add_option("--timeout-s", a->timeout_s, "give up after this many seconds")->capture_default_str();
   sub->add_flag("--headless", a->headless, "no window; print progress, save when every target is taken");
   sub->add_option("--monitor", a->monitor, "full screen on this monitor index (the projector)");

@@ -67,7 +67,9 @@ cv::Mat draw_tracker_screen(const calibration::TrackerProcedure& p, const std::a
   for (size_t i = 0; i < p.points().size(); ++i) {
     const bool taken = i < p.current();
     const bool current = i == p.current();
-    const cv::Scalar color = taken ? cv::Scalar(80, 200, 80) : current ? cv::Scalar(0, 220, 255) : cv::Scalar(90, 90, 90);
+    const cv::Scalar color = taken     ? cv::Scalar(80, 200, 80)
+                             : current ? cv::Scalar(0, 220, 255)
+                                       : cv::Scalar(90, 90, 90);
     const cv::Point c = to_px(p.points()[i]);
     cv::circle(img, c, 18, color, current ? 3 : 1, cv::LINE_AA);
     if (current && p.hold_progress(now) > 0) {
@@ -76,9 +78,10 @@ cv::Mat draw_tracker_screen(const calibration::TrackerProcedure& p, const std::a
     draw_text(img, fmt::format("{} z={:.2f}m", i + 1, p.points()[i].z()), c + cv::Point(22, -10), 0.55, color);
   }
   if (last_tracker) {
-    draw_text(img, fmt::format("tracker: ({:+.3f}, {:+.3f}, {:+.3f}) m", last_tracker->x(), last_tracker->y(),
-                               last_tracker->z()),
-              {20, 30}, 0.6);
+    draw_text(
+        img,
+        fmt::format("tracker: ({:+.3f}, {:+.3f}, {:+.3f}) m", last_tracker->x(), last_tracker->y(), last_tracker->z()),
+        {20, 30}, 0.6);
   } else {
     draw_text(img, "tracker: no sample", {20, 30}, 0.6, {0, 0, 255});
   }

@@ -141,9 +141,7 @@ cv::Point2d Window::cursor() const {
   return {x * impl_->image_size.width / std::max(ww, 1), y * impl_->image_size.height / std::max(wh, 1)};
 }
 
-bool Window::mouse_down() const {
-  return glfwGetMouseButton(impl_->window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
-}
+bool Window::mouse_down() const { return glfwGetMouseButton(impl_->window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS; }
 
 bool Window::mouse_pressed() {
   const bool p = impl_->pressed;

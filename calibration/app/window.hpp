@@ -15,8 +15,8 @@
 namespace fog::calibrate {
 
 struct KeyPress {
-  int key = 0;        // GLFW_KEY_*
-  int mods = 0;       // GLFW_MOD_*
+  int key = 0;   // GLFW_KEY_*
+  int mods = 0;  // GLFW_MOD_*
 };
 
 class Window {
@@ -34,7 +34,7 @@ class Window {
   std::vector<KeyPress> take_keys();
   cv::Point2d cursor() const;  // in image pixels of the last shown image
   bool mouse_down() const;
-  bool mouse_pressed();        // a press since the last call
+  bool mouse_pressed();  // a press since the last call
   cv::Size framebuffer() const;
 
  private:

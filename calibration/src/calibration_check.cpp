@@ -81,10 +81,10 @@ std::vector<CalibrationWarning> check_calibrations(const std::filesystem::path& 
           out.push_back({path.string(), in.error().message});
         } else if (in->image_width > 0 &&
                    (in->image_width != cfg->camera.width_px || in->image_height != cfg->camera.height_px)) {
-          out.push_back({path.string(), fmt::format("made for {}x{} images but the camera captures {}x{}: re-run "
-                                                    "fogscreen-calibrate camera at that size",
-                                                    in->image_width, in->image_height, cfg->camera.width_px,
-                                                    cfg->camera.height_px)});
+          out.push_back({path.string(),
+                         fmt::format("made for {}x{} images but the camera captures {}x{}: re-run "
+                                     "fogscreen-calibrate camera at that size",
+                                     in->image_width, in->image_height, cfg->camera.width_px, cfg->camera.height_px)});
         }
       }
     }

@@ -18,16 +18,19 @@
 namespace fog::calibration {
 namespace {
 
-constexpr int kCoverageGrid = 3;  // the image is split into 3x3 regions for the coverage hint
+constexpr int kCoverageGrid = 3;                  // the image is split into 3x3 regions for the coverage hint
 constexpr double kSubPixelWindowFraction = 0.25;  // cornerSubPix half-window vs. square size in px
 
 const std::map<std::string, int>& dictionaries() {
-  static const std::map<std::string, int> names{
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
-      {"DICT_5X5_100", cv::aruco::DICT_5X5_100},   {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
+  static const std::map<std::string, int> names{{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                                {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                                {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                                {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                                {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                                {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                                {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                                {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                                {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
   return names;
 }
 
@@ -41,9 +44,8 @@ std::string iso_utc_now() {
 }
 
 const char* region_name(int gx, int gy) {
-  static const char* names[3][3] = {{"top-left", "top", "top-right"},
-                                    {"left", "centre", "right"},
-                                    {"bottom-left", "bottom", "bottom-right"}};
+  static const char* names[3][3] = {
+      {"top-left", "top", "top-right"}, {"left", "centre", "right"}, {"bottom-left", "bottom", "bottom-right"}};
   return names[gy][gx];
 }
 
@@ -53,8 +55,8 @@ std::string BoardOptions::describe() const {
   if (kind == BoardKind::kChessboard) {
     return fmt::format("chessboard {}x{} squares of {:.1f} mm", squares_x, squares_y, square_m * 1e3);
   }
-  return fmt::format("charuco {}x{} squares of {:.1f} mm, markers {:.1f} mm, {}", squares_x, squares_y,
-                     square_m * 1e3, marker_m * 1e3, dictionary);
+  return fmt::format("charuco {}x{} squares of {:.1f} mm, markers {:.1f} mm, {}", squares_x, squares_y, square_m * 1e3,
+                     marker_m * 1e3, dictionary);
 }
 
 Status check_board(const BoardOptions& board) {
@@ -95,8 +97,8 @@ struct CameraCalibrator::Impl {
       return d;
     }
     if (image_size.width != 0 && gray.size() != image_size) {
-      d.message = fmt::format("image is {}x{} but earlier views were {}x{}", gray.cols, gray.rows,
-                              image_size.width, image_size.height);
+      d.message = fmt::format("image is {}x{} but earlier views were {}x{}", gray.cols, gray.rows, image_size.width,
+                              image_size.height);
       return d;
     }
     std::vector<cv::Point2f> corners;
@@ -147,9 +149,9 @@ CameraCalibrator::CameraCalibrator(BoardOptions board) : impl_(std::make_unique<
     const auto it = dictionaries().find(impl_->board.dictionary);
     const int dict = it == dictionaries().end() ? cv::aruco::DICT_4X4_50 : it->second;
     impl_->dictionary = cv::aruco::getPredefinedDictionary(dict);
-    impl_->charuco = cv::aruco::CharucoBoard::create(
-        impl_->board.squares_x, impl_->board.squares_y, static_cast<float>(impl_->board.square_m),
-        static_cast<float>(impl_->board.marker_m), impl_->dictionary);
+    impl_->charuco = cv::aruco::CharucoBoard::create(impl_->board.squares_x, impl_->board.squares_y,
+                                                     static_cast<float>(impl_->board.square_m),
+                                                     static_cast<float>(impl_->board.marker_m), impl_->dictionary);
   }
 }
 
@@ -289,7 +291,8 @@ Result<CameraIntrinsics> read_camera_intrinsics(const std::filesystem::path& pat
     fs["distortion_coefficients"] >> d;
     if (!d.empty()) {
       if (d.total() != 4 && d.total() != 5 && d.total() != 8 && d.total() != 12 && d.total() != 14) {
-        return Error(fmt::format("{}: distortion_coefficients: {} values (expected 4, 5, 8, 12 or 14)", file, d.total()));
+        return Error(
+            fmt::format("{}: distortion_coefficients: {} values (expected 4, 5, 8, 12 or 14)", file, d.total()));
       }
       d.convertTo(d, CV_64F);
       d = d.reshape(1, static_cast<int>(d.total()));
@@ -298,7 +301,8 @@ Result<CameraIntrinsics> read_camera_intrinsics(const std::filesystem::path& pat
     if (!fs["image_width"].empty()) in.image_width = static_cast<int>(fs["image_width"]);
     if (!fs["image_height"].empty()) in.image_height = static_cast<int>(fs["image_height"]);
     if (in.image_width < 0 || in.image_height < 0) return Error(file + ": image_width/image_height: negative");
-    if (!fs["avg_reprojection_error"].empty()) in.reprojection_error_px = static_cast<double>(fs["avg_reprojection_error"]);
+    if (!fs["avg_reprojection_error"].empty())
+      in.reprojection_error_px = static_cast<double>(fs["avg_reprojection_error"]);
     if (!fs["nr_of_frames"].empty()) in.views = static_cast<int>(fs["nr_of_frames"]);
     if (!fs["camera"].empty()) in.camera = static_cast<std::string>(fs["camera"]);
     if (!fs["board"].empty()) in.board = static_cast<std::string>(fs["board"]);
@@ -319,9 +323,10 @@ Result<GrayImage> render_board(const BoardOptions& board, int pixels_per_square)
     for (int y = 0; y < board.squares_y; ++y)
       for (int x = 0; x < board.squares_x; ++x)
         if ((x + y) % 2 == 0) {
-          cv::rectangle(img, cv::Rect((x + 1) * pixels_per_square, (y + 1) * pixels_per_square, pixels_per_square,
-                                      pixels_per_square),
-                        cv::Scalar(0), cv::FILLED);
+          cv::rectangle(
+              img,
+              cv::Rect((x + 1) * pixels_per_square, (y + 1) * pixels_per_square, pixels_per_square, pixels_per_square),
+              cv::Scalar(0), cv::FILLED);
         }
   } else {
     const auto it = dictionaries().find(board.dictionary);

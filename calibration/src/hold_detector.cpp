@@ -28,8 +28,8 @@ std::optional<HeldPoint> HoldDetector::update(Time t, const std::optional<Vec3>&
     return std::nullopt;
   }
   // A jump away from where the point was being held starts a new hold there.
-  if (count_ > 0 && ((*point - mean()).norm() > options_.still_radius_m ||
-                     to_seconds(t - last_seen_) > options_.dropout_s)) {
+  if (count_ > 0 &&
+      ((*point - mean()).norm() > options_.still_radius_m || to_seconds(t - last_seen_) > options_.dropout_s)) {
     reset();
   }
   if (count_ == 0) start_ = t;

@@ -33,8 +33,7 @@ Vec2 xform(const Mat3& h, const Vec2& p) {
 }
 
 // DLT on a subset; returns false when the system is rank-deficient (degenerate configuration).
-bool dlt(const std::vector<Vec2>& src, const std::vector<Vec2>& dst, const std::vector<size_t>& idx,
-         Mat3& out) {
+bool dlt(const std::vector<Vec2>& src, const std::vector<Vec2>& dst, const std::vector<size_t>& idx, Mat3& out) {
   const Mat3 ts = normalising_transform(src, idx);
   const Mat3 td = normalising_transform(dst, idx);
   Eigen::MatrixXd a(2 * std::max<size_t>(idx.size(), 5), 9);
@@ -77,8 +76,8 @@ bool minimal_set_ok(const std::vector<Vec2>& pts, const std::vector<size_t>& s, 
 
 // Levenberg-Marquardt on the 8 free entries of H (h22 = 1), minimising the summed squared transfer
 // error in dst. Analytic Jacobian; the problem is tiny (<= a few dozen points).
-Mat3 refine(const std::vector<Vec2>& src, const std::vector<Vec2>& dst, const std::vector<size_t>& idx,
-            Mat3 h, int max_iterations) {
+Mat3 refine(const std::vector<Vec2>& src, const std::vector<Vec2>& dst, const std::vector<size_t>& idx, Mat3 h,
+            int max_iterations) {
   using Vec8 = Eigen::Matrix<double, 8, 1>;
   using Mat8 = Eigen::Matrix<double, 8, 8>;
   auto cost = [&](const Mat3& m) {
@@ -111,9 +110,14 @@ Mat3 refine(const std::vector<Vec2>& src, const std::vector<Vec2>& dst, const st
       const Vec8 step = a.ldlt().solve(-jtr);
       if (!step.allFinite()) break;
       Mat3 cand = h;
-      cand(0, 0) += step(0); cand(0, 1) += step(1); cand(0, 2) += step(2);
-      cand(1, 0) += step(3); cand(1, 1) += step(4); cand(1, 2) += step(5);
-      cand(2, 0) += step(6); cand(2, 1) += step(7);
+      cand(0, 0) += step(0);
+      cand(0, 1) += step(1);
+      cand(0, 2) += step(2);
+      cand(1, 0) += step(3);
+      cand(1, 1) += step(4);
+      cand(1, 2) += step(5);
+      cand(2, 0) += step(6);
+      cand(2, 1) += step(7);
       const double c = cost(cand);
       if (c < current) {
         const double gain = current - c;
@@ -164,9 +168,10 @@ Status check_homography_points(const std::vector<Vec2>& points, const Homography
   const double small = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
   const double large = std::sqrt(std::max(es.eigenvalues()(1), 0.0));
   if (large <= 0 || small < options.min_spread_ratio * large) {
-    return Error(fmt::format("{}: the {} points are (nearly) collinear (spread ratio {:.3f} < {:.3f}); "
-                             "spread them over the whole film",
-                             what, points.size(), large > 0 ? small / large : 0.0, options.min_spread_ratio));
+    return Error(
+        fmt::format("{}: the {} points are (nearly) collinear (spread ratio {:.3f} < {:.3f}); "
+                    "spread them over the whole film",
+                    what, points.size(), large > 0 ? small / large : 0.0, options.min_spread_ratio));
   }
   return Status::Ok();
 }
@@ -249,9 +254,10 @@ Result<HomographyFit> fit_homography(const std::vector<Vec2>& src, const std::ve
     }
   }
   if (best_inliers.size() < 4) {
-    return Error(fmt::format("homography: no 4 targets agree within {:.0f} mm; the touches do not fit one "
-                             "plane mapping (wrong targets touched, or the scanner moved during calibration)",
-                             options.inlier_threshold_m * 1e3));
+    return Error(
+        fmt::format("homography: no 4 targets agree within {:.0f} mm; the touches do not fit one "
+                    "plane mapping (wrong targets touched, or the scanner moved during calibration)",
+                    options.inlier_threshold_m * 1e3));
   }
 
   // Refit on the inliers, refine, and re-grow the inlier set once with the refined model.

@@ -30,15 +30,14 @@ bool convex(const Corners& c) {
 
 }  // namespace
 
-Corners identity_corners(int w, int h) {
-  return {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)};
-}
+Corners identity_corners(int w, int h) { return {Vec2(0, 0), Vec2(w, 0), Vec2(w, h), Vec2(0, h)}; }
 
 Result<Mat3> corner_pin_homography(int w, int h, const Corners& corners) {
   if (w <= 0 || h <= 0) return Error("corner pin: the output size must be positive");
   if (!convex(corners)) {
-    return Error("corner pin: the corners do not form a convex quad in the order top-left, top-right, "
-                 "bottom-right, bottom-left");
+    return Error(
+        "corner pin: the corners do not form a convex quad in the order top-left, top-right, "
+        "bottom-right, bottom-left");
   }
   const Corners from = identity_corners(w, h);
   auto m = homography_dlt({from.begin(), from.end()}, {corners.begin(), corners.end()});
@@ -49,8 +48,10 @@ Result<Mat3> corner_pin_homography(int w, int h, const Corners& corners) {
 Result<Corners> parse_corners(const std::string& text) {
   const auto parts = split_whitespace(text);
   if (parts.size() != 4) {
-    return Error(fmt::format("corners '{}': expected 4 'x,y' pairs (top-left top-right bottom-right "
-                             "bottom-left), got {}", text, parts.size()));
+    return Error(
+        fmt::format("corners '{}': expected 4 'x,y' pairs (top-left top-right bottom-right "
+                    "bottom-left), got {}",
+                    text, parts.size()));
   }
   Corners c;
   for (size_t i = 0; i < 4; ++i) {

@@ -32,9 +32,10 @@ Status check_points(const std::vector<Vec3>& pts, const RigidOptions& options, c
   const double largest = std::sqrt(std::max(es.eigenvalues()(2), 0.0));
   const double second = std::sqrt(std::max(es.eigenvalues()(1), 0.0));
   if (largest <= 0 || second < options.min_spread_ratio * largest) {
-    return Error(fmt::format("{}: the {} points are (nearly) collinear; the rotation about their line "
-                             "is undetermined (hold the target at points spread over the film)",
-                             what, pts.size()));
+    return Error(
+        fmt::format("{}: the {} points are (nearly) collinear; the rotation about their line "
+                    "is undetermined (hold the target at points spread over the film)",
+                    what, pts.size()));
   }
   return Status::Ok();
 }
@@ -48,8 +49,7 @@ Mat4 RigidFit::matrix() const {
   return m;
 }
 
-Result<RigidFit> fit_rigid(const std::vector<Vec3>& src, const std::vector<Vec3>& dst,
-                           const RigidOptions& options) {
+Result<RigidFit> fit_rigid(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, const RigidOptions& options) {
   if (src.size() != dst.size()) {
     return Error(fmt::format("rigid fit: {} source points but {} destination points", src.size(), dst.size()));
   }

@@ -13,23 +13,28 @@ namespace fog::calibration {
 
 const char* to_string(TouchStep step) {
   switch (step) {
-    case TouchStep::kAwaitTouch: return "await-touch";
-    case TouchStep::kHolding: return "holding";
-    case TouchStep::kAwaitLift: return "await-lift";
-    case TouchStep::kDone: return "done";
-    case TouchStep::kAborted: return "aborted";
+    case TouchStep::kAwaitTouch:
+      return "await-touch";
+    case TouchStep::kHolding:
+      return "holding";
+    case TouchStep::kAwaitLift:
+      return "await-lift";
+    case TouchStep::kDone:
+      return "done";
+    case TouchStep::kAborted:
+      return "aborted";
   }
   return "?";
 }
 
 Result<std::vector<Vec2>> make_targets(const TargetGrid& grid, double film_width_m, double film_height_m) {
   if (grid.columns < 2 || grid.rows < 2) {
-    return Error(fmt::format("target grid {}x{}: needs at least 2 columns and 2 rows (4 targets)", grid.columns,
-                             grid.rows));
+    return Error(
+        fmt::format("target grid {}x{}: needs at least 2 columns and 2 rows (4 targets)", grid.columns, grid.rows));
   }
   if (!(grid.first_fraction >= 0 && grid.first_fraction < grid.last_fraction && grid.last_fraction <= 1)) {
-    return Error(fmt::format("target grid: fractions {} .. {} must satisfy 0 <= first < last <= 1",
-                             grid.first_fraction, grid.last_fraction));
+    return Error(fmt::format("target grid: fractions {} .. {} must satisfy 0 <= first < last <= 1", grid.first_fraction,
+                             grid.last_fraction));
   }
   if (!(film_width_m > 0) || !(film_height_m > 0)) return Error("target grid: the film size must be positive");
   std::vector<Vec2> out;
@@ -73,9 +78,7 @@ TouchProcedure::TouchProcedure(std::vector<Vec2> targets_m, const Mat3& initial_
   if (targets_.empty()) step_ = TouchStep::kDone;
 }
 
-Vec2 TouchProcedure::expected_scan_m(size_t i) const {
-  return apply_homography(guess_.inverse(), targets_.at(i));
-}
+Vec2 TouchProcedure::expected_scan_m(size_t i) const { return apply_homography(guess_.inverse(), targets_.at(i)); }
 
 void TouchProcedure::update(Time t, const std::vector<Vec2>& contacts_scan_m) {
   last_update_ = t;
@@ -169,9 +172,12 @@ void TouchProcedure::restart() {
 std::string TouchProcedure::status_line(Time t) const {
   const size_t n = targets_.size();
   switch (step_) {
-    case TouchStep::kDone: return fmt::format("all {} targets taken", n);
-    case TouchStep::kAborted: return "aborted";
-    case TouchStep::kAwaitLift: return fmt::format("target {}/{} taken: lift the finger", taken_.size(), n);
+    case TouchStep::kDone:
+      return fmt::format("all {} targets taken", n);
+    case TouchStep::kAborted:
+      return "aborted";
+    case TouchStep::kAwaitLift:
+      return fmt::format("target {}/{} taken: lift the finger", taken_.size(), n);
     case TouchStep::kAwaitTouch:
     case TouchStep::kHolding: {
       const Vec2 p = targets_[current()];
@@ -216,10 +222,11 @@ std::string format_touch_report(const std::vector<TakenTarget>& taken, const Hom
   std::string out;
   for (size_t i = 0; i < taken.size() && i < fit.residual_m.size(); ++i) {
     const auto& t = taken[i];
-    out += fmt::format("target {} film ({:+.3f}, {:+.3f}) m  scan ({:+.3f}, {:+.3f}) m  jitter {:.1f} mm  "
-                       "residual {:.1f} mm{}\n",
-                       t.index + 1, t.film_m.x(), t.film_m.y(), t.scan_m.x(), t.scan_m.y(), t.spread_m * 1e3,
-                       fit.residual_m[i] * 1e3, fit.inlier[i] ? "" : "  REJECTED");
+    out += fmt::format(
+        "target {} film ({:+.3f}, {:+.3f}) m  scan ({:+.3f}, {:+.3f}) m  jitter {:.1f} mm  "
+        "residual {:.1f} mm{}\n",
+        t.index + 1, t.film_m.x(), t.film_m.y(), t.scan_m.x(), t.scan_m.y(), t.spread_m * 1e3, fit.residual_m[i] * 1e3,
+        fit.inlier[i] ? "" : "  REJECTED");
   }
   out += fmt::format("{} of {} targets used, max residual {:.1f} mm\n", taken.size() - fit.rejected.size(),
                      taken.size(), fit.max_inlier_m * 1e3);

@@ -39,8 +39,8 @@ TouchSession::~TouchSession() { stop(); }
 
 Result<std::unique_ptr<TouchSession>> TouchSession::create(const touch::TouchConfig& config,
                                                            std::unique_ptr<touch::ScanSource> source,
-                                                           std::vector<Vec2> targets_m,
-                                                           TouchProcedureOptions options, double region_margin_m) {
+                                                           std::vector<Vec2> targets_m, TouchProcedureOptions options,
+                                                           double region_margin_m) {
   if (!source) return Error("touch calibration: no scan source");
   // The initial guess: the existing calibration when it loads (a re-calibration), else the
   // placement (a first calibration, whose calibration_file does not exist yet).

@@ -6,11 +6,16 @@ namespace fog::calibration {
 
 const char* to_string(TrackerStep step) {
   switch (step) {
-    case TrackerStep::kAwaitHold: return "await-hold";
-    case TrackerStep::kHolding: return "holding";
-    case TrackerStep::kAwaitMove: return "await-move";
-    case TrackerStep::kDone: return "done";
-    case TrackerStep::kAborted: return "aborted";
+    case TrackerStep::kAwaitHold:
+      return "await-hold";
+    case TrackerStep::kHolding:
+      return "holding";
+    case TrackerStep::kAwaitMove:
+      return "await-move";
+    case TrackerStep::kDone:
+      return "done";
+    case TrackerStep::kAborted:
+      return "aborted";
   }
   return "?";
 }
@@ -67,9 +72,12 @@ void TrackerProcedure::restart() {
 std::string TrackerProcedure::status_line(Time t) const {
   const size_t n = points_.size();
   switch (step_) {
-    case TrackerStep::kDone: return fmt::format("all {} points taken", n);
-    case TrackerStep::kAborted: return "aborted";
-    case TrackerStep::kAwaitMove: return fmt::format("point {}/{} taken: move to the next one", taken_.size(), n);
+    case TrackerStep::kDone:
+      return fmt::format("all {} points taken", n);
+    case TrackerStep::kAborted:
+      return "aborted";
+    case TrackerStep::kAwaitMove:
+      return fmt::format("point {}/{} taken: move to the next one", taken_.size(), n);
     case TrackerStep::kAwaitHold:
     case TrackerStep::kHolding: {
       const Vec3 p = points_[current()];
@@ -93,8 +101,8 @@ Result<RigidFit> TrackerProcedure::fit() const {
 tracking::TrackerCalibration make_tracker_calibration(const RigidFit& fit, int samples, const std::string& installation,
                                                       const std::string& source, const std::string& tracker) {
   tracking::TrackerCalibration cal;
-  cal.kind = fit.scale == 1.0 ? tracking::TrackerCalibration::Kind::kRigid
-                              : tracking::TrackerCalibration::Kind::kSimilarity;
+  cal.kind =
+      fit.scale == 1.0 ? tracking::TrackerCalibration::Kind::kRigid : tracking::TrackerCalibration::Kind::kSimilarity;
   cal.tracker_to_screen = fit.matrix();
   cal.residual_rms_m = fit.rms_m;
   cal.residual_max_m = fit.max_m;
@@ -109,10 +117,11 @@ std::string format_tracker_report(const std::vector<TakenPoint>& taken, const Ri
   std::string out;
   for (size_t i = 0; i < taken.size() && i < fit.residual_m.size(); ++i) {
     const auto& t = taken[i];
-    out += fmt::format("point {} screen ({:+.3f}, {:+.3f}, {:+.3f}) m  tracker ({:+.3f}, {:+.3f}, {:+.3f}) m  "
-                       "jitter {:.1f} mm  residual {:.1f} mm\n",
-                       t.index + 1, t.screen_m.x(), t.screen_m.y(), t.screen_m.z(), t.tracker_m.x(), t.tracker_m.y(),
-                       t.tracker_m.z(), t.spread_m * 1e3, fit.residual_m[i] * 1e3);
+    out += fmt::format(
+        "point {} screen ({:+.3f}, {:+.3f}, {:+.3f}) m  tracker ({:+.3f}, {:+.3f}, {:+.3f}) m  "
+        "jitter {:.1f} mm  residual {:.1f} mm\n",
+        t.index + 1, t.screen_m.x(), t.screen_m.y(), t.screen_m.z(), t.tracker_m.x(), t.tracker_m.y(), t.tracker_m.z(),
+        t.spread_m * 1e3, fit.residual_m[i] * 1e3);
   }
   out += fmt::format("scale {:.4f}, max residual {:.1f} mm\n", fit.scale, fit.max_m * 1e3);
   out += fmt::format("rms_mm {:.2f}\n", fit.rms_m * 1e3);

@@ -39,8 +39,10 @@ Result<Json> parse_json(const std::string& text, const std::string& file_name) {
     std::string what = e.what();
     auto pos = what.find("syntax error");
     if (pos != std::string::npos) what = what.substr(pos);
-    return Error(file_name + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                 ": invalid JSON (" + what + ")");
+    return Error(file_name + ":" + std::to_string(line) + ":" + std::to_string(col) + ": invalid JSON (" + what + ")");
+  } catch (const Json::exception& e) {
+    // Not a syntax error but a value the parser cannot hold (a number like 4e999 overflows).
+    return Error(file_name + ": invalid JSON (" + std::string(e.what()) + ")");
   }
 }
 
@@ -52,12 +54,14 @@ Result<Json> read_json_file(const std::filesystem::path& path) {
 
 std::string describe_json(const Json& v) {
   switch (v.type()) {
-    case Json::value_t::object: return "an object";
+    case Json::value_t::object:
+      return "an object";
     case Json::value_t::array: {
       std::string s = v.dump();
       return s.size() > 40 ? "an array of " + std::to_string(v.size()) + " elements" : s;
     }
-    case Json::value_t::null: return "null";
+    case Json::value_t::null:
+      return "null";
     default: {
       std::string s = v.dump();
       return s.size() > 40 ? s.substr(0, 37) + "..." : s;
@@ -66,8 +70,7 @@ std::string describe_json(const Json& v) {
 }
 
 JsonObject::JsonObject(const Json& node, std::string path, Diagnostics& diag)
-    : node_(&node), path_(std::move(path)), diag_(&diag),
-      known_(std::make_shared<std::vector<std::string>>()) {
+    : node_(&node), path_(std::move(path)), diag_(&diag), known_(std::make_shared<std::vector<std::string>>()) {
   if (!node.is_object()) {
     diag.error(path_.empty() ? "(top level)" : path_, "expected an object, got " + describe_json(node));
     static const Json kEmpty = Json::object();
@@ -75,9 +78,7 @@ JsonObject::JsonObject(const Json& node, std::string path, Diagnostics& diag)
   }
 }
 
-std::string JsonObject::child_path(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
-}
+std::string JsonObject::child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
 bool JsonObject::has(const std::string& key) const { return node_->contains(key); }
 
@@ -172,8 +173,8 @@ bool JsonObject::get(const std::string& key, int& out, bool required, int min, i
   return true;
 }
 
-bool JsonObject::get_numbers(const std::string& key, size_t n, std::vector<double>& out,
-                             bool required, double min, double max, bool integers) {
+bool JsonObject::get_numbers(const std::string& key, size_t n, std::vector<double>& out, bool required, double min,
+                             double max, bool integers) {
   const Json* v = fetch(key, required);
   if (!v) return false;
   std::string what = std::string("an array of ") + std::to_string(n) + (integers ? " integers" : " numbers");
@@ -188,8 +189,7 @@ bool JsonObject::get_numbers(const std::string& key, size_t n, std::vector<doubl
     const Json& e = (*v)[i];
     bool type_ok = integers ? e.is_number_integer() : e.is_number();
     if (!type_ok || !(e.get<double>() >= min && e.get<double>() <= max)) {
-      diag_->error(child_path(key) + "[" + std::to_string(i) + "]",
-                   "expected " + what + ", got " + describe_json(e));
+      diag_->error(child_path(key) + "[" + std::to_string(i) + "]", "expected " + what + ", got " + describe_json(e));
       return false;
     }
     out.push_back(e.get<double>());
@@ -197,8 +197,8 @@ bool JsonObject::get_numbers(const std::string& key, size_t n, std::vector<doubl
   return true;
 }
 
-bool JsonObject::get_enum(const std::string& key, std::string& out,
-                          const std::vector<std::string>& choices, bool required) {
+bool JsonObject::get_enum(const std::string& key, std::string& out, const std::vector<std::string>& choices,
+                          bool required) {
   std::string s;
   if (!get(key, s, required)) return false;
   for (const auto& c : choices) {
@@ -235,14 +235,14 @@ std::vector<JsonObject> JsonObject::objects(const std::string& key, bool require
   return out;
 }
 
-bool JsonObject::get_points(const std::string& key, size_t dims, std::vector<std::vector<double>>& out,
-                            size_t count, bool required) {
+bool JsonObject::get_points(const std::string& key, size_t dims, std::vector<std::vector<double>>& out, size_t count,
+                            bool required) {
   const Json* v = fetch(key, required);
   if (!v) return false;
   std::string what = "an array of [" + std::string(dims == 2 ? "x, y" : dims == 3 ? "x, y, z" : "...") + "]";
   if (!v->is_array() || (count && v->size() != count)) {
-    error(key, "expected " + (count ? std::to_string(count) + " points, " : std::string()) + what +
-                   ", got " + describe_json(*v));
+    error(key, "expected " + (count ? std::to_string(count) + " points, " : std::string()) + what + ", got " +
+                   describe_json(*v));
     return false;
   }
   std::vector<std::vector<double>> pts;

@@ -56,8 +56,8 @@ Result<EyePath> parse_eye_path(const std::string& text, const std::string& file_
     k.finish();
     if (!ok) continue;
     if (!keys.empty() && key.t_s <= keys.back().t_s) {
-      diag.error(k.path() + ".t", "times must increase strictly (previous key has t = " +
-                                      std::to_string(keys.back().t_s) + ")");
+      diag.error(k.path() + ".t",
+                 "times must increase strictly (previous key has t = " + std::to_string(keys.back().t_s) + ")");
       continue;
     }
     key.eye_m = Vec3(eye[0], eye[1], eye[2]);
@@ -66,8 +66,8 @@ Result<EyePath> parse_eye_path(const std::string& text, const std::string& file_
   root.finish();
   if (diag.ok() && keys.empty()) diag.error("keys", "needs at least one key");
   if (!diag.ok()) return diag.to_error();
-  return EyePath(std::move(keys), interp == "spline" ? EyePath::Interpolation::kSpline : EyePath::Interpolation::kLinear,
-                 loop);
+  return EyePath(std::move(keys),
+                 interp == "spline" ? EyePath::Interpolation::kSpline : EyePath::Interpolation::kLinear, loop);
 }
 
 Result<EyePath> load_eye_path(const std::filesystem::path& path) {

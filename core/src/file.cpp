@@ -22,8 +22,7 @@ Result<std::string> read_file_maybe_gzip(const std::filesystem::path& path) {
   auto raw = read_file(path);
   if (!raw) return raw.error();
   const std::string& data = *raw;
-  if (data.size() < 2 || static_cast<unsigned char>(data[0]) != 0x1f ||
-      static_cast<unsigned char>(data[1]) != 0x8b) {
+  if (data.size() < 2 || static_cast<unsigned char>(data[0]) != 0x1f || static_cast<unsigned char>(data[1]) != 0x8b) {
     return raw;
   }
   z_stream zs{};

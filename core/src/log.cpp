@@ -23,8 +23,8 @@ void init_logging(const LogOptions& options) {
   std::vector<spdlog::sink_ptr> sinks;
   sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   if (!options.file.empty()) {
-    sinks.push_back(std::make_shared<spdlog::sinks::rotating_file_sink_mt>(
-        options.file.string(), options.max_file_bytes, options.max_files));
+    sinks.push_back(std::make_shared<spdlog::sinks::rotating_file_sink_mt>(options.file.string(),
+                                                                           options.max_file_bytes, options.max_files));
   }
   auto logger = std::make_shared<spdlog::logger>("fog", sinks.begin(), sinks.end());
   logger->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%l%$ %v");

@@ -54,13 +54,17 @@ struct AccessorView {
 int component_size(int type) {
   switch (type) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+      return 8;
   }
   return 0;
 }
@@ -76,8 +80,10 @@ Result<AccessorView> view_accessor(const tinygltf::Model& g, int index, const st
   v.component_type = a.componentType;
   v.normalized = a.normalized;
   const int cs = component_size(a.componentType);
-  if (v.components <= 0 || cs == 0) return Error("accessor " + std::to_string(index) + " (" + what + ") has an unsupported type");
-  if (a.sparse.isSparse) return Error("accessor " + std::to_string(index) + " (" + what + ") is sparse (not supported)");
+  if (v.components <= 0 || cs == 0)
+    return Error("accessor " + std::to_string(index) + " (" + what + ") has an unsupported type");
+  if (a.sparse.isSparse)
+    return Error("accessor " + std::to_string(index) + " (" + what + ") is sparse (not supported)");
   if (a.bufferView < 0 || static_cast<size_t>(a.bufferView) >= g.bufferViews.size()) {
     return Error("accessor " + std::to_string(index) + " (" + what + ") has no valid bufferView");
   }
@@ -106,7 +112,8 @@ double read_component(const unsigned char* p, int type, bool normalized) {
       auto v = static_cast<int8_t>(*p);
       return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0 : *p;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? *p / 255.0 : *p;
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
       int16_t v;
       std::memcpy(&v, p, 2);
@@ -142,8 +149,8 @@ double read_component(const unsigned char* p, int type, bool normalized) {
 }
 
 double get(const AccessorView& v, size_t i, int c) {
-  return read_component(v.data + i * v.stride + static_cast<size_t>(c * component_size(v.component_type)), v.component_type,
-                        v.normalized);
+  return read_component(v.data + i * v.stride + static_cast<size_t>(c * component_size(v.component_type)),
+                        v.component_type, v.normalized);
 }
 
 Eigen::Matrix4d node_matrix(const tinygltf::Node& n) {
@@ -156,7 +163,8 @@ Eigen::Matrix4d node_matrix(const tinygltf::Node& n) {
   }
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
   if (n.translation.size() == 3) t.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
-  if (n.rotation.size() == 4) t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+  if (n.rotation.size() == 4)
+    t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
   if (n.scale.size() == 3) t.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
   return t.matrix();
 }
@@ -172,11 +180,13 @@ class GltfBuilder {
     const Eigen::Matrix3d nxf = xf.topLeftCorner<3, 3>().inverse().transpose();
     for (const auto& prim : g_.meshes[mesh_index].primitives) {
       if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) {
-        out_.warnings.push_back("mesh " + std::to_string(mesh_index) + ": primitive mode " + std::to_string(prim.mode) + " skipped (only triangles)");
+        out_.warnings.push_back("mesh " + std::to_string(mesh_index) + ": primitive mode " + std::to_string(prim.mode) +
+                                " skipped (only triangles)");
         continue;
       }
       auto it = prim.attributes.find("POSITION");
-      if (it == prim.attributes.end()) return Error("mesh " + std::to_string(mesh_index) + ": primitive without POSITION");
+      if (it == prim.attributes.end())
+        return Error("mesh " + std::to_string(mesh_index) + ": primitive without POSITION");
       auto pos = view_accessor(g_, it->second, "POSITION");
       if (!pos) return pos.error();
       if (pos->components != 3) return Error("mesh " + std::to_string(mesh_index) + ": POSITION must be VEC3");
@@ -188,7 +198,8 @@ class GltfBuilder {
         auto v = view_accessor(g_, a->second, name);
         if (!v) return v.error();
         if (v->count != n || v->components < comps_min) {
-          return Error(std::string(name) + " accessor has " + std::to_string(v->count) + " elements, POSITION has " + std::to_string(n));
+          return Error(std::string(name) + " accessor has " + std::to_string(v->count) + " elements, POSITION has " +
+                       std::to_string(n));
         }
         return std::optional<AccessorView>(*v);
       };
@@ -204,10 +215,13 @@ class GltfBuilder {
       for (size_t i = 0; i < n; ++i) {
         Eigen::Vector4d p(get(*pos, i, 0), get(*pos, i, 1), get(*pos, i, 2), 1.0);
         Eigen::Vector4d q = xf * p;
-        out_.positions.insert(out_.positions.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())});
+        out_.positions.insert(out_.positions.end(),
+                              {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())});
         if (*nrm) {
-          Eigen::Vector3d nn = (nxf * Eigen::Vector3d(get(**nrm, i, 0), get(**nrm, i, 1), get(**nrm, i, 2))).normalized();
-          normals_.insert(normals_.end(), {static_cast<float>(nn.x()), static_cast<float>(nn.y()), static_cast<float>(nn.z())});
+          Eigen::Vector3d nn =
+              (nxf * Eigen::Vector3d(get(**nrm, i, 0), get(**nrm, i, 1), get(**nrm, i, 2))).normalized();
+          normals_.insert(normals_.end(),
+                          {static_cast<float>(nn.x()), static_cast<float>(nn.y()), static_cast<float>(nn.z())});
         } else {
           normals_.insert(normals_.end(), {0.f, 0.f, 0.f});
         }
@@ -253,7 +267,8 @@ class GltfBuilder {
       sm.index_count = static_cast<uint32_t>(out_.indices.size()) - sm.first_index;
       if (prim.material >= 0 && static_cast<size_t>(prim.material) < g_.materials.size()) {
         const auto& pbr = g_.materials[prim.material].pbrMetallicRoughness;
-        for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) sm.base_color[k] = static_cast<float>(pbr.baseColorFactor[k]);
+        for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k)
+          sm.base_color[k] = static_cast<float>(pbr.baseColorFactor[k]);
         sm.texture = texture_for(pbr.baseColorTexture.index);
       }
       if (sm.index_count) out_.submeshes.push_back(sm);
@@ -262,7 +277,8 @@ class GltfBuilder {
   }
 
   Status add_node(int index, const Eigen::Matrix4d& parent, int depth) {
-    if (index < 0 || static_cast<size_t>(index) >= g_.nodes.size()) return Error("node " + std::to_string(index) + " does not exist");
+    if (index < 0 || static_cast<size_t>(index) >= g_.nodes.size())
+      return Error("node " + std::to_string(index) + " does not exist");
     if (depth > 64) return Error("node hierarchy deeper than 64 (a cycle?)");
     const auto& node = g_.nodes[index];
     Eigen::Matrix4d xf = parent * node_matrix(node);
@@ -311,8 +327,8 @@ class GltfBuilder {
 
 }  // namespace
 
-Result<Model> parse_gltf(std::string_view data, const std::string& name, const std::filesystem::path& base_dir, bool binary,
-                         const LoadOptions& options) {
+Result<Model> parse_gltf(std::string_view data, const std::string& name, const std::filesystem::path& base_dir,
+                         bool binary, const LoadOptions& options) {
   Model model;
   model.format = binary ? "glb" : "gltf";
   tinygltf::TinyGLTF loader;
@@ -323,7 +339,8 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
   if (data.size() > UINT32_MAX) return Error(name + ": file too large for glTF");
   bool ok = binary ? loader.LoadBinaryFromMemory(&g, &err, &warn, reinterpret_cast<const unsigned char*>(data.data()),
                                                  static_cast<unsigned>(data.size()), base_dir.string())
-                   : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), static_cast<unsigned>(data.size()), base_dir.string());
+                   : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), static_cast<unsigned>(data.size()),
+                                                base_dir.string());
   if (!warn.empty()) model.warnings.push_back(warn);
   if (!ok) return Error(name + ": invalid glTF: " + (err.empty() ? std::string("unknown error") : err));
   GltfBuilder builder(g, model);
@@ -335,12 +352,14 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
       if (!st) break;
     }
   } else {
-    for (size_t m = 0; m < g.meshes.size() && st; ++m) st = builder.add_mesh(static_cast<int>(m), Eigen::Matrix4d::Identity());
+    for (size_t m = 0; m < g.meshes.size() && st; ++m)
+      st = builder.add_mesh(static_cast<int>(m), Eigen::Matrix4d::Identity());
   }
   if (!st) return st.error().with_context(name);
   builder.finish();
   for (const auto& t : model.textures) {
-    if (t.rgba.empty() && options.load_textures) model.warnings.push_back("texture " + t.source + " missing or undecodable; drawn untextured");
+    if (t.rgba.empty() && options.load_textures)
+      model.warnings.push_back("texture " + t.source + " missing or undecodable; drawn untextured");
   }
   size_t non_finite = 0;
   for (float v : model.positions) non_finite += !std::isfinite(v);

@@ -8,20 +8,28 @@ namespace fog::scenes {
 
 const char* to_string(OtherSide mode) {
   switch (mode) {
-    case OtherSide::kSpectator: return "spectator";
-    case OtherSide::kMirror: return "mirror";
-    case OtherSide::kOff: return "off";
+    case OtherSide::kSpectator:
+      return "spectator";
+    case OtherSide::kMirror:
+      return "mirror";
+    case OtherSide::kOff:
+      return "off";
   }
   return "?";
 }
 
 const char* to_string(StereoMode mode) {
   switch (mode) {
-    case StereoMode::kMono: return "mono";
-    case StereoMode::kSideBySide: return "side-by-side";
-    case StereoMode::kTopBottom: return "top-bottom";
-    case StereoMode::kAnaglyph: return "anaglyph";
-    case StereoMode::kQuadBuffer: return "quad-buffer";
+    case StereoMode::kMono:
+      return "mono";
+    case StereoMode::kSideBySide:
+      return "side-by-side";
+    case StereoMode::kTopBottom:
+      return "top-bottom";
+    case StereoMode::kAnaglyph:
+      return "anaglyph";
+    case StereoMode::kQuadBuffer:
+      return "quad-buffer";
   }
   return "?";
 }
@@ -60,7 +68,9 @@ void parse_viewer(JsonObject& v, ViewerConfig& cfg) {
   }
   std::string other = "spectator";
   if (v.get_enum("other_side", other, {"spectator", "mirror", "off"})) {
-    cfg.other_side = other == "spectator" ? OtherSide::kSpectator : other == "mirror" ? OtherSide::kMirror : OtherSide::kOff;
+    cfg.other_side = other == "spectator" ? OtherSide::kSpectator
+                     : other == "mirror"  ? OtherSide::kMirror
+                                          : OtherSide::kOff;
   }
   v.get("crossing_zone_m", cfg.crossing_zone_m, false, 0.0, 2.0);
   v.get("ease_time_s", cfg.ease_time_s, false, 0.0, 10.0);
@@ -165,7 +175,8 @@ Result<Installation> parse_installation(const std::string& text, const std::file
     } else {
       for (size_t i = 0; i < more->size(); ++i) {
         if (!(*more)[i].is_string()) {
-          diag.error("scenes[" + std::to_string(i) + "]", "expected a scene file path, got " + describe_json((*more)[i]));
+          diag.error("scenes[" + std::to_string(i) + "]",
+                     "expected a scene file path, got " + describe_json((*more)[i]));
           continue;
         }
         inst.scenes.push_back(inst.resolve((*more)[i].get<std::string>()));

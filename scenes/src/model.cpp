@@ -54,7 +54,8 @@ void Model::append(const Model& o) {
   take(normals, o.normals, 3, 0.f);
   take(uvs, o.uvs, 2, 0.f);
   if (o.is_mesh()) {
-    if (submeshes.empty() && !indices.empty()) submeshes.push_back({0, static_cast<uint32_t>(indices.size()), -1, {1, 1, 1, 1}});
+    if (submeshes.empty() && !indices.empty())
+      submeshes.push_back({0, static_cast<uint32_t>(indices.size()), -1, {1, 1, 1, 1}});
     const auto first = static_cast<uint32_t>(indices.size());
     const int tex_base = static_cast<int>(textures.size());
     for (uint32_t i : o.indices) indices.push_back(i + base);
@@ -69,7 +70,8 @@ void Model::append(const Model& o) {
     }
     textures.insert(textures.end(), o.textures.begin(), o.textures.end());
   }
-  for (size_t i = 0; i + 2 < o.positions.size(); i += 3) bounds.extend(o.positions[i], o.positions[i + 1], o.positions[i + 2]);
+  for (size_t i = 0; i + 2 < o.positions.size(); i += 3)
+    bounds.extend(o.positions[i], o.positions[i + 1], o.positions[i + 2]);
   dropped_non_finite += o.dropped_non_finite;
 }
 

@@ -70,7 +70,8 @@ void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
           model.textures.push_back({0, 0, {}, tex_path.string()});
           cur->texture = static_cast<int>(model.textures.size()) - 1;
         } else {
-          model.warnings.push_back("texture " + tex_path.string() + " not found (" + file.string() + ":" + std::to_string(line_no) + ")");
+          model.warnings.push_back("texture " + tex_path.string() + " not found (" + file.string() + ":" +
+                                   std::to_string(line_no) + ")");
         }
         continue;
       }
@@ -192,8 +193,12 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
         for (int c = 0; c < 3; ++c) {
           if (idx[c] < 0) idx[c] += counts[c] + 1;  // relative index
           if (idx[c] != 0 && (idx[c] < 1 || idx[c] > counts[c])) {
-            return fail("face refers to " + std::string(c == 0 ? "vertex" : c == 1 ? "texture coordinate" : "normal") + " " +
-                        std::to_string(idx[c]) + " but only " + std::to_string(counts[c]) + " are defined so far");
+            return fail("face refers to " +
+                        std::string(c == 0   ? "vertex"
+                                    : c == 1 ? "texture coordinate"
+                                             : "normal") +
+                        " " + std::to_string(idx[c]) + " but only " + std::to_string(counts[c]) +
+                        " are defined so far");
           }
         }
         if (idx[0] == 0) return fail("face vertex without a position index");
@@ -221,8 +226,10 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
         ++dropped_faces;
         continue;
       }
-      for (size_t i = 1; i + 1 < poly.size(); ++i) model.indices.insert(model.indices.end(), {poly[0], poly[i], poly[i + 1]});
-      model.submeshes.back().index_count = static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
+      for (size_t i = 1; i + 1 < poly.size(); ++i)
+        model.indices.insert(model.indices.end(), {poly[0], poly[i], poly[i + 1]});
+      model.submeshes.back().index_count =
+          static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
     } else if (k == "mtllib" && tok.size() >= 2) {
       std::string rest(trim(line.substr(6)));
       load_mtl(base_dir / rest, materials, model, options);
@@ -245,7 +252,9 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   }
   size_t non_finite = 0;
   for (size_t i = 0; i + 2 < model.positions.size(); i += 3) {
-    if (!std::isfinite(model.positions[i]) || !std::isfinite(model.positions[i + 1]) || !std::isfinite(model.positions[i + 2])) ++non_finite;
+    if (!std::isfinite(model.positions[i]) || !std::isfinite(model.positions[i + 1]) ||
+        !std::isfinite(model.positions[i + 2]))
+      ++non_finite;
   }
   if (non_finite && model.indices.empty()) {
     // Point cloud: compact away non-finite points.
@@ -260,7 +269,8 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
     model.colors = std::move(kept.colors);
   }
   model.dropped_non_finite = non_finite;
-  if (dropped_faces) model.warnings.push_back(std::to_string(dropped_faces) + " faces dropped with their non-finite vertices");
+  if (dropped_faces)
+    model.warnings.push_back(std::to_string(dropped_faces) + " faces dropped with their non-finite vertices");
   model.recompute_bounds();
   if (options.progress) options.progress(1.0);
   return model;

@@ -104,7 +104,9 @@ double read_value(const uint8_t* p, const Field& f) {
 }  // namespace
 
 Result<Model> parse_pcd(std::string_view data, const std::string& name, const LoadOptions& options) {
-  auto fail_line = [&](size_t line, const std::string& m) { return Error(name + ":" + std::to_string(line) + ": " + m); };
+  auto fail_line = [&](size_t line, const std::string& m) {
+    return Error(name + ":" + std::to_string(line) + ": " + m);
+  };
   std::vector<Field> fields;
   uint64_t width = 0, height = 1, points = 0;
   bool have_points = false;
@@ -130,8 +132,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       for (size_t i = 1; i < tok.size(); ++i) fields.push_back({std::string(tok[i])});
     } else if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
       if (tok.size() - 1 != fields.size()) {
-        return fail_line(line_no, std::string(key) + " has " + std::to_string(tok.size() - 1) + " entries but FIELDS has " +
-                                      std::to_string(fields.size()));
+        return fail_line(line_no, std::string(key) + " has " + std::to_string(tok.size() - 1) +
+                                      " entries but FIELDS has " + std::to_string(fields.size()));
       }
       for (size_t i = 1; i < tok.size(); ++i) {
         auto& f = fields[i - 1];
@@ -142,7 +144,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
           f.type = tok[i][0];
         } else {
           uint64_t v = 0;
-          if (!parse_u64(tok[i], v) || v == 0 || v > 1 << 16) return fail_line(line_no, "bad " + std::string(key) + " value \"" + std::string(tok[i]) + "\"");
+          if (!parse_u64(tok[i], v) || v == 0 || v > 1 << 16)
+            return fail_line(line_no, "bad " + std::string(key) + " value \"" + std::string(tok[i]) + "\"");
           if (key == "SIZE") {
             if (v != 1 && v != 2 && v != 4 && v != 8) return fail_line(line_no, "SIZE must be 1, 2, 4 or 8");
             f.size = v;
@@ -153,7 +156,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       }
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       uint64_t v = 0;
-      if (tok.size() != 2 || !parse_u64(tok[1], v)) return fail_line(line_no, std::string(key) + " needs one non-negative integer");
+      if (tok.size() != 2 || !parse_u64(tok[1], v))
+        return fail_line(line_no, std::string(key) + " needs one non-negative integer");
       if (key == "WIDTH") width = v;
       if (key == "HEIGHT") height = v;
       if (key == "POINTS") {
@@ -204,10 +208,12 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     }
     m.positions.insert(m.positions.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
     if (has_rgb) {
-      m.colors.insert(m.colors.end(), {static_cast<uint8_t>(rgb >> 16), static_cast<uint8_t>(rgb >> 8),
-                                       static_cast<uint8_t>(rgb), alpha ? static_cast<uint8_t>(rgb >> 24) : uint8_t{255}});
+      m.colors.insert(m.colors.end(),
+                      {static_cast<uint8_t>(rgb >> 16), static_cast<uint8_t>(rgb >> 8), static_cast<uint8_t>(rgb),
+                       alpha ? static_cast<uint8_t>(rgb >> 24) : uint8_t{255}});
     }
-    if (has_normals) m.normals.insert(m.normals.end(), {static_cast<float>(nx), static_cast<float>(ny), static_cast<float>(nz)});
+    if (has_normals)
+      m.normals.insert(m.normals.end(), {static_cast<float>(nx), static_cast<float>(ny), static_cast<float>(nz)});
   };
   auto rgb_bits = [&](const uint8_t* p) {
     uint32_t v;
@@ -225,7 +231,9 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     for (uint64_t i = 0; i < points; ++i) {
       std::string_view line;
       do {
-        if (pos >= data.size()) return fail_line(line_no, "file ends after " + std::to_string(i) + " of " + std::to_string(points) + " points");
+        if (pos >= data.size())
+          return fail_line(line_no,
+                           "file ends after " + std::to_string(i) + " of " + std::to_string(points) + " points");
         size_t end = data.find('\n', pos);
         if (end == std::string_view::npos) end = data.size();
         line = data.substr(pos, end - pos);
@@ -282,7 +290,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
                 has_normals ? read_value(r + fields[inz].offset, fields[inz]) : 0);
     }
   } else {
-    if (left < 8) return Error(name + ": byte offset " + std::to_string(body) + ": missing compressed/uncompressed sizes");
+    if (left < 8)
+      return Error(name + ": byte offset " + std::to_string(body) + ": missing compressed/uncompressed sizes");
     uint32_t csize = 0, usize = 0;
     std::memcpy(&csize, data.data() + body, 4);
     std::memcpy(&usize, data.data() + body + 4, 4);
@@ -301,7 +310,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     }
     std::vector<uint8_t> raw(usize);
     size_t written = 0;
-    if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.data(), raw.size(), written) ||
+    if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.data(), raw.size(),
+                        written) ||
         written != usize) {
       return Error(name + ": byte offset " + std::to_string(body + 8) + ": corrupt LZF data");
     }
@@ -318,7 +328,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     for (uint64_t i = 0; i < points; ++i) {
       add_point(read_value(at(ix, i), fields[ix]), read_value(at(iy, i), fields[iy]), read_value(at(iz, i), fields[iz]),
                 has_rgb ? rgb_bits(at(irgb, i)) : 0, has_normals ? read_value(at(inx, i), fields[inx]) : 0,
-                has_normals ? read_value(at(iny, i), fields[iny]) : 0, has_normals ? read_value(at(inz, i), fields[inz]) : 0);
+                has_normals ? read_value(at(iny, i), fields[iny]) : 0,
+                has_normals ? read_value(at(inz, i), fields[inz]) : 0);
     }
   }
   if (height > 1) m.metadata.push_back("organised " + std::to_string(width) + "x" + std::to_string(height));

@@ -34,13 +34,17 @@ std::optional<ScalarType> parse_type(std::string_view t) {
 size_t type_size(ScalarType t) {
   switch (t) {
     case ScalarType::kInt8:
-    case ScalarType::kUint8: return 1;
+    case ScalarType::kUint8:
+      return 1;
     case ScalarType::kInt16:
-    case ScalarType::kUint16: return 2;
+    case ScalarType::kUint16:
+      return 2;
     case ScalarType::kInt32:
     case ScalarType::kUint32:
-    case ScalarType::kFloat32: return 4;
-    case ScalarType::kFloat64: return 8;
+    case ScalarType::kFloat32:
+      return 4;
+    case ScalarType::kFloat64:
+      return 8;
   }
   return 1;
 }
@@ -108,19 +112,28 @@ T load_raw(const char* p, bool swap) {
 
 double read_binary(const char* p, ScalarType t, bool swap) {
   switch (t) {
-    case ScalarType::kInt8: return static_cast<int8_t>(*p);
-    case ScalarType::kUint8: return static_cast<uint8_t>(*p);
-    case ScalarType::kInt16: return load_raw<int16_t>(p, swap);
-    case ScalarType::kUint16: return load_raw<uint16_t>(p, swap);
-    case ScalarType::kInt32: return load_raw<int32_t>(p, swap);
-    case ScalarType::kUint32: return load_raw<uint32_t>(p, swap);
-    case ScalarType::kFloat32: return load_raw<float>(p, swap);
-    case ScalarType::kFloat64: return load_raw<double>(p, swap);
+    case ScalarType::kInt8:
+      return static_cast<int8_t>(*p);
+    case ScalarType::kUint8:
+      return static_cast<uint8_t>(*p);
+    case ScalarType::kInt16:
+      return load_raw<int16_t>(p, swap);
+    case ScalarType::kUint16:
+      return load_raw<uint16_t>(p, swap);
+    case ScalarType::kInt32:
+      return load_raw<int32_t>(p, swap);
+    case ScalarType::kUint32:
+      return load_raw<uint32_t>(p, swap);
+    case ScalarType::kFloat32:
+      return load_raw<float>(p, swap);
+    case ScalarType::kFloat64:
+      return load_raw<double>(p, swap);
   }
   return 0;
 }
 
 uint8_t to_color_byte(double v, ScalarType t) {
+  if (std::isnan(v)) return 0;  // a NaN colour channel (float colours) reads as black, not UB
   if (is_integer(t)) {
     if (t == ScalarType::kUint16) return static_cast<uint8_t>(std::clamp(v / 257.0, 0.0, 255.0));
     return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
@@ -138,19 +151,44 @@ struct VertexRow {
 
 void assign(VertexRow& row, Target t, double v, ScalarType type) {
   switch (t) {
-    case Target::kX: row.xyz[0] = static_cast<float>(v); break;
-    case Target::kY: row.xyz[1] = static_cast<float>(v); break;
-    case Target::kZ: row.xyz[2] = static_cast<float>(v); break;
-    case Target::kR: row.rgba[0] = to_color_byte(v, type); break;
-    case Target::kG: row.rgba[1] = to_color_byte(v, type); break;
-    case Target::kB: row.rgba[2] = to_color_byte(v, type); break;
-    case Target::kA: row.rgba[3] = to_color_byte(v, type); break;
-    case Target::kNx: row.n[0] = static_cast<float>(v); break;
-    case Target::kNy: row.n[1] = static_cast<float>(v); break;
-    case Target::kNz: row.n[2] = static_cast<float>(v); break;
-    case Target::kU: row.uv[0] = static_cast<float>(v); break;
-    case Target::kV: row.uv[1] = static_cast<float>(v); break;
-    case Target::kNone: break;
+    case Target::kX:
+      row.xyz[0] = static_cast<float>(v);
+      break;
+    case Target::kY:
+      row.xyz[1] = static_cast<float>(v);
+      break;
+    case Target::kZ:
+      row.xyz[2] = static_cast<float>(v);
+      break;
+    case Target::kR:
+      row.rgba[0] = to_color_byte(v, type);
+      break;
+    case Target::kG:
+      row.rgba[1] = to_color_byte(v, type);
+      break;
+    case Target::kB:
+      row.rgba[2] = to_color_byte(v, type);
+      break;
+    case Target::kA:
+      row.rgba[3] = to_color_byte(v, type);
+      break;
+    case Target::kNx:
+      row.n[0] = static_cast<float>(v);
+      break;
+    case Target::kNy:
+      row.n[1] = static_cast<float>(v);
+      break;
+    case Target::kNz:
+      row.n[2] = static_cast<float>(v);
+      break;
+    case Target::kU:
+      row.uv[0] = static_cast<float>(v);
+      break;
+    case Target::kV:
+      row.uv[1] = static_cast<float>(v);
+      break;
+    case Target::kNone:
+      break;
   }
 }
 
@@ -231,7 +269,8 @@ class PlyParser {
         if (elements_.empty()) return fail_line(line_no, "property before any element");
         Property prop;
         if (tok.size() >= 2 && tok[1] == "list") {
-          if (tok.size() != 5) return fail_line(line_no, "list property must be: property list <count type> <item type> <name>");
+          if (tok.size() != 5)
+            return fail_line(line_no, "list property must be: property list <count type> <item type> <name>");
           auto ct = parse_type(tok[2]);
           auto it = parse_type(tok[3]);
           if (!ct || !it) return fail_line(line_no, "unknown scalar type in list property");
@@ -267,8 +306,10 @@ class PlyParser {
         }
       }
     }
-    has_color_ = has_[static_cast<int>(Target::kR)] || has_[static_cast<int>(Target::kG)] || has_[static_cast<int>(Target::kB)];
-    has_normal_ = has_[static_cast<int>(Target::kNx)] && has_[static_cast<int>(Target::kNy)] && has_[static_cast<int>(Target::kNz)];
+    has_color_ =
+        has_[static_cast<int>(Target::kR)] || has_[static_cast<int>(Target::kG)] || has_[static_cast<int>(Target::kB)];
+    has_normal_ = has_[static_cast<int>(Target::kNx)] && has_[static_cast<int>(Target::kNy)] &&
+                  has_[static_cast<int>(Target::kNz)];
     has_uv_ = has_[static_cast<int>(Target::kU)] && has_[static_cast<int>(Target::kV)];
   }
 
@@ -312,7 +353,8 @@ class PlyParser {
   }
 
   void report_progress(size_t pos) {
-    if (options_.progress && data_.size() > 0) options_.progress(static_cast<double>(pos) / static_cast<double>(data_.size()));
+    if (options_.progress && data_.size() > 0)
+      options_.progress(static_cast<double>(pos) / static_cast<double>(data_.size()));
   }
 
   Status read_ascii() {
@@ -337,7 +379,8 @@ class PlyParser {
       for (uint64_t i = 0; i < e.count; ++i) {
         if (!next_line()) {
           return fail_line(line_no, "file ends after " + std::to_string(i) + " of " + std::to_string(e.count) + " " +
-                                        e.name + " rows (declared on header line " + std::to_string(e.header_line) + ")");
+                                        e.name + " rows (declared on header line " + std::to_string(e.header_line) +
+                                        ")");
         }
         const char* p = line.data();
         const char* end = line.data() + line.size();
@@ -372,8 +415,8 @@ class PlyParser {
             if (face) poly.clear();
             for (uint64_t k = 0; k < n; ++k) {
               if (!next_number(v)) {
-                return fail_line(line_no, "list \"" + prop.name + "\" declares " + std::to_string(n) + " items but has " +
-                                              std::to_string(k));
+                return fail_line(line_no, "list \"" + prop.name + "\" declares " + std::to_string(n) +
+                                              " items but has " + std::to_string(k));
               }
               if (face) poly.push_back(static_cast<int64_t>(v));
             }
@@ -470,28 +513,32 @@ class PlyParser {
         for (const auto& prop : e.props) {
           if (prop.is_list) {
             size_t cs = type_size(prop.count_type);
-            if (pos + cs > data_.size()) return fail_offset(pos, "file ends inside " + e.name + " " + std::to_string(i));
+            if (pos + cs > data_.size())
+              return fail_offset(pos, "file ends inside " + e.name + " " + std::to_string(i));
             double cv = read_binary(data_.data() + pos, prop.count_type, swap);
             if (cv < 0) return fail_offset(pos, "negative list count in " + e.name + " " + std::to_string(i));
             pos += cs;
             auto n = static_cast<uint64_t>(cv);
             size_t is = type_size(prop.type);
             if (n > (data_.size() - pos) / is) {
-              return fail_offset(pos, "list \"" + prop.name + "\" of " + e.name + " " + std::to_string(i) + " declares " +
-                                          std::to_string(n) + " items but the file ends first");
+              return fail_offset(pos, "list \"" + prop.name + "\" of " + e.name + " " + std::to_string(i) +
+                                          " declares " + std::to_string(n) + " items but the file ends first");
             }
             if (is_face_list(e, prop)) {
               poly.clear();
-              for (uint64_t k = 0; k < n; ++k) poly.push_back(static_cast<int64_t>(read_binary(data_.data() + pos + k * is, prop.type, swap)));
+              for (uint64_t k = 0; k < n; ++k)
+                poly.push_back(static_cast<int64_t>(read_binary(data_.data() + pos + k * is, prop.type, swap)));
               add_polygon(poly);
             }
             pos += n * is;
           } else {
             size_t s = type_size(prop.type);
             if (pos + s > data_.size()) {
-              return fail_offset(pos, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count));
+              return fail_offset(
+                  pos, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count));
             }
-            if (vertex && prop.target != Target::kNone) assign(row, prop.target, read_binary(data_.data() + pos, prop.type, swap), prop.type);
+            if (vertex && prop.target != Target::kNone)
+              assign(row, prop.target, read_binary(data_.data() + pos, prop.type, swap), prop.type);
             pos += s;
           }
         }
@@ -523,7 +570,8 @@ class PlyParser {
       model_.indices.push_back(static_cast<uint32_t>(rb));
       model_.indices.push_back(static_cast<uint32_t>(rc));
     }
-    if (skipped) model_.warnings.push_back(std::to_string(skipped) + " triangles dropped with their non-finite vertices");
+    if (skipped)
+      model_.warnings.push_back(std::to_string(skipped) + " triangles dropped with their non-finite vertices");
     model_.format = "ply " + format_name_;
     model_.recompute_bounds();
     if (options_.progress) options_.progress(1.0);
@@ -557,7 +605,9 @@ Status write_ply(const std::filesystem::path& path, const Model& model, PlyForma
   const bool colors = model.has_colors() && model.colors.size() == n * 4;
   const bool normals = model.has_normals() && model.normals.size() == n * 3;
   out += "ply\nformat ";
-  out += format == PlyFormat::kAscii ? "ascii" : format == PlyFormat::kBinaryLittleEndian ? "binary_little_endian" : "binary_big_endian";
+  out += format == PlyFormat::kAscii                ? "ascii"
+         : format == PlyFormat::kBinaryLittleEndian ? "binary_little_endian"
+                                                    : "binary_big_endian";
   out += " 1.0\ncomment written by fogscreen\n";
   out += "element vertex " + std::to_string(n) + "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";

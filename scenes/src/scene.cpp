@@ -39,7 +39,8 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
     bool has_path = m.get("path", p);
     bool has_ds = m.get("dataset", ds);
     if (has_path == has_ds) {
-      m.error("", has_path ? "give either \"path\" or \"dataset\", not both" : "needs \"path\" (a model file) or \"dataset\" (an acquisition data set)");
+      m.error("", has_path ? "give either \"path\" or \"dataset\", not both"
+                           : "needs \"path\" (a model file) or \"dataset\" (an acquisition data set)");
     }
     if (has_path) e.path = (dir / p).lexically_normal();
     if (has_ds) {
@@ -60,7 +61,9 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
     m.get("point_size_px", e.point_size_px, false, 0.1, 256);
     std::string style = "round";
     if (m.get_enum("point_style", style, {"fixed", "attenuated", "round"})) {
-      e.point_style = style == "fixed" ? PointStyle::kFixed : style == "attenuated" ? PointStyle::kAttenuated : PointStyle::kRound;
+      e.point_style = style == "fixed"        ? PointStyle::kFixed
+                      : style == "attenuated" ? PointStyle::kAttenuated
+                                              : PointStyle::kRound;
     }
     m.finish();
     scene.models.push_back(std::move(e));

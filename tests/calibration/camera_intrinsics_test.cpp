@@ -78,10 +78,10 @@ struct Pose {
 
 const std::vector<Pose>& poses() {
   static const std::vector<Pose> p{
-      {0, 0, 0, {0, 0, 0.55}},          {25, 0, 5, {-0.08, -0.06, 0.5}},  {-25, 10, -5, {0.08, 0.06, 0.5}},
-      {0, 30, 0, {0.09, -0.07, 0.6}},   {10, -30, 10, {-0.09, 0.07, 0.6}}, {-20, -20, 0, {0.1, -0.05, 0.55}},
+      {0, 0, 0, {0, 0, 0.55}},           {25, 0, 5, {-0.08, -0.06, 0.5}},   {-25, 10, -5, {0.08, 0.06, 0.5}},
+      {0, 30, 0, {0.09, -0.07, 0.6}},    {10, -30, 10, {-0.09, 0.07, 0.6}}, {-20, -20, 0, {0.1, -0.05, 0.55}},
       {20, 20, -10, {-0.1, 0.05, 0.55}}, {30, -10, 0, {0.0, 0.09, 0.65}},   {-30, 15, 5, {0.0, -0.09, 0.65}},
-      {5, 35, 0, {-0.05, 0.0, 0.6}},    {-10, -35, -5, {0.05, 0.0, 0.6}},  {15, 5, 30, {0.0, 0.0, 0.7}}};
+      {5, 35, 0, {-0.05, 0.0, 0.6}},     {-10, -35, -5, {0.05, 0.0, 0.6}},  {15, 5, 30, {0.0, 0.0, 0.7}}};
   return p;
 }
 
@@ -101,9 +101,9 @@ TEST(CameraIntrinsics, ChessboardRecoversKnownIntrinsics) {
   ASSERT_TRUE(res.ok()) << res.error().message;
   const auto& in = res->intrinsics;
   EXPECT_LT(in.reprojection_error_px, 0.3);
-  EXPECT_NEAR(in.fx(), 700, 7);   // 1 %
+  EXPECT_NEAR(in.fx(), 700, 7);  // 1 %
   EXPECT_NEAR(in.fy(), 702, 7);
-  EXPECT_NEAR(in.cx(), 332, 5);   // pixels
+  EXPECT_NEAR(in.cx(), 332, 5);  // pixels
   EXPECT_NEAR(in.cy(), 238, 5);
   ASSERT_EQ(in.distortion.size(), 5u);
   EXPECT_NEAR(in.distortion[0], -0.12, 0.03);
@@ -135,8 +135,8 @@ TEST(CameraIntrinsics, CoverageHintNamesEmptyRegions) {
   const cv::Mat board_img(tex->height, tex->width, CV_8UC1, tex->pixels.data());
   CameraCalibrator calib(board);
   // Board far away, only in the image's left part.
-  for (const auto& p : std::vector<Pose>{{0, 0, 0, {-0.25, 0, 1.2}}, {20, 0, 0, {-0.25, -0.1, 1.2}},
-                                         {-20, 10, 0, {-0.25, 0.1, 1.2}}}) {
+  for (const auto& p :
+       std::vector<Pose>{{0, 0, 0, {-0.25, 0, 1.2}}, {20, 0, 0, {-0.25, -0.1, 1.2}}, {-20, 10, 0, {-0.25, 0.1, 1.2}}}) {
     EXPECT_TRUE(calib.add_view(to_gray(render_view(board_img, board, TrueCamera{}, p.rx, p.ry, p.rz, p.t))).found);
   }
   const auto uncovered = calib.uncovered_regions();
@@ -211,9 +211,10 @@ TEST(CameraIntrinsics, ReadRefusesMalformedFiles) {
   };
   expect_error("garbage.yaml", "%YAML:1.0\n---\ncamera_matrix: [1, 2\n", "");
   expect_error("missing.yaml", "%YAML:1.0\n---\nimage_width: 640\n", "camera_matrix: missing");
-  expect_error("shape.yaml",
-               "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1]\n",
-               "3x3");
+  expect_error(
+      "shape.yaml",
+      "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1]\n",
+      "3x3");
   expect_error("future.yaml",
                "%YAML:1.0\n---\nfog_version: 9\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
                "   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n",

@@ -44,12 +44,12 @@ TEST(CarmenTest, ReadsFlaserLinesAndSkipsOtherMessages) {
 }
 
 TEST(CarmenTest, MalformedLinesAreSkippedWithTheirLineNumber) {
-  std::string text = flaser(4, 1.0, 0, 0, 0, 1.0);                 // line 1
-  text += "FLASER 4 1.0 2.0 abc 1.0 0 0 0 0 0 0 2.0 host 2.0\n";   // line 2: bad range
-  text += "FLASER 4 1.0 2.0\n";                                     // line 3: truncated
-  text += "FLASER many 1 2 3\n";                                    // line 4: bad count
-  text += "FLASER 4 1 1 1 1 0 0 zz 0 0 0 3.0\n";                    // line 5: bad theta
-  text += flaser(4, 2.0, 1, 1, 0, 6.0);                             // line 6
+  std::string text = flaser(4, 1.0, 0, 0, 0, 1.0);                // line 1
+  text += "FLASER 4 1.0 2.0 abc 1.0 0 0 0 0 0 0 2.0 host 2.0\n";  // line 2: bad range
+  text += "FLASER 4 1.0 2.0\n";                                   // line 3: truncated
+  text += "FLASER many 1 2 3\n";                                  // line 4: bad count
+  text += "FLASER 4 1 1 1 1 0 0 zz 0 0 0 3.0\n";                  // line 5: bad theta
+  text += flaser(4, 2.0, 1, 1, 0, 6.0);                           // line 6
   std::vector<std::string> skipped;
   auto log = parse_carmen_log(text, "bad.log", &skipped);
   ASSERT_TRUE(log) << log.error().message;
@@ -72,8 +72,7 @@ TEST(CarmenTest, NoValidLineIsAnErrorNamingTheFile) {
   EXPECT_NE(none.error().message.find("odom.log: no FLASER lines"), std::string::npos);
   auto bad = parse_carmen_log("ODOM 1\r\nFLASER 2 1 1\r\n", "bad.log");
   ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("bad.log:2: FLASER: expected 2 ranges"), std::string::npos)
-      << bad.error().message;
+  EXPECT_NE(bad.error().message.find("bad.log:2: FLASER: expected 2 ranges"), std::string::npos) << bad.error().message;
   auto missing = read_carmen_log("/nonexistent/file.log");
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("/nonexistent/file.log"), std::string::npos);

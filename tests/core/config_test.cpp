@@ -7,7 +7,8 @@ namespace {
 
 TEST(Config, ReportsAllErrorsWithPathsAndDidYouMean) {
   auto json = parse_json(R"({"screen": {"widht_m": 2.0, "height_m": -1},
-                             "outputs": [{"name": "a", "size_px": [10, "x"]}]})", "inst.json");
+                             "outputs": [{"name": "a", "size_px": [10, "x"]}]})",
+                         "inst.json");
   ASSERT_TRUE(json.ok());
   Diagnostics diag("inst.json");
   JsonObject root(*json, "", diag);
@@ -36,6 +37,13 @@ TEST(Config, SyntaxErrorNamesLineAndColumn) {
   auto json = parse_json("{\n  \"a\": 1,\n  \"b\": ]\n}", "x.json");
   ASSERT_FALSE(json.ok());
   EXPECT_NE(json.error().message.find("x.json:3:"), std::string::npos) << json.error().message;
+}
+
+TEST(Config, NumberOverflowIsAnErrorNotACrash) {
+  // Found by the tracker-calibration fuzzer: nlohmann throws out_of_range (not parse_error) here.
+  auto json = parse_json(R"({"scale": 4e111111})", "big.json");
+  ASSERT_FALSE(json.ok());
+  EXPECT_NE(json.error().message.find("big.json: invalid JSON"), std::string::npos) << json.error().message;
 }
 
 TEST(Config, EnumSuggestsNearMiss) {

@@ -18,7 +18,8 @@ TEST(EyePath, LinearAndSplinePassThroughKeys) {
 }
 
 TEST(EyePath, RejectsNonIncreasingTimesAndBadFields) {
-  auto path = parse_eye_path(R"({"keys": [{"t": 1, "eye_m": [0,0,1]}, {"t": 1, "eye_m": [0,0,2]}, {"t": 2, "eye": 3}]})", "bad.json");
+  auto path = parse_eye_path(
+      R"({"keys": [{"t": 1, "eye_m": [0,0,1]}, {"t": 1, "eye_m": [0,0,2]}, {"t": 2, "eye": 3}]})", "bad.json");
   ASSERT_FALSE(path.ok());
   const auto& m = path.error().message;
   EXPECT_NE(m.find("bad.json: keys[1].t: times must increase"), std::string::npos) << m;

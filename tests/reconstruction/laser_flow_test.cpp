@@ -83,10 +83,11 @@ TEST_F(LaserFlowTest, ModelLiesOnTheSyntheticSurfaces) {
     colored += !(c[0] == o.uncolored_grey && c[1] == o.uncolored_grey && c[2] == o.uncolored_grey);
   }
   const double colored_fraction = static_cast<double>(colored) / model->point_count();
-  std::printf("laser model (localized poses): %zu points, %zu triangles, %.1f %% coloured; point-to-surface mean "
-              "%.4f m, median %.4f m, 95th %.4f m, %.1f %% within 5 cm\n",
-              model->point_count(), model->triangle_count(), 100 * colored_fraction, d.mean_m, d.median_m, d.p95_m,
-              100 * d.within_5cm);
+  std::printf(
+      "laser model (localized poses): %zu points, %zu triangles, %.1f %% coloured; point-to-surface mean "
+      "%.4f m, median %.4f m, 95th %.4f m, %.1f %% within 5 cm\n",
+      model->point_count(), model->triangle_count(), 100 * colored_fraction, d.mean_m, d.median_m, d.p95_m,
+      100 * d.within_5cm);
   // Measured: mean 6.3 mm, median 4.8 mm, 95th 17 mm (1 cm range noise, cm range steps).
   EXPECT_GT(model->point_count(), 100000u);
   EXPECT_LT(d.mean_m, 0.015);

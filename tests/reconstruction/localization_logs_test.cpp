@@ -27,7 +27,7 @@ struct Bounds {
 
 struct LogCase {
   const char* file;
-  size_t prefix;   // scans of the integration run
+  size_t prefix;  // scans of the integration run
   Bounds prefix_bounds;
   Bounds full_bounds;
 };
@@ -48,10 +48,11 @@ void check_log(const LogCase& c) {
     reference.push_back((*log)[i].pose);
   }
   const TrajectoryErrors e = compare_trajectories(estimate, reference);
-  std::printf("%s (%s, %zu scans): %zu key scans, %zu loop closures; ATE RMS %.3f m, RPE 1 m %.3f m / %.2f deg, "
-              "RPE 5 m %.3f m / %.2f deg\n",
-              c.file, full ? "whole log" : "prefix", log->size(), result->keyframes, result->loop_closures, e.ate_rms_m,
-              e.rpe_1m_rms_m, e.rpe_1m_rms_rad * 180 / M_PI, e.rpe_5m_rms_m, e.rpe_5m_rms_rad * 180 / M_PI);
+  std::printf(
+      "%s (%s, %zu scans): %zu key scans, %zu loop closures; ATE RMS %.3f m, RPE 1 m %.3f m / %.2f deg, "
+      "RPE 5 m %.3f m / %.2f deg\n",
+      c.file, full ? "whole log" : "prefix", log->size(), result->keyframes, result->loop_closures, e.ate_rms_m,
+      e.rpe_1m_rms_m, e.rpe_1m_rms_rad * 180 / M_PI, e.rpe_5m_rms_m, e.rpe_5m_rms_rad * 180 / M_PI);
   const Bounds& b = full ? c.full_bounds : c.prefix_bounds;
   EXPECT_LT(e.ate_rms_m, b.ate_m);
   EXPECT_LT(e.rpe_1m_rms_m, b.rpe_1m_m);

@@ -30,15 +30,14 @@ std::vector<Segment> room() {
     walls.push_back({{hi.x(), hi.y()}, {lo.x(), hi.y()}});
     walls.push_back({{lo.x(), hi.y()}, {lo.x(), lo.y()}});
   };
-  box({5.0, 1.5}, {5.4, 1.9});  // pillar
-  box({0.0, 4.0}, {1.2, 4.6});  // cupboard against the west wall
+  box({5.0, 1.5}, {5.4, 1.9});                // pillar
+  box({0.0, 4.0}, {1.2, 4.6});                // cupboard against the west wall
   walls.push_back({{2.5, 6.0}, {3.0, 5.0}});  // a slanted panel
   return walls;
 }
 
 // A 361-beam, 0.5 deg, 180 deg scan from `pose` (LMS200 geometry), points in the scanner frame.
-std::vector<Vec2> raycast(const std::vector<Segment>& walls, const Pose2& pose, double noise_m = 0,
-                          unsigned seed = 1) {
+std::vector<Vec2> raycast(const std::vector<Segment>& walls, const Pose2& pose, double noise_m = 0, unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Vec2> out;
@@ -78,7 +77,8 @@ TEST(NdtTest, RecoversSmallTransformWithinMillimetres) {
   fine.cell_sizes_m = {0.5};
   NdtMatch m = ndt_match(reference, scan, Pose2{}, fine);
   std::printf("small offset, one 0.5 m level: error %.2f mm, %.3f mrad, %d iterations, score/point %.3f\n",
-              1e3 * translation_error(m.pose, truth), 1e3 * angle_error(m.pose, truth), m.iterations, m.score_per_point);
+              1e3 * translation_error(m.pose, truth), 1e3 * angle_error(m.pose, truth), m.iterations,
+              m.score_per_point);
   EXPECT_TRUE(m.converged);
   EXPECT_LT(translation_error(m.pose, truth), 0.005);
   EXPECT_LT(angle_error(m.pose, truth), 0.002);

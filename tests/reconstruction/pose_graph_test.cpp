@@ -90,10 +90,11 @@ TEST(PoseGraphTest, LoopClosuresBeatTheOdometryChain) {
     const int iterations = l.graph.optimize(20);
     const double chain_error = position_rms(l.chain, l.truth);
     const double optimised_error = position_rms(l.graph.nodes, l.truth);
-    std::printf("seed %u: %zu nodes, %zu edges; odometry chain %.3f m RMS, optimised %.3f m RMS "
-                "(chi2 %.0f -> %.0f, %d iterations)\n",
-                seed, l.graph.nodes.size(), l.graph.edges.size(), chain_error, optimised_error, chi2_before,
-                l.graph.chi2(), iterations);
+    std::printf(
+        "seed %u: %zu nodes, %zu edges; odometry chain %.3f m RMS, optimised %.3f m RMS "
+        "(chi2 %.0f -> %.0f, %d iterations)\n",
+        seed, l.graph.nodes.size(), l.graph.edges.size(), chain_error, optimised_error, chi2_before, l.graph.chi2(),
+        iterations);
     chain_sum += chain_error;
     optimised_sum += optimised_error;
     EXPECT_LT(optimised_error, 0.1);
@@ -120,9 +121,10 @@ TEST(PoseGraphTest, RobustEdgesLimitAFalseLoopClosure) {
   const size_t removed = l.graph.remove_outliers(10.0);
   l.graph.optimize(30);
   const double error = position_rms(l.graph.nodes, l.truth);
-  std::printf("one false loop edge (3 m, 1 rad off): Huber only %.3f m RMS, after removing %zu outlier(s) %.3f m "
-              "(without the false edge %.3f m, chain %.3f m)\n",
-              huber_error, removed, error, clean_error, position_rms(l.chain, l.truth));
+  std::printf(
+      "one false loop edge (3 m, 1 rad off): Huber only %.3f m RMS, after removing %zu outlier(s) %.3f m "
+      "(without the false edge %.3f m, chain %.3f m)\n",
+      huber_error, removed, error, clean_error, position_rms(l.chain, l.truth));
   EXPECT_EQ(removed, 1u);
   EXPECT_LT(error, clean_error + 0.005);
 }

@@ -70,7 +70,7 @@ TEST(StereoGraphCut, WrapAroundLinksFirstAndLastColumn) {
   const int width = 4, height = 1;
   DataCost data{width, height, 2, std::vector<float>(8, 0.f)};
   for (int x = 0; x < width; ++x) data.cost[x * 2 + 1] = 5.f;  // everybody prefers 0 ...
-  data.cost[3 * 2 + 0] = 3.f;                                 // ... except the last column, weakly
+  data.cost[3 * 2 + 0] = 3.f;                                  // ... except the last column, weakly
   data.cost[3 * 2 + 1] = 0.f;
   SmoothnessWeights w = uniform_weights(width, height, 2.f);
   Result<ExpansionResult> open = minimize_expansion(data, w);

@@ -19,8 +19,8 @@ struct Pair {
   const char* truth;
   double truth_scale;
   int max_disparity;
-  int border_px;            // as the Middlebury evaluation ignores
-  double bound_nonocc;      // measured figure plus margin
+  int border_px;        // as the Middlebury evaluation ignores
+  double bound_nonocc;  // measured figure plus margin
   double bound_all;
 };
 
@@ -51,9 +51,10 @@ void run_pair(const Pair& pair) {
   std::printf("%s graph-cut: bad>1 nonocc %.2f%% all %.2f%% (n=%zu/%zu) energy %.0f (start %.0f) cycles %d %s %.2fs\n",
               pair.scene, s_gc.bad_percent_nonocc, s_gc.bad_percent_all, s_gc.scored_nonocc, s_gc.scored_all,
               gc->energy, gc->initial_energy, gc->cycles, gc->converged ? "converged" : "max cycles", gc_s);
-  std::printf("%s StereoSGBM: bad>1 nonocc %.2f%% all %.2f%% (unknown %zu, counted bad) energy of its "
-              "labelling n/a %.2fs\n",
-              pair.scene, s_sgbm.bad_percent_nonocc, s_sgbm.bad_percent_all, s_sgbm.unknown, sgbm_s);
+  std::printf(
+      "%s StereoSGBM: bad>1 nonocc %.2f%% all %.2f%% (unknown %zu, counted bad) energy of its "
+      "labelling n/a %.2fs\n",
+      pair.scene, s_sgbm.bad_percent_nonocc, s_sgbm.bad_percent_all, s_sgbm.unknown, sgbm_s);
   ::testing::Test::RecordProperty(std::string(pair.scene) + "_gc_bad_nonocc", std::to_string(s_gc.bad_percent_nonocc));
   ::testing::Test::RecordProperty(std::string(pair.scene) + "_gc_bad_all", std::to_string(s_gc.bad_percent_all));
   EXPECT_TRUE(gc->converged);

@@ -54,7 +54,8 @@ TEST(Installation, ReportsEveryErrorAtOnceWithJsonPaths) {
            "inst.json: screen.width_m: expected a number",
            "inst.json: screen.height_m: required field is missing",
            "inst.json: screen.heigth_m: unknown field (did you mean \"height_m\"?)",
-           "inst.json: viewer.other_side: expected one of \"spectator\", \"mirror\", \"off\", got \"mirrored\" (did you mean \"mirror\"?)",
+           "inst.json: viewer.other_side: expected one of \"spectator\", \"mirror\", \"off\", got \"mirrored\" (did "
+           "you mean \"mirror\"?)",
            "inst.json: viewer.default_eye_front: must be on the front side (z > 0)",
            "inst.json: outputs[1].view: expected one of \"front\", \"back\"",
            "inst.json: outputs[1].size_px: expected an array of 2 integers between 1 and 16384",
@@ -66,7 +67,8 @@ TEST(Installation, ReportsEveryErrorAtOnceWithJsonPaths) {
 }
 
 TEST(Installation, MissingVersionAndOutOfRangeValues) {
-  auto r = parse_installation(R"({"screen": {"width_m": 0, "height_m": 1e9}, "outputs": [], "scene": "s.json"})", "i.json");
+  auto r =
+      parse_installation(R"({"screen": {"width_m": 0, "height_m": 1e9}, "outputs": [], "scene": "s.json"})", "i.json");
   ASSERT_FALSE(r.ok());
   const std::string& m = r.error().message;
   EXPECT_NE(m.find("i.json: version: required field is missing"), std::string::npos) << m;
@@ -76,7 +78,8 @@ TEST(Installation, MissingVersionAndOutOfRangeValues) {
 
 TEST(Installation, WarpMustBeConvexAndSectionParsersRunInTheSamePass) {
   std::string text = kValid;
-  text.replace(text.find("[[10, 5], [1010, 0], [1024, 768], [0, 760]]"), 43, "[[0, 0], [1024, 768], [1024, 0], [0, 768]]");
+  text.replace(text.find("[[10, 5], [1010, 0], [1024, 768], [0, 760]]"), 43,
+               "[[0, 0], [1024, 768], [1024, 0], [0, 768]]");
   int calls = 0;
   SectionParser touch{"touch", [&](JsonObject& s) {
                         ++calls;
@@ -89,7 +92,8 @@ TEST(Installation, WarpMustBeConvexAndSectionParsersRunInTheSamePass) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(calls, 1);
   EXPECT_NE(r.error().message.find("outputs[1].warp_corners_px: the corners"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("w.json: touch.required_thing: required field is missing"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("w.json: touch.required_thing: required field is missing"), std::string::npos)
+      << r.error().message;
 }
 
 TEST(Installation, FileErrorsNameTheFile) {

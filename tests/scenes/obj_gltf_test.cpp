@@ -68,19 +68,23 @@ std::string triangle_gltf(const std::string& image_uri) {
     enc += i + 1 < bin.size() ? b64[(v >> 6) & 63] : '=';
     enc += i + 2 < bin.size() ? b64[v & 63] : '=';
   }
-  std::string images = image_uri.empty() ? "" : R"(, "images": [{"uri": ")" + image_uri + R"("}], "textures": [{"source": 0}])";
+  std::string images =
+      image_uri.empty() ? "" : R"(, "images": [{"uri": ")" + image_uri + R"("}], "textures": [{"source": 0}])";
   std::string material = image_uri.empty() ? R"({"pbrMetallicRoughness": {"baseColorFactor": [0.5, 1, 1, 1]}})"
                                            : R"({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}})";
   return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
     "nodes": [{"mesh": 0, "translation": [0, 0, 2]}],
     "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}, "indices": 2, "material": 0}]}],
-    "materials": [)" + material + R"(],
-    "buffers": [{"byteLength": 56, "uri": "data:application/octet-stream;base64,)" + enc + R"("}],
+    "materials": [)" +
+         material + R"(],
+    "buffers": [{"byteLength": 56, "uri": "data:application/octet-stream;base64,)" +
+         enc + R"("}],
     "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12},
                     {"buffer": 0, "byteOffset": 48, "byteLength": 6}],
     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]},
                   {"bufferView": 1, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC4"},
-                  {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}])" + images + "}";
+                  {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}])" +
+         images + "}";
 }
 
 TEST(Gltf, TriangleWithVertexColoursAndNodeTransform) {

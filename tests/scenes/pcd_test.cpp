@@ -67,7 +67,6 @@ TEST(Pcd, BinaryCompressedLiteralRunsAndBackReferences) {
   text.append(reinterpret_cast<const char*>(sizes), 8);
   text += lzf;
   check(parse_pcd(text, "c.pcd"));
-
 }
 
 TEST(Pcd, CorruptAndLyingHeadersAreErrors) {
@@ -78,8 +77,9 @@ TEST(Pcd, CorruptAndLyingHeadersAreErrors) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("lie.pcd: byte offset"), std::string::npos) << r.error().message;
 
-  std::string huge = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 100000000\nHEIGHT 100\n"
-                     "POINTS 10000000000\nDATA binary\n";
+  std::string huge =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 100000000\nHEIGHT 100\n"
+      "POINTS 10000000000\nDATA binary\n";
   EXPECT_FALSE(parse_pcd(huge, "huge.pcd").ok());
   EXPECT_FALSE(parse_pcd("VERSION 0.7\nFIELDS x y\nSIZE 4 4 4\n", "bad.pcd").ok());
   auto no_xyz = parse_pcd("FIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1\n", "n.pcd");

@@ -35,7 +35,8 @@ TEST_P(PlyRoundTrip, WriteThenReadGivesTheSameModel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllFormats, PlyRoundTrip,
-                         ::testing::Values(PlyFormat::kAscii, PlyFormat::kBinaryLittleEndian, PlyFormat::kBinaryBigEndian));
+                         ::testing::Values(PlyFormat::kAscii, PlyFormat::kBinaryLittleEndian,
+                                           PlyFormat::kBinaryBigEndian));
 
 // Builds a binary PLY body value by value in the given byte order.
 struct Writer {
@@ -123,10 +124,12 @@ TEST(Ply, AsciiPolygonsFacesFirstDiffuseColoursAndNanDropped) {
 TEST(Ply, FastPathMatchesGeneralPath) {
   // x/y/z float + uchar rgb little-endian takes the fast path; the same data as double takes the
   // general one. Both must agree, including dropped non-finite points.
-  Writer fast{false, "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
-                     "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"};
-  Writer slow{false, "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty double x\nproperty double y\n"
-                     "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"};
+  Writer fast{false,
+              "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+              "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"};
+  Writer slow{false,
+              "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty double x\nproperty double y\n"
+              "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"};
   float xs[4] = {1, INFINITY, 3, 4};
   for (int i = 0; i < 4; ++i) {
     fast.put<float>(xs[i]), fast.put<float>(2.f * i), fast.put<float>(-1.f);
@@ -143,8 +146,10 @@ TEST(Ply, FastPathMatchesGeneralPath) {
 }
 
 TEST(Ply, TruncatedBinaryNamesOffsetAndDoesNotAllocateFromTheDeclaredCount) {
-  std::string text = "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
-                     "property float y\nproperty float z\nend_header\n" + std::string(24, '\0');
+  std::string text =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n" +
+      std::string(24, '\0');
   auto r = parse_ply(text, "huge.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("huge.ply: byte offset"), std::string::npos) << r.error().message;
@@ -152,8 +157,10 @@ TEST(Ply, TruncatedBinaryNamesOffsetAndDoesNotAllocateFromTheDeclaredCount) {
 }
 
 TEST(Ply, TruncatedAsciiNamesLine) {
-  auto r = parse_ply("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "end_header\n0 0 0\n1 1\n", "t.ply");
+  auto r = parse_ply(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n1 1\n",
+      "t.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("t.ply:9:"), std::string::npos) << r.error().message;
 }
@@ -166,10 +173,22 @@ TEST(Ply, HeaderErrorsNameTheLine) {
   EXPECT_FALSE(parse_ply("ply\nformat ascii 1.0\nelement vertex 1\n", "noend.ply").ok());
 }
 
+TEST(Ply, NanFloatColourReadsAsBlack) {
+  // Found by the PLY fuzzer: a NaN float colour was converted to uchar (undefined behaviour).
+  auto m = parse_ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                     "property float red\nproperty float green\nproperty float blue\nend_header\n0 0 0 nan 1 0.5\n",
+                     "nan_colour.ply");
+  ASSERT_TRUE(m) << m.error().message;
+  ASSERT_EQ(m->point_count(), 1u);
+  EXPECT_EQ(m->colors[0], 0);
+  EXPECT_EQ(m->colors[1], 255);
+}
+
 TEST(Ply, FaceIndexOutOfRangeIsAnError) {
-  auto r = parse_ply("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
-                     "f.ply");
+  auto r = parse_ply(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+      "f.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("refers to vertex 7"), std::string::npos) << r.error().message;
 }

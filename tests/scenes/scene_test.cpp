@@ -9,7 +9,8 @@ namespace {
 TEST(Scene, ModelsPosesAndStyles) {
   auto r = parse_scene(R"({"background": [0.1, 0.2, 0.3], "models": [
       {"path": "m/a.ply", "position_m": [1, 0, 0], "rotation_deg": [0, 90, 0], "scale": 2, "point_size_px": 4, "point_style": "fixed"},
-      {"dataset": "../acq/run1", "flow": "stereo"}]})", "/x/scene.json");
+      {"dataset": "../acq/run1", "flow": "stereo"}]})",
+                       "/x/scene.json");
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->models.size(), 2u);
   EXPECT_EQ(r->models[0].path, std::filesystem::path("/x/m/a.ply"));
@@ -22,7 +23,8 @@ TEST(Scene, ModelsPosesAndStyles) {
 }
 
 TEST(Scene, Errors) {
-  auto r = parse_scene(R"({"background": [2, 0, 0], "models": [{"pth": "a.ply"}, {"path": "a.ply", "dataset": "d"}]})", "s.json");
+  auto r = parse_scene(R"({"background": [2, 0, 0], "models": [{"pth": "a.ply"}, {"path": "a.ply", "dataset": "d"}]})",
+                       "s.json");
   ASSERT_FALSE(r.ok());
   const auto& m = r.error().message;
   EXPECT_NE(m.find("s.json: background[0]: expected an array of 3 numbers between 0 and 1"), std::string::npos) << m;

@@ -196,8 +196,8 @@ TEST(Lms200Parser, CorruptCrcAndDroppedBytesLoseOnlyThatTelegram) {
   Bytes a = values_reply(181, 0x10);
   Bytes b = values_reply(181, 0x11);
   Bytes d = values_reply(181, 0x12);
-  b.back() ^= 0xFF;                                 // bad CRC
-  d.erase(d.begin() + 100, d.begin() + 103);        // three bytes lost on the wire
+  b.back() ^= 0xFF;                           // bad CRC
+  d.erase(d.begin() + 100, d.begin() + 103);  // three bytes lost on the wire
   Bytes stream;
   for (const Bytes* t : {&a, &b, &d, &a, &a}) stream.insert(stream.end(), t->begin(), t->end());
   parser.feed(stream.data(), stream.size(), now(), c.handlers());

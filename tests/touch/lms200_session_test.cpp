@@ -99,7 +99,8 @@ Lms200Options options_for(int baud, int fov_deg, double resolution_deg) {
   return o;
 }
 
-[[maybe_unused]] void expect_scan_matches_world(const Scan& scan, const EmulatorWorld& world, int fov_deg, double res_deg) {
+[[maybe_unused]] void expect_scan_matches_world(const Scan& scan, const EmulatorWorld& world, int fov_deg,
+                                                double res_deg) {
   const auto ideal = simulate_ranges(world, 0.5, fov_deg, res_deg);
   ASSERT_EQ(scan.size(), ideal.size());
   EXPECT_NEAR(scan.start_angle_rad, (180.0 - fov_deg) / 2.0 * M_PI / 180.0, 1e-9);
@@ -197,8 +198,7 @@ class RawLink {
     EXPECT_TRUE(p) << p.error().message;
     port_ = std::move(*p);
   }
-  std::optional<Telegram> request(uint8_t cmd, const std::vector<uint8_t>& data, uint8_t reply,
-                                  bool* nak = nullptr) {
+  std::optional<Telegram> request(uint8_t cmd, const std::vector<uint8_t>& data, uint8_t reply, bool* nak = nullptr) {
     const auto bytes = lms200::encode_request(cmd, data);
     return send_raw(bytes, reply, nak);
   }
@@ -399,8 +399,8 @@ void stream_for(double seconds, int fov, double res) {
   const uint64_t got = rig.sink.total() - first;
   const auto es = rig.emulator->stats();
   const double rate = static_cast<double>(got) / elapsed;
-  std::printf("streamed %.1f s: %llu scans, %.2f Hz (scanner: %.2f Hz), lost %llu, skipped by scanner %llu\n",
-              elapsed, static_cast<unsigned long long>(got), rate, 75.0 / (100.0 / (res * 100.0)),
+  std::printf("streamed %.1f s: %llu scans, %.2f Hz (scanner: %.2f Hz), lost %llu, skipped by scanner %llu\n", elapsed,
+              static_cast<unsigned long long>(got), rate, 75.0 / (100.0 / (res * 100.0)),
               static_cast<unsigned long long>(rig.source->stats().scans_lost),
               static_cast<unsigned long long>(es.scans_skipped));
   EXPECT_EQ(rig.source->stats().scans_lost, 0u);

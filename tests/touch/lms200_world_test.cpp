@@ -70,14 +70,14 @@ TEST(Lms200World, SimulatedRangesHitWallsAndFingers) {
   ASSERT_TRUE(w);
   auto r = simulate_ranges(*w, 0.0, 180, 1.0);
   ASSERT_EQ(r.size(), 181u);
-  EXPECT_NEAR(r[90], 2.0, 1e-5);                                  // straight ahead
-  EXPECT_NEAR(r[45], 2.0 / std::sin(M_PI / 4), 1e-4);             // 45 deg
-  EXPECT_TRUE(std::isinf(r[0]));                                  // along the wall: no hit
-  r = simulate_ranges(*w, 1.0, 180, 1.0);                         // finger at (0, 1)
+  EXPECT_NEAR(r[90], 2.0, 1e-5);                       // straight ahead
+  EXPECT_NEAR(r[45], 2.0 / std::sin(M_PI / 4), 1e-4);  // 45 deg
+  EXPECT_TRUE(std::isinf(r[0]));                       // along the wall: no hit
+  r = simulate_ranges(*w, 1.0, 180, 1.0);              // finger at (0, 1)
   EXPECT_NEAR(r[90], 0.99, 1e-5);
   auto r100 = simulate_ranges(*w, 0.0, 100, 0.25);
   ASSERT_EQ(r100.size(), 401u);
-  EXPECT_NEAR(r100[200], 2.0, 1e-5);                              // 40 + 200 * 0.25 = 90 deg
+  EXPECT_NEAR(r100[200], 2.0, 1e-5);  // 40 + 200 * 0.25 = 90 deg
 }
 
 }  // namespace

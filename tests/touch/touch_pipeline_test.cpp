@@ -39,8 +39,8 @@ struct ScriptRun {
 
 // Runs `script` (time since the end of learning -> fingers' S positions, empty = absent) for
 // `duration_s`, after learning the empty `room`.
-ScriptRun run_script(const std::function<SynthWorld(double)>& world_at, double duration_s,
-               PipelineOptions options = {}, double noise_m = 0.005) {
+ScriptRun run_script(const std::function<SynthWorld(double)>& world_at, double duration_s, PipelineOptions options = {},
+                     double noise_m = 0.005) {
   test::SynthScanner scanner(test::test_placement(), 361, noise_m);
   TouchPipeline pipeline(options, scanner.map());
   ScriptRun run;

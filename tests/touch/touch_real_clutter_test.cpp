@@ -18,10 +18,10 @@ namespace {
 
 constexpr double kScanPeriodS = 1.0 / 37.5;
 constexpr double kLearnS = 2.5;
-constexpr double kQuietS = 4.0;        // clutter only, after learning: no event allowed
-constexpr double kFingerS = 1.5;       // then a finger held on the film
+constexpr double kQuietS = 4.0;   // clutter only, after learning: no event allowed
+constexpr double kFingerS = 1.5;  // then a finger held on the film
 constexpr double kFingerRadiusM = 0.009;
-constexpr double kNoiseM = 0.005;      // the LMS200's statistical noise on repeated scans
+constexpr double kNoiseM = 0.005;  // the LMS200's statistical noise on repeated scans
 constexpr double kMaxRangeM = 8.0;
 constexpr int kScansPerLog = 12;
 

@@ -108,9 +108,9 @@ class SynthScanner {
 inline Placement test_placement() { return Placement{{0.0, 0.80}, -90.0, 0.0}; }
 inline SynthWorld test_room() {
   SynthWorld w;
-  w.walls.push_back({{-1.15, 0.9}, {-1.15, -1.0}});   // left post
-  w.walls.push_back({{1.15, 0.9}, {1.15, -1.0}});     // right post
-  w.walls.push_back({{-3.0, -0.95}, {3.0, -0.95}});   // floor
+  w.walls.push_back({{-1.15, 0.9}, {-1.15, -1.0}});  // left post
+  w.walls.push_back({{1.15, 0.9}, {1.15, -1.0}});    // right post
+  w.walls.push_back({{-3.0, -0.95}, {3.0, -0.95}});  // floor
   return w;
 }
 

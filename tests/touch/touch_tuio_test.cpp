@@ -24,12 +24,12 @@ constexpr auto kReceiveTimeout = std::chrono::seconds(20);
 struct Decoded {
   std::mutex mutex;
   std::condition_variable cv;
-  std::vector<std::string> commands;        // "source", "alive", "set", "fseq" in order
-  std::vector<std::vector<int>> alive;      // per alive message
-  std::vector<std::vector<float>> sets;     // id (as float), x, y, X, Y, m
+  std::vector<std::string> commands;     // "source", "alive", "set", "fseq" in order
+  std::vector<std::vector<int>> alive;   // per alive message
+  std::vector<std::vector<float>> sets;  // id (as float), x, y, X, Y, m
   std::vector<int> fseq;
   std::vector<std::string> sources;
-  std::string bad;                          // a message that did not fit TUIO 1.1
+  std::string bad;  // a message that did not fit TUIO 1.1
 };
 
 int on_2dcur(const char*, const char* types, lo_arg** argv, int argc, lo_message, void* user) {
@@ -42,8 +42,10 @@ int on_2dcur(const char*, const char* types, lo_arg** argv, int argc, lo_message
   std::string cmd = &argv[0]->s;
   d->commands.push_back(cmd);
   if (cmd == "source") {
-    if (argc != 2 || std::string(types) != "ss") d->bad = "source types " + std::string(types);
-    else d->sources.push_back(&argv[1]->s);
+    if (argc != 2 || std::string(types) != "ss")
+      d->bad = "source types " + std::string(types);
+    else
+      d->sources.push_back(&argv[1]->s);
   } else if (cmd == "alive") {
     std::vector<int> ids;
     for (int i = 1; i < argc; ++i) {
@@ -58,8 +60,10 @@ int on_2dcur(const char*, const char* types, lo_arg** argv, int argc, lo_message
       d->sets.push_back({static_cast<float>(argv[1]->i), argv[2]->f, argv[3]->f, argv[4]->f, argv[5]->f, argv[6]->f});
     }
   } else if (cmd == "fseq") {
-    if (std::string(types) != "si") d->bad = "fseq types";
-    else d->fseq.push_back(argv[1]->i);
+    if (std::string(types) != "si")
+      d->bad = "fseq types";
+    else
+      d->fseq.push_back(argv[1]->i);
   } else {
     d->bad = "unknown command " + cmd;
   }

@@ -26,9 +26,9 @@ std::filesystem::path opencv_samples_dir() {
   return "/usr/share/doc/opencv-doc/examples/data";
 }
 
-#define REQUIRE_OPENCV_SAMPLE(name)                                                          \
-  if (!std::filesystem::exists(opencv_samples_dir() / (name)))                               \
-  GTEST_SKIP() << (opencv_samples_dir() / (name)).string()                                  \
+#define REQUIRE_OPENCV_SAMPLE(name)                            \
+  if (!std::filesystem::exists(opencv_samples_dir() / (name))) \
+  GTEST_SKIP() << (opencv_samples_dir() / (name)).string()     \
                << " absent (install Debian's opencv-doc, or set FOG_OPENCV_SAMPLES_DIR)"
 
 GrayImage view(const cv::Mat& m) { return {m.data, m.cols, m.rows, int(m.step)}; }
@@ -215,7 +215,7 @@ TEST(FaceTracker, TracksTheFaceThroughARealVideoWithRoiSearch) {
     if (s->confidence < 1) ++roi_hits;
   }
   EXPECT_EQ(frames, 120);
-  EXPECT_GT(found, 110);        // the face is in every frame of the clip
+  EXPECT_GT(found, 110);           // the face is in every frame of the clip
   EXPECT_GT(roi_hits, found / 2);  // most frames take the cheap ROI path
   // Consecutive frames (24 fps) agree within 25 cm except at the clip's few shot changes and
   // head turns where the detector re-acquires (measured: 4 of 119 steps); HeadFilter's jump

@@ -61,7 +61,8 @@ Run run(HeadFilter& f, Truth truth, double seconds, unsigned seed, bool use_pred
 
 TEST(HeadFilter, ReducesJitterAtRestAtLeastFourfold) {
   HeadFilter f;
-  auto r = run(f, [](double) { return Vec3(0.1, 0.0, 1.5); }, 6, 1);
+  auto r = run(
+      f, [](double) { return Vec3(0.1, 0.0, 1.5); }, 6, 1);
   EXPECT_LT(r.rms_filtered, r.rms_raw / 4) << "raw " << r.rms_raw << " filtered " << r.rms_filtered;
 }
 

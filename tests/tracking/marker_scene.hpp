@@ -20,8 +20,8 @@ struct MarkerScene {
   int dictionary = cv::aruco::DICT_4X4_50;
   int id = 0;
   double size_m = 0.15;
-  double card_margin = 0.25;      // white border around the marker, as a fraction of its side
-  double noise_sigma = 2.0;       // grey levels
+  double card_margin = 0.25;  // white border around the marker, as a fraction of its side
+  double noise_sigma = 2.0;   // grey levels
   uint8_t background = 90;
   // Marker pose in the camera frame: p_cam = R * p_marker + t (marker frame: x right, y up, z out).
   Mat3 R = Eigen::DiagonalMatrix<double, 3>(1, -1, -1).toDenseMatrix();

@@ -83,7 +83,8 @@ TEST(HeadRecording, ReplayReproducesSamplesAndFilterOutputExactly) {
 }
 
 TEST(HeadRecording, MalformedFilesNameFileAndLine) {
-  const std::string header = R"({"format": "fogscreen-head-recording", "version": 1, "frame": "screen", "source": "x"})";
+  const std::string header =
+      R"({"format": "fogscreen-head-recording", "version": 1, "frame": "screen", "source": "x"})";
   struct Case {
     std::string text, needle;
   } cases[] = {

@@ -70,7 +70,8 @@ TEST(TrackerCalibration, BadFilesNameTheField) {
   EXPECT_NE(r.error().message.find("cal.json: version: unsupported version 7"), std::string::npos) << r.error().message;
 
   r = parse_tracker_calibration(R"({"format": "fogscreen-tracker-calibration", "version": 1, "kind": "rigid",
-      "tracker_to_screen": [[1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})", "cal.json");
+      "tracker_to_screen": [[1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",
+                                "cal.json");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("tracker_to_screen"), std::string::npos) << r.error().message;
 

@@ -65,7 +65,7 @@ TEST(TrackingConfig, ErrorsNameTheJsonPath) {
                                   "marker": {"dictionary": "DICT_4X4_51"}, "vrpn": {"port": 70000}}})");
   EXPECT_TRUE(has_error(p, "tracking.source")) << testing::PrintToString(p.errors);
   EXPECT_TRUE(has_error(p, "tracking.filter.beta"));
-  EXPECT_TRUE(has_error(p, "predicton_s"));   // unknown key, with a did-you-mean
+  EXPECT_TRUE(has_error(p, "predicton_s"));  // unknown key, with a did-you-mean
   EXPECT_TRUE(has_error(p, "prediction_s"));
   EXPECT_TRUE(has_error(p, "tracking.marker.dictionary"));
   EXPECT_TRUE(has_error(p, "tracking.vrpn.port"));
@@ -108,8 +108,9 @@ TEST(TrackingConfig, MakeHeadSourceReportsMissingFiles) {
   auto r = make_head_source(c, dir.path());
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("walk.json"), std::string::npos);
-  test::write_text(dir / "walk.json",
-                   R"({"version": 1, "interpolation": "linear", "keys": [{"t": 0, "eye_m": [0, 0, 2]}, {"t": 1, "eye_m": [0, 0, 1]}]})");
+  test::write_text(
+      dir / "walk.json",
+      R"({"version": 1, "interpolation": "linear", "keys": [{"t": 0, "eye_m": [0, 0, 2]}, {"t": 1, "eye_m": [0, 0, 1]}]})");
   r = make_head_source(c, dir.path());
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ((*r)->frame(), SampleFrame::kScreen);
@@ -132,7 +133,8 @@ TEST(TrackingConfig, MakeHeadSourceReportsMissingFiles) {
 
 TEST(TrackingConfig, LoadsTheSectionOfAnInstallationFile) {
   test::TempDir dir;
-  test::write_text(dir / "inst.json", R"({"screen": {"size_m": [2, 1.5]}, "tracking": {"source": "vrpn", "vrpn": {"tracker": "Head"}}})");
+  test::write_text(dir / "inst.json",
+                   R"({"screen": {"size_m": [2, 1.5]}, "tracking": {"source": "vrpn", "vrpn": {"tracker": "Head"}}})");
   auto c = load_tracking_config(dir / "inst.json");
   ASSERT_TRUE(c) << c.error().message;
   EXPECT_EQ(c->source, "vrpn");

@@ -19,7 +19,9 @@ InteractiveModel box(const std::string& name, const Vec3& centre, double half) {
 }
 
 // A room around the viewer (index 0) and a sculpture straddling the film (index 1).
-std::vector<InteractiveModel> exhibit() { return {box("room", Vec3::Zero(), 4.0), box("sculpture", {0, 0.05, 0}, 0.3)}; }
+std::vector<InteractiveModel> exhibit() {
+  return {box("room", Vec3::Zero(), 4.0), box("sculpture", {0, 0.05, 0}, 0.3)};
+}
 
 Time at(double s) { return time_from_seconds(100.0 + s); }
 
@@ -96,8 +98,8 @@ TEST(Interaction, TwoFingersScaleAndMoveTheModel) {
   EXPECT_EQ(in.live_touches(), 2);
   in.touch(touch(TouchPhase::kMove, 2, {0.3, 0.05}, Side::kFront, 0.2), kFrontEye);
   const Eigen::Affine3d m = in.model_to_screen(1);
-  EXPECT_NEAR(m.linear().col(0).norm(), 2.0, 1e-9);             // finger distance 0.2 -> 0.4
-  EXPECT_NEAR(m.translation().x(), 0.1, 1e-9);                  // midpoint moved by +0.1
+  EXPECT_NEAR(m.linear().col(0).norm(), 2.0, 1e-9);  // finger distance 0.2 -> 0.4
+  EXPECT_NEAR(m.translation().x(), 0.1, 1e-9);       // midpoint moved by +0.1
   EXPECT_NEAR(m.translation().y(), 0.05, 1e-9);
   // A second finger on empty fog joins the held model as well.
   Interaction fog;

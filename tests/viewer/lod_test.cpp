@@ -70,7 +70,9 @@ TEST(PointLod, BuildIsDeterministic) {
   EXPECT_EQ(a.nodes().size(), b.nodes().size());
 }
 
-Frustum front_frustum(const Vec3& eye) { return off_axis_frustum(view_corners(Side::kFront, 2.0, 1.5), eye, 0.05, 100); }
+Frustum front_frustum(const Vec3& eye) {
+  return off_axis_frustum(view_corners(Side::kFront, 2.0, 1.5), eye, 0.05, 100);
+}
 
 TEST(PointLod, SelectionRespectsTheBudgetAndTakesEverythingWhenItFits) {
   const auto cloud = random_cloud(40000, Vec3(-0.9, -0.7, -2), Vec3(0.9, 0.7, -0.5), 3);

@@ -23,8 +23,8 @@ constexpr double kScreenW = 2.0, kScreenH = 1.5;
 
 const std::vector<Marker>& markers() {
   static const std::vector<Marker> m{
-      {{-0.6, 0.4, 0.3}, {255, 0, 0}},    {{0.5, -0.3, 0.2}, {0, 255, 0}},    {{0.0, 0.0, 0.0}, {0, 0, 255}},
-      {{0.7, 0.5, -0.6}, {255, 255, 0}},  {{-0.4, -0.5, -1.2}, {255, 0, 255}}, {{0.2, 0.3, -2.5}, {0, 255, 255}},
+      {{-0.6, 0.4, 0.3}, {255, 0, 0}},       {{0.5, -0.3, 0.2}, {0, 255, 0}},     {{0.0, 0.0, 0.0}, {0, 0, 255}},
+      {{0.7, 0.5, -0.6}, {255, 255, 0}},     {{-0.4, -0.5, -1.2}, {255, 0, 255}}, {{0.2, 0.3, -2.5}, {0, 255, 255}},
       {{-0.8, -0.1, -0.3}, {255, 255, 255}}, {{0.3, 0.6, 0.5}, {255, 128, 0}},
   };
   return m;
@@ -56,8 +56,8 @@ class RenderTest : public ::testing::Test {
     return v;
   }
   // Checks every marker that should be visible and well apart from the others; returns how many.
-  int check_markers(const Image& image, const Frustum& f, int w, int h, int x_offset,
-                    const OutputMapping* mapping, double tolerance_px, const std::string& what) {
+  int check_markers(const Image& image, const Frustum& f, int w, int h, int x_offset, const OutputMapping* mapping,
+                    double tolerance_px, const std::string& what) {
     std::vector<std::optional<Vec2>> predicted;
     std::vector<bool> inside;
     for (const auto& m : markers()) {
@@ -73,7 +73,8 @@ class RenderTest : public ::testing::Test {
     int checked = 0;
     for (size_t i = 0; i < markers().size(); ++i) {
       const auto& p = predicted[i];
-      if (!p || !inside[i] || p->x() < 4 || p->y() < 4 || p->x() > image.width - 4 || p->y() > image.height - 4) continue;
+      if (!p || !inside[i] || p->x() < 4 || p->y() < 4 || p->x() > image.width - 4 || p->y() > image.height - 4)
+        continue;
       if (mapping && !mapping->output_to_view(*p + Vec2(0, -4))) continue;  // cut by the corner pin
       bool crowded = false;
       for (size_t j = 0; j < markers().size(); ++j) {
@@ -153,8 +154,8 @@ TEST_F(RenderTest, MarkersLandOnPredictedPixelsInMirroredAndWarpedOutputs) {
       auto image = renderer_->render_output_image(*v, o);
       ASSERT_TRUE(image.ok()) << image.error().message;
       const OutputMapping mapping(kW, kH, o.mirror_x, o.warp_corners_px);
-      const int checked = check_markers(*image, *renderer_->frustum(*v), kW, kH, 0, &mapping, 1.0,
-                                        std::string(c.name) + " " + o.name);
+      const int checked =
+          check_markers(*image, *renderer_->frustum(*v), kW, kH, 0, &mapping, 1.0, std::string(c.name) + " " + o.name);
       EXPECT_GE(checked, 3);
     }
   }
@@ -187,7 +188,8 @@ TEST_F(RenderTest, AnaglyphPutsLeftEyeInRedAndRightEyeInCyan) {
   auto v = renderer_->render_view(spec);
   ASSERT_TRUE(v.ok());
   auto image = renderer_->read_view(*v);
-  const auto red = testing::find_colour(*image, {255, 0, 0}, 30), cyan = testing::find_colour(*image, {0, 255, 255}, 30);
+  const auto red = testing::find_colour(*image, {255, 0, 0}, 30),
+             cyan = testing::find_colour(*image, {0, 255, 255}, 30);
   ASSERT_TRUE(red && cyan);
   const auto pl = project_to_pixel(*renderer_->frustum(*v, 0), Vec3(0, 0, -3), kW, kH);
   const auto pr = project_to_pixel(*renderer_->frustum(*v, 1), Vec3(0, 0, -3), kW, kH);
@@ -201,7 +203,8 @@ TEST_F(RenderTest, OffViewIsBlackAndIntensityDims) {
   auto spec = view(Side::kBack, {0, 0, -2});
   spec.intensity = 0;
   auto image = renderer_->read_view(*renderer_->render_view(spec));
-  for (size_t i = 0; i < image->rgba.size(); i += 4) ASSERT_EQ(image->rgba[i] + image->rgba[i + 1] + image->rgba[i + 2], 0);
+  for (size_t i = 0; i < image->rgba.size(); i += 4)
+    ASSERT_EQ(image->rgba[i] + image->rgba[i + 1] + image->rgba[i + 2], 0);
   spec.intensity = 0.5;
   image = renderer_->read_view(*renderer_->render_view(spec));
   size_t n = 0;
@@ -237,11 +240,14 @@ TEST_F(RenderTest, TexturesAreUprightAndMeshesLit) {
 SceneContent golden_scene() {
   SceneContent content;
   content.background = {0.05, 0.05, 0.1};
-  content.models.push_back(testing::place(testing::cube_cloud({-0.35, 0.1, -0.4}, 0.6, 24), 3, scenes::PointStyle::kRound));
+  content.models.push_back(
+      testing::place(testing::cube_cloud({-0.35, 0.1, -0.4}, 0.6, 24), 3, scenes::PointStyle::kRound));
   content.models.push_back(testing::place(testing::lit_box({0.5, -0.3, 0.1}, {0.3, 0.5, 0.3})));
   content.models.push_back(testing::place(testing::textured_quad({0.45, 0.4, -0.9}, 0.6, 4)));
-  content.models.push_back(testing::place(testing::coloured_triangle({-0.9, -0.7, -0.2}, {-0.2, -0.7, -0.2}, {-0.55, -0.2, -0.2})));
-  content.models.push_back(testing::place(testing::cube_cloud({0.0, 0.0, -3.2}, 1.0, 16), 2, scenes::PointStyle::kAttenuated));
+  content.models.push_back(
+      testing::place(testing::coloured_triangle({-0.9, -0.7, -0.2}, {-0.2, -0.7, -0.2}, {-0.55, -0.2, -0.2})));
+  content.models.push_back(
+      testing::place(testing::cube_cloud({0.0, 0.0, -3.2}, 1.0, 16), 2, scenes::PointStyle::kAttenuated));
   return content;
 }
 
@@ -261,8 +267,8 @@ void expect_golden(const Image& actual, const std::string& name) {
   auto expected = read_png(golden);
   if (!expected) {
     (void)write_png(out_dir / (name + ".actual.png"), actual);
-    FAIL() << "no golden " << golden << " (" << expected.error().message
-           << "); after checking " << (out_dir / (name + ".actual.png")) << " run scripts/accept-goldens.sh";
+    FAIL() << "no golden " << golden << " (" << expected.error().message << "); after checking "
+           << (out_dir / (name + ".actual.png")) << " run scripts/accept-goldens.sh";
   }
   const auto diff = compare_images(*expected, actual, kChannelTolerance);
   if (!diff.same_size || diff.failing_fraction > kMaxFailingFraction) {

@@ -79,8 +79,8 @@ TEST(RuntimeRun, PreviewWindowShowsBothOutputs) {
   if (!have_display()) GTEST_SKIP() << "no display (DISPLAY unset); ctest runs this again under xvfb-run";
   TempDir dir;
   const fs::path shot = dir / "screenshot.png";
-  AppProcess app({"run", (kContent / "default" / "installation.json").string(), "--preview", "--duration", "3",
-                  "--hud", "--screenshot", shot.string()},
+  AppProcess app({"run", (kContent / "default" / "installation.json").string(), "--preview", "--duration", "3", "--hud",
+                  "--screenshot", shot.string()},
                  dir / "run.log");
   ASSERT_EQ(app.wait(std::chrono::seconds(180)), 0) << app.log_text();
   auto image = viewer::read_png(shot);
@@ -104,7 +104,8 @@ TEST(RuntimeRun, ReloadsTheSceneKeepsTheOldOneOnABadFileAndStopsOnSigterm) {
   TempDir dir;
   const fs::path site = dir / "site";
   fs::create_directories(site);
-  for (const char* f : {"installation.json", "scene.json", "room.ply", "sculpture.obj", "sculpture.mtl", "sculpture.png"}) {
+  for (const char* f :
+       {"installation.json", "scene.json", "room.ply", "sculpture.obj", "sculpture.mtl", "sculpture.png"}) {
     fs::copy_file(kContent / "default" / f, site / f);
   }
   const std::string good = R"({"version": 1, "name": "NAME", "models": [{"path": "sculpture.obj"}]})";

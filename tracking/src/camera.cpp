@@ -18,11 +18,11 @@
 namespace fog::tracking {
 namespace {
 
-constexpr double kRoiGrowth = 1.6;          // ROI = last face box grown by this factor
+constexpr double kRoiGrowth = 1.6;           // ROI = last face box grown by this factor
 constexpr double kRoiMinSizeFraction = 0.6;  // ROI search accepts faces down to this fraction of the last
 constexpr double kFullConfidence = 1.0;
 constexpr double kRoiConfidence = 0.8;
-constexpr int kVideoRetryLimit = 30;        // consecutive failed grabs before a camera is declared lost
+constexpr int kVideoRetryLimit = 30;  // consecutive failed grabs before a camera is declared lost
 constexpr double kReopenIntervalS = 1.0;
 
 cv::Mat wrap(const GrayImage& g) {
@@ -30,20 +30,27 @@ cv::Mat wrap(const GrayImage& g) {
 }
 
 const std::vector<std::pair<std::string, int>>& dictionaries() {
-  static const std::vector<std::pair<std::string, int>> k = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},     {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},       {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},     {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},       {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},     {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},       {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},     {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
-      {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
-      {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
+  static const std::vector<std::pair<std::string, int>> k = {{"DICT_4X4_50", cv::aruco::DICT_4X4_50},
+                                                             {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+                                                             {"DICT_4X4_250", cv::aruco::DICT_4X4_250},
+                                                             {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+                                                             {"DICT_5X5_50", cv::aruco::DICT_5X5_50},
+                                                             {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+                                                             {"DICT_5X5_250", cv::aruco::DICT_5X5_250},
+                                                             {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+                                                             {"DICT_6X6_50", cv::aruco::DICT_6X6_50},
+                                                             {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+                                                             {"DICT_6X6_250", cv::aruco::DICT_6X6_250},
+                                                             {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+                                                             {"DICT_7X7_50", cv::aruco::DICT_7X7_50},
+                                                             {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+                                                             {"DICT_7X7_250", cv::aruco::DICT_7X7_250},
+                                                             {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+                                                             {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+                                                             {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
+                                                             {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+                                                             {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
+                                                             {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
   return k;
 }
 
@@ -64,7 +71,8 @@ Result<CameraIntrinsics> load_camera_intrinsics(const std::filesystem::path& pat
   if (!std::filesystem::exists(path)) return Error(path.string() + ": camera intrinsics file not found");
   cv::FileStorage fs;
   try {
-    if (!fs.open(path.string(), cv::FileStorage::READ)) return Error(path.string() + ": not an OpenCV FileStorage file");
+    if (!fs.open(path.string(), cv::FileStorage::READ))
+      return Error(path.string() + ": not an OpenCV FileStorage file");
   } catch (const cv::Exception& e) {
     return Error(path.string() + ": cannot parse as OpenCV FileStorage (" + e.err + ")");
   }
@@ -173,7 +181,8 @@ Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const FaceConfig& face,
   impl->k = k;
   if (!(face.face_width_m > 0)) return Error("face.face_width_m must be positive");
   if (!(face.detect_scale > 0 && face.detect_scale <= 1)) return Error("face.detect_scale must be in (0, 1]");
-  if (!std::filesystem::exists(face.cascade)) return Error(face.cascade + ": face cascade not found (install opencv-data)");
+  if (!std::filesystem::exists(face.cascade))
+    return Error(face.cascade + ": face cascade not found (install opencv-data)");
   try {
     if (!impl->cascade.load(face.cascade)) return Error(face.cascade + ": not a cascade classifier file");
   } catch (const cv::Exception& e) {
@@ -295,7 +304,8 @@ class CameraSource final : public detail::SourceBase {
     return launch(std::move(cb));
   }
   std::string describe() const override {
-    std::string what = face_mode_ ? "camera face" : "camera marker " + c_.marker.dictionary + " #" + std::to_string(c_.marker.id);
+    std::string what =
+        face_mode_ ? "camera face" : "camera marker " + c_.marker.dictionary + " #" + std::to_string(c_.marker.id);
     return what + " (" + (video_.empty() ? "/dev/video" + std::to_string(c_.camera.device) : video_.string()) + ")";
   }
 
@@ -322,7 +332,8 @@ class CameraSource final : public detail::SourceBase {
   }
 
   Status make_trackers(int w, int h) {
-    CameraIntrinsics k = k_file_ ? scale_intrinsics(*k_file_, w, h) : guess_intrinsics(w, h, c_.camera.horizontal_fov_deg);
+    CameraIntrinsics k =
+        k_file_ ? scale_intrinsics(*k_file_, w, h) : guess_intrinsics(w, h, c_.camera.horizontal_fov_deg);
     if (face_mode_) {
       auto f = FaceTracker::create(c_.face, k);
       if (!f) return f.error();
@@ -357,9 +368,12 @@ class CameraSource final : public detail::SourceBase {
         continue;
       }
       failures = 0;
-      if (frame.channels() == 3) cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-      else if (frame.channels() == 4) cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
-      else gray = frame;
+      if (frame.channels() == 3)
+        cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+      else if (frame.channels() == 4)
+        cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+      else
+        gray = frame;
       if (!face_ && !marker_) {
         if (auto st = make_trackers(gray.cols, gray.rows); !st) {
           counter_.reject("setup");
@@ -409,7 +423,8 @@ Result<std::unique_ptr<HeadSource>> make_camera_source(const TrackingConfig& c, 
   auto video = resolve(c.camera.video_file, base);
   if (!video.empty() && !std::filesystem::exists(video)) return Error(video.string() + ": video file not found");
   // Validate the tracker settings now, so a typo is reported before the thread starts.
-  CameraIntrinsics probe = k ? *k : guess_intrinsics(c.camera.width_px, c.camera.height_px, c.camera.horizontal_fov_deg);
+  CameraIntrinsics probe =
+      k ? *k : guess_intrinsics(c.camera.width_px, c.camera.height_px, c.camera.horizontal_fov_deg);
   if (c.source == "camera-face") {
     if (auto f = FaceTracker::create(c.face, probe); !f) return f.error();
   } else {

@@ -86,9 +86,7 @@ std::optional<HeadSample> HeadFilter::update(const HeadSample& raw, SampleFrame 
 
 Vec3 HeadFilter::velocity_mps() const { return velocity_; }
 
-bool HeadFilter::tracking(Time t) const {
-  return last_ && to_seconds(t - last_->stamp) <= options_.timeout_s;
-}
+bool HeadFilter::tracking(Time t) const { return last_ && to_seconds(t - last_->stamp) <= options_.timeout_s; }
 
 std::optional<HeadSample> HeadFilter::predict(Time t) const {
   if (!tracking(t)) return std::nullopt;

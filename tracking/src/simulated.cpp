@@ -118,8 +118,8 @@ std::unique_ptr<HeadSource> make_replay_source(HeadRecording recording, ReplayOp
 }
 
 std::string format_head_sample_line(const HeadSample& s) {
-  std::string line = "{\"t_ns\": " + std::to_string(to_ns(s.stamp)) + ", \"p\": [" + num(s.position_m.x()) +
-                     ", " + num(s.position_m.y()) + ", " + num(s.position_m.z()) + "]";
+  std::string line = "{\"t_ns\": " + std::to_string(to_ns(s.stamp)) + ", \"p\": [" + num(s.position_m.x()) + ", " +
+                     num(s.position_m.y()) + ", " + num(s.position_m.z()) + "]";
   if (s.orientation) {
     const auto& q = *s.orientation;
     line += ", \"q\": [" + num(q.x()) + ", " + num(q.y()) + ", " + num(q.z()) + ", " + num(q.w()) + "]";
@@ -132,7 +132,9 @@ Result<std::unique_ptr<HeadRecorder>> HeadRecorder::open(const std::filesystem::
                                                          const std::string& source) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return Error(path.string() + ": cannot open for writing: " + std::strerror(errno));
-  Json header = {{"format", kRecordingFormat}, {"version", kHeadRecordingVersion}, {"frame", to_string(frame)},
+  Json header = {{"format", kRecordingFormat},
+                 {"version", kHeadRecordingVersion},
+                 {"frame", to_string(frame)},
                  {"source", source}};
   std::string line = header.dump() + "\n";
   if (std::fputs(line.c_str(), f) < 0 || std::fflush(f) != 0) {
@@ -213,8 +215,7 @@ Result<HeadRecording> parse_head_recording(const std::string& text, const std::s
     o.get("c", s.confidence, false, 0, 1);
     o.finish();
     if (!diag.ok()) return diag.to_error();
-    if (!rec.samples.empty() && s.stamp < rec.samples.back().stamp)
-      return Error(where + ": t_ns goes backwards");
+    if (!rec.samples.empty() && s.stamp < rec.samples.back().stamp) return Error(where + ": t_ns goes backwards");
     s.side = side_of_z(s.position_m.z());
     rec.samples.push_back(s);
   }

@@ -68,7 +68,8 @@ Result<TrackerCalibration> parse_tracker_calibration(const std::string& text, co
   TrackerCalibration c;
   std::string format;
   root.get("format", format, true);
-  if (diag.ok() && format != kFormat) root.error("format", "expected \"" + std::string(kFormat) + "\", got \"" + format + "\"");
+  if (diag.ok() && format != kFormat)
+    root.error("format", "expected \"" + std::string(kFormat) + "\", got \"" + format + "\"");
   int version = 0;
   if (root.get("version", version, true) && version != kTrackerCalibrationVersion) {
     root.error("version", "unsupported version " + std::to_string(version) + " (this build reads " +
@@ -127,8 +128,8 @@ std::string serialize_tracker_calibration(const TrackerCalibration& c) {
   j["residual_rms_m"] = c.residual_rms_m;
   j["residual_max_m"] = c.residual_max_m;
   j["sample_count"] = c.sample_count;
-  j["made_for"] = {{"installation", c.made_for_installation}, {"source", c.made_for_source},
-                   {"tracker", c.made_for_tracker}};
+  j["made_for"] = {
+      {"installation", c.made_for_installation}, {"source", c.made_for_source}, {"tracker", c.made_for_tracker}};
   j["created_utc"] = c.created_utc;
   j["notes"] = c.notes;
   return j.dump(2) + "\n";

@@ -314,8 +314,8 @@ class VrpnSource final : public detail::SourceBase {
         HeadSample s;
         s.stamp = stamp;
         s.position_m = Vec3(report->pos_m[0], report->pos_m[1], report->pos_m[2]);
-        s.orientation = Eigen::Quaterniond(report->quat_xyzw[3], report->quat_xyzw[0], report->quat_xyzw[1],
-                                           report->quat_xyzw[2]);
+        s.orientation =
+            Eigen::Quaterniond(report->quat_xyzw[3], report->quat_xyzw[0], report->quat_xyzw[1], report->quat_xyzw[2]);
         s.confidence = 1.0;
         s.side = side_of_z(s.position_m.z());
         deliver(s);
@@ -445,8 +445,7 @@ int VrpnTestServer::port() const { return impl_->port; }
 
 bool VrpnTestServer::wait_for_clients(int count, double timeout_s) {
   std::unique_lock lock(impl_->mutex);
-  return impl_->cv.wait_for(lock, std::chrono::duration<double>(timeout_s),
-                            [&] { return impl_->handshakes >= count; });
+  return impl_->cv.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return impl_->handshakes >= count; });
 }
 
 Status VrpnTestServer::send_pose(const VrpnPosQuat& report) {

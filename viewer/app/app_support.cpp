@@ -302,9 +302,9 @@ std::vector<viewer::HudDevice> Devices::status(Time t) {
   if (touch_) {
     const auto st = touch_->stats();
     viewer::HudDevice d{"touch", st.source.connected, ""};
-    d.status = fmt::format("{} {:.1f} Hz, {} scans{}", st.source.state.empty() ? "?" : st.source.state,
-                           st.source.scan_rate_hz, st.scans,
-                           st.source.connected && touch_learning_ ? ", learning background" : "");
+    d.status =
+        fmt::format("{} {:.1f} Hz, {} scans{}", st.source.state.empty() ? "?" : st.source.state, st.source.scan_rate_hz,
+                    st.scans, st.source.connected && touch_learning_ ? ", learning background" : "");
     out.push_back(d);
   } else if (!touch_error_.empty()) {
     out.push_back({"touch", false, "not running: " + touch_error_});
@@ -460,19 +460,30 @@ namespace {
 
 std::optional<viewer::KeyAction> key_action(int key) {
   switch (key) {
-    case GLFW_KEY_LEFT: return viewer::KeyAction::kRotateLeft;
-    case GLFW_KEY_RIGHT: return viewer::KeyAction::kRotateRight;
-    case GLFW_KEY_UP: return viewer::KeyAction::kRotateUp;
-    case GLFW_KEY_DOWN: return viewer::KeyAction::kRotateDown;
+    case GLFW_KEY_LEFT:
+      return viewer::KeyAction::kRotateLeft;
+    case GLFW_KEY_RIGHT:
+      return viewer::KeyAction::kRotateRight;
+    case GLFW_KEY_UP:
+      return viewer::KeyAction::kRotateUp;
+    case GLFW_KEY_DOWN:
+      return viewer::KeyAction::kRotateDown;
     case GLFW_KEY_EQUAL:
-    case GLFW_KEY_KP_ADD: return viewer::KeyAction::kScaleUp;
+    case GLFW_KEY_KP_ADD:
+      return viewer::KeyAction::kScaleUp;
     case GLFW_KEY_MINUS:
-    case GLFW_KEY_KP_SUBTRACT: return viewer::KeyAction::kScaleDown;
-    case GLFW_KEY_R: return viewer::KeyAction::kReset;
-    case GLFW_KEY_H: return viewer::KeyAction::kToggleHud;
-    case GLFW_KEY_TAB: return viewer::KeyAction::kNextScene;
-    case GLFW_KEY_ESCAPE: return viewer::KeyAction::kQuit;
-    default: return std::nullopt;
+    case GLFW_KEY_KP_SUBTRACT:
+      return viewer::KeyAction::kScaleDown;
+    case GLFW_KEY_R:
+      return viewer::KeyAction::kReset;
+    case GLFW_KEY_H:
+      return viewer::KeyAction::kToggleHud;
+    case GLFW_KEY_TAB:
+      return viewer::KeyAction::kNextScene;
+    case GLFW_KEY_ESCAPE:
+      return viewer::KeyAction::kQuit;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -502,7 +513,7 @@ viewer::Image mirrored(const viewer::Image& in) {
 }  // namespace
 
 Result<std::unique_ptr<WindowPresenter>> WindowPresenter::create(const scenes::Installation& inst,
-                                                                   WindowPresenterOptions options) {
+                                                                 WindowPresenterOptions options) {
   std::unique_ptr<WindowPresenter> p(new WindowPresenter());
   p->options_ = options;
   p->keys_ = std::make_shared<std::vector<viewer::KeyAction>>();
@@ -711,7 +722,8 @@ Status Runtime::apply_scene(LoadedScene loaded) {
   scene_files_ = loaded.files;
   failed_files_.clear();
   ++stats_.scene_loads;
-  log().info("scene: showing \"{}\" ({}, {} models)", scene_name_, loaded.scene.file.string(), loaded.content.models.size());
+  log().info("scene: showing \"{}\" ({}, {} models)", scene_name_, loaded.scene.file.string(),
+             loaded.content.models.size());
   return {};
 }
 
@@ -773,10 +785,17 @@ Result<bool> Runtime::frame(Time t) {
     ++stats_.touch_events;
     viewer::TouchPhase phase = viewer::TouchPhase::kDown;
     switch (e.type) {
-      case touch::TouchEventType::kDown: phase = viewer::TouchPhase::kDown; break;
-      case touch::TouchEventType::kMove: phase = viewer::TouchPhase::kMove; break;
-      case touch::TouchEventType::kUp: phase = viewer::TouchPhase::kUp; break;
-      default: continue;  // bodies walking through never touch
+      case touch::TouchEventType::kDown:
+        phase = viewer::TouchPhase::kDown;
+        break;
+      case touch::TouchEventType::kMove:
+        phase = viewer::TouchPhase::kMove;
+        break;
+      case touch::TouchEventType::kUp:
+        phase = viewer::TouchPhase::kUp;
+        break;
+      default:
+        continue;  // bodies walking through never touch
     }
     const uint64_t picks = interaction_.stats().picks;
     interaction_.touch({phase, e.id, e.position_m, e.side, e.event_stamp}, plan_.view(e.side).eye_m);
@@ -807,7 +826,8 @@ Result<bool> Runtime::frame(Time t) {
   }
   const double span = recent_frames_.size() > 1 ? to_seconds(recent_frames_.back() - recent_frames_.front()) : 0;
   const double fps = span > 0 ? double(recent_frames_.size() - 1) / span : 0;
-  while (!messages_.empty() && to_seconds(t - messages_.front().first) > kMessageShowS) messages_.erase(messages_.begin());
+  while (!messages_.empty() && to_seconds(t - messages_.front().first) > kMessageShowS)
+    messages_.erase(messages_.begin());
   if (interaction_.hud_visible()) {
     viewer::HudInfo info;
     info.title = site_.installation.name;
@@ -841,7 +861,8 @@ Result<bool> Runtime::frame(Time t) {
     stats_.frame_ms.push_back(static_cast<float>(last_frame_ms_));
     if (head.age_s) stats_.head_age_ms.push_back(static_cast<float>(*head.age_s * 1e3));
   }
-  if (options_.status_interval_s > 0 && (!last_status_ || to_seconds(t - *last_status_) >= options_.status_interval_s)) {
+  if (options_.status_interval_s > 0 &&
+      (!last_status_ || to_seconds(t - *last_status_) >= options_.status_interval_s)) {
     last_status_ = t;
     std::string dev;
     for (const auto& d : devices) dev += fmt::format("; {} {}", d.name, d.status);

@@ -86,7 +86,7 @@ bool take_reload_request();
 struct DeviceSetup {
   std::unique_ptr<tracking::HeadSource> head_source;  // null: nobody is tracked (default eyes)
   tracking::HeadFilterOptions head_filter;
-  std::optional<touch::TouchConfig> touch;            // nullopt: no touch
+  std::optional<touch::TouchConfig> touch;  // nullopt: no touch
   // false (live): a frame at time t takes the newest sample (predicted to t) and every queued
   // touch event. true (fixed-step off-screen frames): a frame at t takes only what arrived up to
   // t, so frames may lag the devices without seeing the future.
@@ -138,11 +138,11 @@ class Devices {
   std::string touch_error_;  // why there is no touch runtime although the installation has touch
 
   mutable std::mutex head_mutex_;
-  std::optional<tracking::HeadSample> newest_head_;     // newest filtered sample (S)
-  std::vector<tracking::HeadSample> head_history_;      // frame_clock: not yet handed to a frame
-  std::optional<tracking::HeadSample> frame_head_;      // frame_clock: what the last frame used
+  std::optional<tracking::HeadSample> newest_head_;  // newest filtered sample (S)
+  std::vector<tracking::HeadSample> head_history_;   // frame_clock: not yet handed to a frame
+  std::optional<tracking::HeadSample> frame_head_;   // frame_clock: what the last frame used
 
-  std::vector<touch::TouchEvent> pending_touches_;      // drained, later than the last frame
+  std::vector<touch::TouchEvent> pending_touches_;  // drained, later than the last frame
   std::optional<Time> newest_touch_scan_;
   std::atomic<bool> touch_learning_{true};
 
@@ -150,7 +150,7 @@ class Devices {
   std::atomic<bool> stopping_{false};
   std::string head_start_error_;  // guarded by head_mutex_
   std::thread head_retry_;
-  std::vector<bool> last_ok_;     // per status() entry, for logging changes
+  std::vector<bool> last_ok_;  // per status() entry, for logging changes
 };
 
 // ---- scenes ----
@@ -219,7 +219,7 @@ class Presenter {
 };
 
 struct WindowPresenterOptions {
-  bool preview = false;           // one window tiling every output (also when an output has no monitor)
+  bool preview = false;  // one window tiling every output (also when an output has no monitor)
   std::string title = "fogscreen";
   bool visible = true;
   std::filesystem::path screenshot;  // written by the next present() after request_screenshot()

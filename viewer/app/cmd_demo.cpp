@@ -56,8 +56,8 @@ struct DemoArgs {
 // back and turns to look back at it.
 EyePath demo_path() {
   std::vector<EyeKey> keys{
-      {0.0, {0.35, 0.10, 3.2}},  {3.0, {0.10, 0.10, 1.4}},   {5.0, {0.0, 0.12, 1.1}},
-      {8.0, {-0.60, 0.10, 1.0}}, {10.5, {0.60, 0.10, 1.0}},  {12.0, {0.10, 0.10, 0.6}},
+      {0.0, {0.35, 0.10, 3.2}},  {3.0, {0.10, 0.10, 1.4}},    {5.0, {0.0, 0.12, 1.1}},
+      {8.0, {-0.60, 0.10, 1.0}}, {10.5, {0.60, 0.10, 1.0}},   {12.0, {0.10, 0.10, 0.6}},
       {13.5, {0.0, 0.10, -0.5}}, {15.0, {-0.10, 0.10, -1.3}}, {kCycleS, {0.30, 0.10, -1.6}},
   };
   return EyePath(std::move(keys), EyePath::Interpolation::kSpline, true);
@@ -167,7 +167,8 @@ class OffscreenPresenter final : public Presenter {
     const bool png_due = next_png_ < png_times_s_.size() && t_s >= png_times_s_[next_png_];
     if (png_due) {
       for (size_t i = 0; i < inst.outputs.size(); ++i) {
-        const fs::path file = out_ / fmt::format("frame_{:05.1f}s_{}.png", png_times_s_[next_png_], inst.outputs[i].name);
+        const fs::path file =
+            out_ / fmt::format("frame_{:05.1f}s_{}.png", png_times_s_[next_png_], inst.outputs[i].name);
         if (Status s = viewer::write_png(file, images_[i]); !s) return s;
         pngs_.push_back(file);
       }
@@ -405,10 +406,11 @@ int run_demo(const DemoArgs& args) {
       const auto& fm = runtime.stats().frame_ms;
       std::vector<float> recent(fm.begin() + static_cast<std::ptrdiff_t>(std::min(stats_from, fm.size())), fm.end());
       stats_from = fm.size();
-      stats_out << fmt::format(R"({{"t_s": {:.2f}, "frames": {}, "rss_kb": {}, "frame_ms_p50": {:.3f}, "frame_ms_max": {:.3f}}})",
-                               exhibit_s, runtime.stats().frames, rss_kb(), percentile(recent, 50),
-                               percentile(recent, 100))
-                << std::endl;
+      stats_out
+          << fmt::format(
+                 R"({{"t_s": {:.2f}, "frames": {}, "rss_kb": {}, "frame_ms_p50": {:.3f}, "frame_ms_max": {:.3f}}})",
+                 exhibit_s, runtime.stats().frames, rss_kb(), percentile(recent, 50), percentile(recent, 100))
+          << std::endl;
       next_stats_s += 1.0;
     }
   }

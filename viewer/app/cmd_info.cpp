@@ -50,16 +50,19 @@ FOG_COMMAND(info, "info", "Describe model files (PLY, PCD, OBJ, glTF): counts, a
         std::printf("%s\n", j.dump().c_str());
         continue;
       }
-      std::printf("%s\n  format      %s\n  points      %zu%s\n  triangles   %zu\n  colours     %s\n  normals     %s\n"
-                  "  textures    %zu\n",
-                  f.c_str(), model->format.c_str(), model->point_count(),
-                  model->dropped_non_finite ? (" (" + std::to_string(model->dropped_non_finite) + " non-finite dropped)").c_str() : "",
-                  model->triangle_count(), model->has_colors() ? "yes" : "no", model->has_normals() ? "yes" : "no",
-                  model->textures.size());
+      std::printf(
+          "%s\n  format      %s\n  points      %zu%s\n  triangles   %zu\n  colours     %s\n  normals     %s\n"
+          "  textures    %zu\n",
+          f.c_str(), model->format.c_str(), model->point_count(),
+          model->dropped_non_finite
+              ? (" (" + std::to_string(model->dropped_non_finite) + " non-finite dropped)").c_str()
+              : "",
+          model->triangle_count(), model->has_colors() ? "yes" : "no", model->has_normals() ? "yes" : "no",
+          model->textures.size());
       if (!model->bounds.empty()) {
         const auto& b = model->bounds;
-        std::printf("  bounds      [%.3f, %.3f, %.3f] .. [%.3f, %.3f, %.3f]\n", b.min[0], b.min[1], b.min[2], b.max[0], b.max[1],
-                    b.max[2]);
+        std::printf("  bounds      [%.3f, %.3f, %.3f] .. [%.3f, %.3f, %.3f]\n", b.min[0], b.min[1], b.min[2], b.max[0],
+                    b.max[1], b.max[2]);
       }
       for (const auto& w : model->warnings) std::printf("  warning     %s\n", w.c_str());
     }

@@ -76,26 +76,27 @@ int run_reconstruct(const ReconstructArgs& a) {
              1;
     }
     const auto d = rc::stereo::distances_to_scene(*model, *ds->ground_truth.geometry);
-    std::printf("point-to-surface distance: mean %.4f m, median %.4f m, 95th %.4f m, %.1f %% within 5 cm (%zu points)\n",
-                d.mean_m, d.median_m, d.p95_m, 100 * d.within_5cm, d.count);
+    std::printf(
+        "point-to-surface distance: mean %.4f m, median %.4f m, 95th %.4f m, %.1f %% within 5 cm (%zu points)\n",
+        d.mean_m, d.median_m, d.p95_m, 100 * d.within_5cm, d.count);
   }
   return 0;
 }
 
 }  // namespace
 
-FOG_COMMAND(reconstruct, "reconstruct", "Run a reconstruction flow on an acquisition data set -> PLY model",
-            [](CLI::App& sub) {
-              auto a = std::make_shared<ReconstructArgs>();
-              sub.add_option("dataset", a->dataset, "acquisition data set folder")->required()->check(CLI::ExistingDirectory);
-              sub.add_option("--flow", a->flow, "reconstruction flow (laser, stereo)")->capture_default_str();
-              sub.add_option("--out", a->out, "PLY file to write")->required();
-              sub.add_flag("--mesh", a->mesh, "also build a mesh where the flow can (laser)");
-              sub.add_option("--params", a->params, "flow parameters as a JSON object (docs/reconstruction.md)")
-                  ->capture_default_str();
-              sub.add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
-              sub.add_flag("--ascii", a->ascii, "write ASCII PLY instead of binary");
-              sub.add_flag("--evaluate", a->evaluate,
-                           "print point-to-surface distances against the ground-truth geometry (simulated runs)");
-              return [a] { return run_reconstruct(*a); };
-            });
+FOG_COMMAND(
+    reconstruct, "reconstruct", "Run a reconstruction flow on an acquisition data set -> PLY model", [](CLI::App& sub) {
+      auto a = std::make_shared<ReconstructArgs>();
+      sub.add_option("dataset", a->dataset, "acquisition data set folder")->required()->check(CLI::ExistingDirectory);
+      sub.add_option("--flow", a->flow, "reconstruction flow (laser, stereo)")->capture_default_str();
+      sub.add_option("--out", a->out, "PLY file to write")->required();
+      sub.add_flag("--mesh", a->mesh, "also build a mesh where the flow can (laser)");
+      sub.add_option("--params", a->params, "flow parameters as a JSON object (docs/reconstruction.md)")
+          ->capture_default_str();
+      sub.add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
+      sub.add_flag("--ascii", a->ascii, "write ASCII PLY instead of binary");
+      sub.add_flag("--evaluate", a->evaluate,
+                   "print point-to-surface distances against the ground-truth geometry (simulated runs)");
+      return [a] { return run_reconstruct(*a); };
+    });

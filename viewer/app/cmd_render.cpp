@@ -192,7 +192,9 @@ FOG_COMMAND(render, "render", "Render every output of an installation off-screen
   auto args = std::make_shared<RenderArgs>();
   sub.add_option("--installation", args->installation, "installation file (default: the bundled one)");
   sub.add_option("--scene", args->scene, "scene file (default: the installation's scene)");
-  sub.add_option("--eye", args->eye, "tracked eye midpoint X,Y,Z in metres (screen frame)")->delimiter(',')->expected(3);
+  sub.add_option("--eye", args->eye, "tracked eye midpoint X,Y,Z in metres (screen frame)")
+      ->delimiter(',')
+      ->expected(3);
   sub.add_option("--out", args->out, "output folder")->required();
   sub.add_flag("--views", args->views, "also write front.png and back.png (what each side's viewer sees)");
   sub.add_option("--path", args->path, "timed eye path file: render a sequence instead of one frame");

@@ -82,9 +82,10 @@ int run_live(const RunArgs& args) {
   wo.renderer.point_budget_per_view = args.point_budget;
   auto presenter = WindowPresenter::create(inst, wo);
   if (!presenter) {
-    log().error("run: cannot open the output windows: {} (without a display use `fogscreen render` or "
-                "`fogscreen demo --offscreen`)",
-                presenter.error().message);
+    log().error(
+        "run: cannot open the output windows: {} (without a display use `fogscreen render` or "
+        "`fogscreen demo --offscreen`)",
+        presenter.error().message);
     return 1;
   }
   log().info("run: {} for {} outputs", (*presenter)->describe(), inst.outputs.size());

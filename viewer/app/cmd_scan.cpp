@@ -20,8 +20,7 @@ constexpr std::chrono::milliseconds kPollInterval{50};
 
 }  // namespace
 
-FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rate and statistics",
-            [](CLI::App& sub) {
+FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rate and statistics", [](CLI::App& sub) {
   struct Args {
     fog::touch::Lms200Options options;
     bool dump = false;
@@ -52,8 +51,9 @@ FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rat
     const bool dump = args->dump;
     auto s = source->start([&print_mutex, dump](const fog::touch::Scan& scan) {
       if (!dump) return;
-      std::string line = "scan " + std::to_string(scan.sequence) + " t=" +
-                         std::to_string(fog::seconds_since_epoch(scan.stamp)) + " n=" + std::to_string(scan.size()) + ":";
+      std::string line = "scan " + std::to_string(scan.sequence) +
+                         " t=" + std::to_string(fog::seconds_since_epoch(scan.stamp)) +
+                         " n=" + std::to_string(scan.size()) + ":";
       char buf[16];
       for (size_t i = 0; i < scan.size(); ++i) {
         if (scan.flags[i] != fog::touch::kBeamOk) {
@@ -81,11 +81,12 @@ FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rat
       next += kStatsInterval;
       const auto st = source->stats();
       std::lock_guard lock(print_mutex);
-      std::printf("%.1f Hz  scans %llu  lost %llu  telegrams %llu  crc_errors %llu  resyncs %llu  reconnects %llu  %s\n",
-                  st.scan_rate_hz, static_cast<unsigned long long>(st.scans),
-                  static_cast<unsigned long long>(st.scans_lost), static_cast<unsigned long long>(st.telegrams),
-                  static_cast<unsigned long long>(st.crc_errors), static_cast<unsigned long long>(st.resyncs),
-                  static_cast<unsigned long long>(st.reconnects), st.state.c_str());
+      std::printf(
+          "%.1f Hz  scans %llu  lost %llu  telegrams %llu  crc_errors %llu  resyncs %llu  reconnects %llu  %s\n",
+          st.scan_rate_hz, static_cast<unsigned long long>(st.scans), static_cast<unsigned long long>(st.scans_lost),
+          static_cast<unsigned long long>(st.telegrams), static_cast<unsigned long long>(st.crc_errors),
+          static_cast<unsigned long long>(st.resyncs), static_cast<unsigned long long>(st.reconnects),
+          st.state.c_str());
       std::fflush(stdout);
     }
     source->stop();

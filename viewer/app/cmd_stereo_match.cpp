@@ -25,8 +25,8 @@ int run_stereo_match(const StereoMatchArgs& a) {
   auto right = st::read_image(a.right);
   if (!right) return std::fprintf(stderr, "stereo-match: %s\n", right.error().message.c_str()), 1;
   const auto t0 = std::chrono::steady_clock::now();
-  auto map = a.sgbm ? st::match_sgbm(*left, *right, a.options.max_disparity)
-                    : st::match_rectified(*left, *right, a.options);
+  auto map =
+      a.sgbm ? st::match_sgbm(*left, *right, a.options.max_disparity) : st::match_rectified(*left, *right, a.options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!map) return std::fprintf(stderr, "stereo-match: %s\n", map.error().message.c_str()), 1;
   if (!a.sgbm) {
@@ -45,34 +45,33 @@ int run_stereo_match(const StereoMatchArgs& a) {
       return std::fprintf(stderr, "stereo-match: %s: size differs from the left image\n", a.truth.c_str()), 1;
     }
     const st::DisparityScore s = st::score_disparity(*map, *truth, 1.0, a.border_px);
-    std::printf("bad pixels (|error| > 1): %.2f %% non-occluded, %.2f %% all with ground truth; "
-                "mean |error| %.3f px; %zu without estimate\n",
-                s.bad_percent_nonocc, s.bad_percent_all, s.mean_abs_error, s.unknown);
+    std::printf(
+        "bad pixels (|error| > 1): %.2f %% non-occluded, %.2f %% all with ground truth; "
+        "mean |error| %.3f px; %zu without estimate\n",
+        s.bad_percent_nonocc, s.bad_percent_all, s.mean_abs_error, s.unknown);
   }
   return 0;
 }
 
 }  // namespace
 
-FOG_COMMAND(stereo_match, "stereo-match", "Graph-cut stereo on a rectified pair -> 16-bit disparity PNG",
-            [](CLI::App& sub) {
-              auto a = std::make_shared<StereoMatchArgs>();
-              sub.add_option("left", a->left, "left image (PNG/PGM/JPEG)")->required()->check(CLI::ExistingFile);
-              sub.add_option("right", a->right, "right image")->required()->check(CLI::ExistingFile);
-              sub.add_option("--out", a->out, "disparity PNG, 16-bit, disparity x 256, 0 = unknown")->required();
-              sub.add_option("--max-disparity", a->options.max_disparity, "number of disparity labels (0..N-1)")
-                  ->capture_default_str()
-                  ->check(CLI::Range(2, 1024));
-              sub.add_option("--window-radius", a->options.window_radius, "SSD window radius (px)")
-                  ->capture_default_str();
-              sub.add_option("--smoothness", a->options.smoothness, "Potts weight K")->capture_default_str();
-              sub.add_option("--truncation", a->options.truncation, "data cost cap")->capture_default_str();
-              sub.add_option("--seed", a->options.expansion.seed, "label order seed")->capture_default_str();
-              sub.add_flag("--sgbm", a->sgbm, "run OpenCV StereoSGBM instead, for comparison");
-              sub.add_option("--truth", a->truth, "ground-truth disparity image to score against");
-              sub.add_option("--truth-scale", a->truth_scale, "ground-truth value per pixel of disparity")
-                  ->capture_default_str();
-              sub.add_option("--border", a->border_px, "pixels ignored along each edge when scoring")
-                  ->capture_default_str();
-              return [a] { return run_stereo_match(*a); };
-            });
+FOG_COMMAND(
+    stereo_match, "stereo-match", "Graph-cut stereo on a rectified pair -> 16-bit disparity PNG", [](CLI::App& sub) {
+      auto a = std::make_shared<StereoMatchArgs>();
+      sub.add_option("left", a->left, "left image (PNG/PGM/JPEG)")->required()->check(CLI::ExistingFile);
+      sub.add_option("right", a->right, "right image")->required()->check(CLI::ExistingFile);
+      sub.add_option("--out", a->out, "disparity PNG, 16-bit, disparity x 256, 0 = unknown")->required();
+      sub.add_option("--max-disparity", a->options.max_disparity, "number of disparity labels (0..N-1)")
+          ->capture_default_str()
+          ->check(CLI::Range(2, 1024));
+      sub.add_option("--window-radius", a->options.window_radius, "SSD window radius (px)")->capture_default_str();
+      sub.add_option("--smoothness", a->options.smoothness, "Potts weight K")->capture_default_str();
+      sub.add_option("--truncation", a->options.truncation, "data cost cap")->capture_default_str();
+      sub.add_option("--seed", a->options.expansion.seed, "label order seed")->capture_default_str();
+      sub.add_flag("--sgbm", a->sgbm, "run OpenCV StereoSGBM instead, for comparison");
+      sub.add_option("--truth", a->truth, "ground-truth disparity image to score against");
+      sub.add_option("--truth-scale", a->truth_scale, "ground-truth value per pixel of disparity")
+          ->capture_default_str();
+      sub.add_option("--border", a->border_px, "pixels ignored along each edge when scoring")->capture_default_str();
+      return [a] { return run_stereo_match(*a); };
+    });

@@ -148,9 +148,8 @@ int run(const Args& a) {
     if (to_seconds(now() - last_status) >= kStatusIntervalS) {
       last_status = now();
       auto st = rt.stats();
-      log().info("touch: {} scans ({} dropped), {:.2f} ms per scan, source {} ({:.1f} Hz), {} TUIO packets",
-                 st.scans, st.scans_dropped, st.mean_process_s * 1e3, st.source.state, st.source.scan_rate_hz,
-                 st.tuio_packets);
+      log().info("touch: {} scans ({} dropped), {:.2f} ms per scan, source {} ({:.1f} Hz), {} TUIO packets", st.scans,
+                 st.scans_dropped, st.mean_process_s * 1e3, st.source.state, st.source.scan_rate_hz, st.tuio_packets);
     }
   }
   rt.stop();

@@ -7,8 +7,8 @@ namespace fog::viewer {
 Result<GlFunctions> load_gl_functions(GlProcLoader loader, void* user, const std::string& backend) {
   GlFunctions gl;
   std::string missing;
-#define FOG_GL_LOAD(type, name)                                   \
-  gl.name = reinterpret_cast<type>(loader("gl" #name, user));     \
+#define FOG_GL_LOAD(type, name)                               \
+  gl.name = reinterpret_cast<type>(loader("gl" #name, user)); \
   if (!gl.name) missing += (missing.empty() ? "gl" : ", gl") + std::string(#name);
   FOG_GL_FUNCTIONS(FOG_GL_LOAD)
 #undef FOG_GL_LOAD

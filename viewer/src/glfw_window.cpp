@@ -112,8 +112,8 @@ Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
     monitor = find_monitor(options.monitor, available);
     if (!monitor) {
       release_glfw();
-      return Error("GLFW: no monitor \"" + options.monitor + "\" (available: " +
-                   (available.empty() ? "none" : available) + ")");
+      return Error("GLFW: no monitor \"" + options.monitor +
+                   "\" (available: " + (available.empty() ? "none" : available) + ")");
     }
     const GLFWvidmode* mode = glfwGetVideoMode(monitor);
     width = mode->width;
@@ -121,15 +121,16 @@ Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
   }
   GLFWwindow* share = nullptr;
   if (options.share) {
-    if (const auto* w = dynamic_cast<const GlWindow*>(options.share)) share = static_cast<GLFWwindow*>(w->glfw_handle());
+    if (const auto* w = dynamic_cast<const GlWindow*>(options.share))
+      share = static_cast<GLFWwindow*>(w->glfw_handle());
   }
   g_glfw_error.clear();
   GLFWwindow* window = glfwCreateWindow(width, height, options.title.c_str(), monitor, share);
   if (!window) {
     release_glfw();
     return Error("GLFW: cannot open a " + std::to_string(width) + "x" + std::to_string(height) +
-                 " OpenGL 3.3 core window" + (options.quad_buffer_stereo ? " with quad-buffer stereo" : "") +
-                 ": " + g_glfw_error);
+                 " OpenGL 3.3 core window" + (options.quad_buffer_stereo ? " with quad-buffer stereo" : "") + ": " +
+                 g_glfw_error);
   }
   auto result = std::make_unique<GlfwWindow>(window);
   if (Status s = result->init(options.quad_buffer_stereo); !s) return s.error();

@@ -195,8 +195,8 @@ Image render_hud_image(const std::vector<std::string>& lines, int scale) {
   scale = std::max(scale, 1);
   int width = 0;
   for (const auto& l : lines) width = std::max(width, text_size_px(l, scale)[0]);
-  const int height = std::max<int>(
-      1, static_cast<int>(lines.size()) * kLineAdvance * scale - (kLineAdvance - kGlyphHeight) * scale);
+  const int height =
+      std::max<int>(1, static_cast<int>(lines.size()) * kLineAdvance * scale - (kLineAdvance - kGlyphHeight) * scale);
   Image image{width + 2 * kPadPx, height + 2 * kPadPx, {}};
   image.rgba.assign(static_cast<size_t>(image.width) * image.height * 4, 0);
   draw_hud(image, lines, scale, 0);

@@ -18,7 +18,8 @@ void append_bytes(void* context, void* data, int size) {
 }  // namespace
 
 Status write_png(const std::filesystem::path& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != static_cast<size_t>(image.width) * image.height * 4) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgba.size() != static_cast<size_t>(image.width) * image.height * 4) {
     return Error(path.string() + ": cannot write an empty or inconsistent image");
   }
   std::string bytes;
@@ -32,8 +33,8 @@ Result<Image> read_png(const std::filesystem::path& path) {
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();
   int w = 0, h = 0, channels = 0;
-  stbi_uc* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes->data()), static_cast<int>(bytes->size()),
-                                        &w, &h, &channels, 4);
+  stbi_uc* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes->data()),
+                                        static_cast<int>(bytes->size()), &w, &h, &channels, 4);
   if (!data) return Error(path.string() + ": not a readable image: " + stbi_failure_reason());
   Image image{w, h, std::vector<uint8_t>(data, data + static_cast<size_t>(w) * h * 4)};
   stbi_image_free(data);
@@ -51,7 +52,8 @@ ImageDiff compare_images(const Image& expected, const Image& actual, int channel
   const size_t pixels = static_cast<size_t>(expected.width) * expected.height;
   for (size_t i = 0; i < pixels; ++i) {
     int delta = 0;
-    for (int c = 0; c < 4; ++c) delta = std::max(delta, std::abs(int(expected.rgba[i * 4 + c]) - int(actual.rgba[i * 4 + c])));
+    for (int c = 0; c < 4; ++c)
+      delta = std::max(delta, std::abs(int(expected.rgba[i * 4 + c]) - int(actual.rgba[i * 4 + c])));
     out.max_delta = std::max(out.max_delta, delta);
     uint8_t* d = &out.diff.rgba[i * 4];
     if (delta > channel_tolerance) {

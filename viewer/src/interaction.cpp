@@ -296,12 +296,16 @@ void Interaction::key(KeyAction action, Side viewer_side, Time t) {
       note_input(t);
       poses_.assign(models_.size(), Pose{});
       break;
-    case KeyAction::kToggleHud: hud_visible_ = !hud_visible_; break;
+    case KeyAction::kToggleHud:
+      hud_visible_ = !hud_visible_;
+      break;
     case KeyAction::kNextScene:
       note_input(t);
       request_scene();
       break;
-    case KeyAction::kQuit: quit_ = true; break;
+    case KeyAction::kQuit:
+      quit_ = true;
+      break;
   }
 }
 

@@ -189,13 +189,16 @@ void PointLod::select(const Frustum& frustum, const Eigen::Affine3d& model_to_sc
   const double scale = std::max({linear.col(0).norm(), linear.col(1).norm(), linear.col(2).norm()});
   const double n = frustum.near_m, l = frustum.left, r = frustum.right, b = frustum.bottom, t = frustum.top;
   // Side planes of the off-axis frustum through the eye (eye frame; inside = positive).
-  const std::array<Eigen::Vector3d, 4> planes{Eigen::Vector3d(n, 0, l).normalized(), Eigen::Vector3d(-n, 0, -r).normalized(),
-                                              Eigen::Vector3d(0, n, b).normalized(), Eigen::Vector3d(0, -n, -t).normalized()};
+  const std::array<Eigen::Vector3d, 4> planes{
+      Eigen::Vector3d(n, 0, l).normalized(), Eigen::Vector3d(-n, 0, -r).normalized(),
+      Eigen::Vector3d(0, n, b).normalized(), Eigen::Vector3d(0, -n, -t).normalized()};
   const double pixels_per_m_at_unit_depth = height_px * n / (t - b);
   constexpr double kContainsEye = std::numeric_limits<double>::infinity();
 
   using Entry = std::pair<double, int32_t>;
-  auto cmp = [](const Entry& a, const Entry& c) { return a.first != c.first ? a.first < c.first : a.second > c.second; };
+  auto cmp = [](const Entry& a, const Entry& c) {
+    return a.first != c.first ? a.first < c.first : a.second > c.second;
+  };
   std::priority_queue<Entry, std::vector<Entry>, decltype(cmp)> queue(cmp);
   auto consider = [&](int32_t index) {
     const LodNode& node = nodes_[index];
@@ -303,7 +306,8 @@ Result<PointLod> PointLod::parse(std::string_view in, const std::string& name, u
   for (size_t i = 0; i < node_count; ++i) {
     const LodNode& node = lod.nodes_[i];
     if (uint64_t(node.first) + node.count > points ||
-        (node.child_count > 0 && (node.first_child <= int64_t(i) || uint64_t(node.first_child) + node.child_count > node_count))) {
+        (node.child_count > 0 &&
+         (node.first_child <= int64_t(i) || uint64_t(node.first_child) + node.child_count > node_count))) {
       return Error(name + ": node " + std::to_string(i) + ": range or children out of bounds");
     }
   }

@@ -16,8 +16,7 @@ void* osmesa_loader(const char* name, void* /*user*/) { return osmesa::get_proc_
 
 class OsMesaContext final : public GlContext {
  public:
-  explicit OsMesaContext(void* context)
-      : context_(context), buffer_(kDummyBufferSizePx * kDummyBufferSizePx * 4) {}
+  explicit OsMesaContext(void* context) : context_(context), buffer_(kDummyBufferSizePx * kDummyBufferSizePx * 4) {}
   ~OsMesaContext() override { osmesa::destroy_context(context_); }
 
   Status init() {

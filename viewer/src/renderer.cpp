@@ -215,7 +215,8 @@ struct Renderer::Impl {
       if (with_depth) gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
       if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
         release_target(t);
-        return Error("renderer: framebuffer " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + " incomplete");
+        return Error("renderer: framebuffer " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
+                     " incomplete");
       }
     }
     return check("creating a " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + " target");
@@ -292,7 +293,8 @@ struct Renderer::Impl {
         attribute(kColor, g.buffers.back(), 4, GL_UNSIGNED_BYTE, true);
       }
       g.lit = !m.has_colors();
-      const std::vector<float> computed = (g.lit && !m.has_normals()) ? compute_vertex_normals(m) : std::vector<float>{};
+      const std::vector<float> computed =
+          (g.lit && !m.has_normals()) ? compute_vertex_normals(m) : std::vector<float>{};
       const std::vector<float>& normals = m.has_normals() ? m.normals : computed;
       if (!normals.empty()) {
         g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, normals.data(), normals.size() * sizeof(float)));
@@ -302,7 +304,8 @@ struct Renderer::Impl {
         g.buffers.push_back(upload_buffer(GL_ARRAY_BUFFER, m.uvs.data(), m.uvs.size() * sizeof(float)));
         attribute(kUv, g.buffers.back(), 2, GL_FLOAT, false);
       }
-      g.buffers.push_back(upload_buffer(GL_ELEMENT_ARRAY_BUFFER, m.indices.data(), m.indices.size() * sizeof(uint32_t)));
+      g.buffers.push_back(
+          upload_buffer(GL_ELEMENT_ARRAY_BUFFER, m.indices.data(), m.indices.size() * sizeof(uint32_t)));
       for (const auto& t : m.textures) {
         if (t.width <= 0 || t.height <= 0 || t.rgba.size() != size_t(t.width) * t.height * 4) {
           return Error("model " + entry.name + ": texture " + t.source + " has inconsistent size");
@@ -441,7 +444,8 @@ struct Renderer::Impl {
     const bool stereo = view.stereo != scenes::StereoMode::kMono;
     const auto eyes = stereo_eyes(corners, view.eye_m, view.ipd_m);
     t.frusta[0] = stereo ? off_axis_frustum(corners, eyes[0], view.near_m, view.far_m) : mid;
-    t.frusta[1] = stereo ? std::optional<Frustum>(off_axis_frustum(corners, eyes[1], view.near_m, view.far_m)) : std::nullopt;
+    t.frusta[1] =
+        stereo ? std::optional<Frustum>(off_axis_frustum(corners, eyes[1], view.near_m, view.far_m)) : std::nullopt;
 
     // One LOD selection per view, shared by both eyes: the point budget is per view.
     std::vector<LodSelection> selections(models.size());
@@ -492,9 +496,15 @@ struct Renderer::Impl {
         clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         const bool sbs = view.stereo == StereoMode::kSideBySide;
         // Left eye: left half, or top half (GL's y runs upwards).
-        if (sbs) gl.Viewport(0, 0, w / 2, h); else gl.Viewport(0, h - h / 2, w, h / 2);
+        if (sbs)
+          gl.Viewport(0, 0, w / 2, h);
+        else
+          gl.Viewport(0, h - h / 2, w, h / 2);
         draw_eye(*t.frusta[0]);
-        if (sbs) gl.Viewport(w / 2, 0, w - w / 2, h); else gl.Viewport(0, 0, w, h - h / 2);
+        if (sbs)
+          gl.Viewport(w / 2, 0, w - w / 2, h);
+        else
+          gl.Viewport(0, 0, w, h - h / 2);
         draw_eye(*t.frusta[1]);
         break;
       }
@@ -537,7 +547,8 @@ struct Renderer::Impl {
   }
 
   Result<const Target*> rendered(ViewHandle v) const {
-    if (v.slot < 0 || v.slot >= kMaxSlots || !targets[v.slot].fbo[0]) return Error("renderer: no view rendered in that slot");
+    if (v.slot < 0 || v.slot >= kMaxSlots || !targets[v.slot].fbo[0])
+      return Error("renderer: no view rendered in that slot");
     return &targets[v.slot];
   }
 
@@ -555,7 +566,8 @@ struct Renderer::Impl {
     gl.Uniform1i(compose.loc(gl, "warp"), output.warp_corners_px ? 1 : 0);
     gl.Uniform1i(compose.loc(gl, "mirror_x"), output.mirror_x ? 1 : 0);
     gl.Uniform2f(compose.loc(gl, "output_size"), float(output.size_px[0]), float(output.size_px[1]));
-    gl.Uniform4f(compose.loc(gl, "viewport"), float(viewport[0]), float(viewport[1]), float(viewport[2]), float(viewport[3]));
+    gl.Uniform4f(compose.loc(gl, "viewport"), float(viewport[0]), float(viewport[1]), float(viewport[2]),
+                 float(viewport[3]));
     gl.BindVertexArray(empty_vao);
     gl.DrawArrays(GL_TRIANGLES, 0, 3);
     gl.BindVertexArray(0);
@@ -626,8 +638,7 @@ Status Renderer::clear_default_framebuffer(std::array<double, 3> color) {
 
 Status Renderer::draw_overlay(const Image& image, std::array<int, 4> viewport_px) {
   if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
-  if (image.width <= 0 || image.height <= 0 ||
-      image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
+  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
     return Error("renderer: draw_overlay: the image is empty or its size does not match its pixels");
   }
   auto& impl = *impl_;

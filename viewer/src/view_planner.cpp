@@ -8,11 +8,16 @@ namespace fog::viewer {
 
 const char* to_string(EyeSource source) {
   switch (source) {
-    case EyeSource::kTracked: return "tracked";
-    case EyeSource::kHeld: return "held";
-    case EyeSource::kSpectator: return "spectator";
-    case EyeSource::kMirror: return "mirror";
-    case EyeSource::kOff: return "off";
+    case EyeSource::kTracked:
+      return "tracked";
+    case EyeSource::kHeld:
+      return "held";
+    case EyeSource::kSpectator:
+      return "spectator";
+    case EyeSource::kMirror:
+      return "mirror";
+    case EyeSource::kOff:
+      return "off";
   }
   return "?";
 }
@@ -56,7 +61,8 @@ std::array<Target, 2> targets(const ViewPlannerOptions& options, const std::opti
   const Side o = other(*side);
   Target& t = out[static_cast<size_t>(o)];
   switch (viewer.other_side) {
-    case scenes::OtherSide::kSpectator: break;
+    case scenes::OtherSide::kSpectator:
+      break;
     case scenes::OtherSide::kMirror:
       t.source = EyeSource::kMirror;
       t.eye_m = Vec3(viewer_eye.x(), viewer_eye.y(), -viewer_eye.z());

@@ -72,8 +72,9 @@ Result<std::vector<LaserScan>> read_scans(const fs::path& path, int beams) {
     double r = 0;
     for (int i = 0; i < beams; ++i) {
       if (!next_number(line, pos, r)) {
-        return line_error(path, line_no, "expected " + std::to_string(beams) + " ranges, reading " +
-                                             std::to_string(i + 1) + " is missing or not a number");
+        return line_error(path, line_no,
+                          "expected " + std::to_string(beams) + " ranges, reading " + std::to_string(i + 1) +
+                              " is missing or not a number");
       }
       if (!(r >= 0) || !std::isfinite(r)) {
         return line_error(path, line_no, "range " + std::to_string(i + 1) + " must be >= 0 metres");
@@ -98,8 +99,8 @@ Status write_scans(const fs::path& path, const LaserSensor& sensor) {
   for (const auto& scan : sensor.scans) {
     if (static_cast<int>(scan.range_m.size()) != sensor.beam_count) {
       return Error(path.string() + ": scan at " + std::to_string(scan.stamp_s) + " s has " +
-                   std::to_string(scan.range_m.size()) + " ranges, sensor has " +
-                   std::to_string(sensor.beam_count) + " beams");
+                   std::to_string(scan.range_m.size()) + " ranges, sensor has " + std::to_string(sensor.beam_count) +
+                   " beams");
     }
     std::snprintf(buf, sizeof buf, "%.6f", scan.stamp_s);
     out += buf;
@@ -178,7 +179,8 @@ Result<AcquisitionDataset> load_acquisition(const fs::path& dir) {
   std::string format;
   int version = 0;
   root.get("format", format, true);
-  if (!format.empty() && format != kFormatName) root.error("format", "expected \"" + std::string(kFormatName) + "\", got \"" + format + "\"");
+  if (!format.empty() && format != kFormatName)
+    root.error("format", "expected \"" + std::string(kFormatName) + "\", got \"" + format + "\"");
   if (root.get("version", version, true) && version != kAcquisitionFormatVersion) {
     root.error("version", "unsupported version " + std::to_string(version) + " (this build reads " +
                               std::to_string(kAcquisitionFormatVersion) + ")");
@@ -344,9 +346,8 @@ Status save_acquisition(const AcquisitionDataset& ds, const fs::path& dir) {
                   {"mirrored", m.mirrored}};
     Json frames = Json::array();
     for (const auto& f : cam.frames) {
-      fs::path rel = f.file.is_absolute() || f.file.string().rfind(dir.string(), 0) == 0
-                         ? fs::relative(f.file, dir, ec)
-                         : f.file;
+      fs::path rel =
+          f.file.is_absolute() || f.file.string().rfind(dir.string(), 0) == 0 ? fs::relative(f.file, dir, ec) : f.file;
       if (ec || !safe_relative(rel.generic_string())) {
         return Error(dir.string() + ": panorama " + f.file.string() + " lies outside the data set");
       }
@@ -380,8 +381,7 @@ std::optional<Pose2> interpolate_pose(const std::vector<TimedPose2>& traj, doubl
     if (t - traj.back().stamp_s > max_extrapolation_s) return std::nullopt;
     return traj.back().pose;
   }
-  auto it = std::upper_bound(traj.begin(), traj.end(), t,
-                             [](double v, const TimedPose2& p) { return v < p.stamp_s; });
+  auto it = std::upper_bound(traj.begin(), traj.end(), t, [](double v, const TimedPose2& p) { return v < p.stamp_s; });
   const auto& b = *it;
   const auto& a = *(it - 1);
   double span = b.stamp_s - a.stamp_s;

@@ -62,7 +62,8 @@ Status PanoramicCameraModel::validate() const {
     }
   }
   if (!(lowest > 0)) {
-    return Error("elevation_coeffs: elevation must increase strictly with the radius over [min_radius_px, max_radius_px]");
+    return Error(
+        "elevation_coeffs: elevation must increase strictly with the radius over [min_radius_px, max_radius_px]");
   }
   if (min_elevation_rad() <= -kPi / 2 || max_elevation_rad() >= kPi / 2) {
     return Error("elevation_coeffs: elevation must stay within (-90, 90) degrees over the ring");

@@ -18,16 +18,16 @@ namespace fs = std::filesystem;
 
 constexpr int kChaikinIterations = 4;
 constexpr double kHeadingBaseM = 0.05;  // heading from the path tangent over +-5 cm
-constexpr double kImageNoiseDn = 2.0;    // camera read noise, grey levels (1 sigma)
+constexpr double kImageNoiseDn = 2.0;   // camera read noise, grey levels (1 sigma)
 constexpr int kLmsBeams = 361;
 constexpr double kLmsStepDeg = 0.5;
 
 // Waypoints through the building's hallway, room A (north), room E (south) and back.
 const std::vector<Vec2>& waypoints() {
-  static const std::vector<Vec2> w = {
-      {1.5, 0.0},  {3.5, 0.0},   {3.5, 2.2},   {5.3, 2.6},   {5.3, 5.0},   {1.7, 5.0},  {1.7, 2.6},
-      {3.5, 2.4},  {3.5, 0.0},   {15.0, 0.0},  {15.0, -2.2}, {17.5, -2.5}, {17.5, -4.8}, {12.5, -4.8},
-      {12.5, -2.5}, {15.0, -2.2}, {15.0, 0.0},  {8.0, 0.0},   {6.0, 0.0}};
+  static const std::vector<Vec2> w = {{1.5, 0.0},   {3.5, 0.0},   {3.5, 2.2},   {5.3, 2.6},   {5.3, 5.0},
+                                      {1.7, 5.0},   {1.7, 2.6},   {3.5, 2.4},   {3.5, 0.0},   {15.0, 0.0},
+                                      {15.0, -2.2}, {17.5, -2.5}, {17.5, -4.8}, {12.5, -4.8}, {12.5, -2.5},
+                                      {15.0, -2.2}, {15.0, 0.0},  {8.0, 0.0},   {6.0, 0.0}};
   return w;
 }
 
@@ -98,8 +98,9 @@ Result<AcquisitionDataset> simulate_acquisition(const fs::path& out_dir, const S
                                                 const ProgressFn& progress) {
   if (!(o.speed_mps > 0) || !(o.laser_rate_hz > 0) || !(o.path_fraction > 0 && o.path_fraction <= 1) ||
       o.panorama_size_px < 16 || o.panorama_count < 0 || !(o.max_range_m > 0) || !(o.range_noise_m >= 0)) {
-    return Error("simulate_acquisition: options out of range (speed, rate, path fraction in (0, 1], "
-                 "panorama size >= 16, max range > 0)");
+    return Error(
+        "simulate_acquisition: options out of range (speed, rate, path fraction in (0, 1], "
+        "panorama size >= 16, max range > 0)");
   }
   std::error_code ec;
   fs::create_directories(out_dir / "panoramas", ec);

@@ -19,8 +19,8 @@ class Builder {
  public:
   explicit Builder(SyntheticScene& s) : s_(s) {}
 
-  int material(const std::string& name, const std::string& pattern, std::array<uint8_t, 3> a,
-               std::array<uint8_t, 3> b, double scale_m) {
+  int material(const std::string& name, const std::string& pattern, std::array<uint8_t, 3> a, std::array<uint8_t, 3> b,
+               double scale_m) {
     s_.materials.push_back({name, pattern, a, b, scale_m});
     return static_cast<int>(s_.materials.size()) - 1;
   }
@@ -67,9 +67,7 @@ class Builder {
     }
   }
   // A picture hung 2 cm in front of a wall at constant y (facing +y when `north_facing`).
-  void picture_on_y_wall(double x0, double x1, double y, double z0, double z1, int m) {
-    wall(x0, y, x1, y, z0, z1, m);
-  }
+  void picture_on_y_wall(double x0, double x1, double y, double z0, double z1, int m) { wall(x0, y, x1, y, z0, z1, m); }
 
  private:
   SyntheticScene& s_;

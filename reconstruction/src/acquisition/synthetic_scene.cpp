@@ -76,8 +76,8 @@ struct SyntheticScene::Bvh {
     int first = 0, count = 0;   // range in `order` for a leaf
   };
   struct Prepared {
-    Vec3 normal;   // unit
-    Vec3 dual_u;   // a = (p - origin) . dual_u
+    Vec3 normal;  // unit
+    Vec3 dual_u;  // a = (p - origin) . dual_u
     Vec3 dual_v;
     Box box;
   };
@@ -245,8 +245,8 @@ std::array<uint8_t, 3> SyntheticScene::color_at(const RayHit& hit) const {
   } else if (m.pattern == "noise") {
     mix = fractal_noise(x / s, y / s, static_cast<uint32_t>(q.material) * 7919u);
   }
-  double grain = (fractal_noise(x / kNoiseCellM, y / kNoiseCellM, static_cast<uint32_t>(hit.quad) + 17u) - 0.5) *
-                 2 * kNoiseAmplitude;
+  double grain = (fractal_noise(x / kNoiseCellM, y / kNoiseCellM, static_cast<uint32_t>(hit.quad) + 17u) - 0.5) * 2 *
+                 kNoiseAmplitude;
   for (int c = 0; c < 3; ++c) {
     double v = m.color_a[c] + (m.color_b[c] - m.color_a[c]) * mix;
     v *= 1.0 + grain;
@@ -322,7 +322,8 @@ Result<SyntheticScene> SyntheticScene::load(const std::filesystem::path& path) {
     quad.origin = Vec3(o[0], o[1], o[2]);
     quad.edge_u = Vec3(u[0], u[1], u[2]);
     quad.edge_v = Vec3(v[0], v[1], v[2]);
-    if (quad.edge_u.cross(quad.edge_v).norm() < 1e-12) q.error("edge_v", "edges must span a rectangle (parallel or zero)");
+    if (quad.edge_u.cross(quad.edge_v).norm() < 1e-12)
+      q.error("edge_v", "edges must span a rectangle (parallel or zero)");
     q.finish();
     scene.quads.push_back(quad);
   }

@@ -24,15 +24,15 @@ constexpr double kMinTriangleArea = 1e-7;  // m^2: a standing cart sweeps the sa
 // One sweep of a geometry laser placed in the world.
 struct Sweep {
   double stamp_s = 0;
-  size_t first_vertex = 0;             // its points are [first_vertex, first_vertex + count)
+  size_t first_vertex = 0;              // its points are [first_vertex, first_vertex + count)
   std::vector<int32_t> vertex_of_beam;  // -1 = no point for that beam
-  std::array<int, 8> candidates{};     // panorama indices nearest in time, best first
+  std::array<int, 8> candidates{};      // panorama indices nearest in time, best first
   int candidate_count = 0;
 };
 
 struct Cloud {
   std::vector<Vec3> points;
-  std::vector<float> range;  // of each point from its scanner
+  std::vector<float> range;                // of each point from its scanner
   std::vector<std::vector<Sweep>> sweeps;  // per geometry laser, in time order
 };
 
@@ -147,7 +147,8 @@ Result<size_t> colorize(const AcquisitionDataset& ds, const std::vector<TimedPos
     auto splat = [&](int w) {
       std::vector<float>& d = w == 0 ? z.depth : partial[static_cast<size_t>(w)];
       if (w != 0) d.assign(z.depth.size(), std::numeric_limits<float>::infinity());
-      const size_t begin = n_points * static_cast<size_t>(w) / workers, end = n_points * static_cast<size_t>(w + 1) / workers;
+      const size_t begin = n_points * static_cast<size_t>(w) / workers,
+                   end = n_points * static_cast<size_t>(w + 1) / workers;
       for (size_t i = begin; i < end; ++i) {
         const Vec3 c = to_cam * cloud.points[i];
         const double dist = c.norm();
@@ -248,7 +249,8 @@ void mesh_sweeps(const Cloud& cloud, const LaserFlowOptions& o, scenes::Model& m
   }
 }
 
-Result<scenes::Model> flow_entry(const std::filesystem::path& dir, const FlowOptions& flow, const ProgressFn& progress) {
+Result<scenes::Model> flow_entry(const std::filesystem::path& dir, const FlowOptions& flow,
+                                 const ProgressFn& progress) {
   Result<LaserFlowOptions> options = parse_laser_options(flow.params);
   if (!options) return options.error();
   if (flow.mesh) options->mesh = true;
@@ -325,7 +327,8 @@ Result<std::vector<TimedPose2>> flow_trajectory(const AcquisitionDataset& ds, co
   return trajectory;
 }
 
-Result<scenes::Model> run_laser_flow(const AcquisitionDataset& ds, const LaserFlowOptions& o, const ProgressFn& progress) {
+Result<scenes::Model> run_laser_flow(const AcquisitionDataset& ds, const LaserFlowOptions& o,
+                                     const ProgressFn& progress) {
   const std::string where = (ds.dir / kAcquisitionFileName).string();
   bool any_geometry = false;
   for (const auto& l : ds.lasers) any_geometry |= l.role == "geometry" && !l.scans.empty();
@@ -352,9 +355,9 @@ Result<scenes::Model> run_laser_flow(const AcquisitionDataset& ds, const LaserFl
   for (size_t i = 0; i < n; ++i) model.colors[4 * i + 3] = 255;
   size_t colored = 0;
   if (o.color && ds.camera && !ds.camera->frames.empty()) {
-    const int threads =
-        o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    Result<size_t> seen = colorize(ds, *trajectory, o, threads, cloud, model.colors, sub(pose_share + 0.05, 0.9 - pose_share));
+    const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    Result<size_t> seen =
+        colorize(ds, *trajectory, o, threads, cloud, model.colors, sub(pose_share + 0.05, 0.9 - pose_share));
     if (!seen) return seen.error();
     colored = *seen;
   }

@@ -89,10 +89,14 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
   for (const auto& [a, b] : segments) {
     const Vec2 ab = b - a;
     const double len2 = ab.squaredNorm();
-    const double fx0 = (std::min(a.x(), b.x()) - g.origin_x) * g.inv_res, fx1 = (std::max(a.x(), b.x()) - g.origin_x) * g.inv_res;
-    const double fy0 = (std::min(a.y(), b.y()) - g.origin_y) * g.inv_res, fy1 = (std::max(a.y(), b.y()) - g.origin_y) * g.inv_res;
-    const int x0 = std::max(0, static_cast<int>(std::floor(fx0)) - rc), x1 = std::min(g.nx - 1, static_cast<int>(std::floor(fx1)) + rc);
-    const int y0 = std::max(0, static_cast<int>(std::floor(fy0)) - rc), y1 = std::min(g.ny - 1, static_cast<int>(std::floor(fy1)) + rc);
+    const double fx0 = (std::min(a.x(), b.x()) - g.origin_x) * g.inv_res,
+                 fx1 = (std::max(a.x(), b.x()) - g.origin_x) * g.inv_res;
+    const double fy0 = (std::min(a.y(), b.y()) - g.origin_y) * g.inv_res,
+                 fy1 = (std::max(a.y(), b.y()) - g.origin_y) * g.inv_res;
+    const int x0 = std::max(0, static_cast<int>(std::floor(fx0)) - rc),
+              x1 = std::min(g.nx - 1, static_cast<int>(std::floor(fx1)) + rc);
+    const int y0 = std::max(0, static_cast<int>(std::floor(fy0)) - rc),
+              y1 = std::min(g.ny - 1, static_cast<int>(std::floor(fy1)) + rc);
     for (int y = y0; y <= y1; ++y) {
       for (int x = x0; x <= x1; ++x) {
         const Vec2 c(g.origin_x + (x + 0.5) * res, g.origin_y + (y + 0.5) * res);
@@ -147,8 +151,8 @@ double CorrelativeGrid::score(const std::vector<Vec2>& scan, const Pose2& pose) 
   return sum / static_cast<double>(pts.size());
 }
 
-CorrelativeMatch CorrelativeGrid::search(const std::vector<Vec2>& scan, const Pose2& center,
-                                         const CorrelativeWindow& w, const Pose2* from) const {
+CorrelativeMatch CorrelativeGrid::search(const std::vector<Vec2>& scan, const Pose2& center, const CorrelativeWindow& w,
+                                         const Pose2* from) const {
   const Impl& g = *impl_;
   CorrelativeMatch out;
   out.pose = center;
@@ -178,7 +182,8 @@ CorrelativeMatch CorrelativeGrid::search(const std::vector<Vec2>& scan, const Po
   // Smallest |lateral| over a block of offsets (linear in the offsets: the box's corners bound it).
   auto lateral_bound = [&](int x0, int x1, int y0, int y1) {
     if (!lateral) return 0.0;
-    const double c[4] = {l0 + lx * x0 + ly * y0, l0 + lx * x1 + ly * y0, l0 + lx * x0 + ly * y1, l0 + lx * x1 + ly * y1};
+    const double c[4] = {l0 + lx * x0 + ly * y0, l0 + lx * x1 + ly * y0, l0 + lx * x0 + ly * y1,
+                         l0 + lx * x1 + ly * y1};
     const double lo = *std::min_element(c, c + 4), hi = *std::max_element(c, c + 4);
     const double m = lo > 0 ? lo : (hi < 0 ? -hi : 0.0);
     return wl * m * m;
@@ -216,7 +221,8 @@ CorrelativeMatch CorrelativeGrid::search(const std::vector<Vec2>& scan, const Po
         double sum = 0;
         for (size_t i = 0; i < n; ++i) sum += g.pooled_at(bx[i] + ox, by[i] + oy);
         const double ex = nearest(ox, hx) * res, ey = nearest(oy, hy) * res;
-        blocks.push_back({sum * inv_n - wt * (ex * ex + ey * ey) - wr * dth * dth - lateral_bound(ox, hx, oy, hy), a, ox, oy});
+        blocks.push_back(
+            {sum * inv_n - wt * (ex * ex + ey * ey) - wr * dth * dth - lateral_bound(ox, hx, oy, hy), a, ox, oy});
       }
     }
   }

@@ -15,7 +15,7 @@ namespace {
 constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not trusted; keep the prior
 constexpr int kLoopNeighbourhood = 2;        // a loop candidate's map: its node +- this many
 constexpr int kGraphIterations = 10;
-constexpr double kLoopOutlierSigma = 10.0;   // a closure this many sigma off after optimising is false
+constexpr double kLoopOutlierSigma = 10.0;  // a closure this many sigma off after optimising is false
 const SearchWindow kLoopWindow{2.0, 0.4, 0.35, 0.0873};
 
 Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse().compose(b); }
@@ -34,8 +34,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   if (scans.empty()) return Error("localize: no scans");
   const NdtOptions& ndt = o.ndt;
   PoseGraph graph;
-  std::vector<size_t> key_scan;       // scan index of each node
-  std::vector<int> anchor(scans.size());  // node each scan's pose is kept relative to
+  std::vector<size_t> key_scan;               // scan index of each node
+  std::vector<int> anchor(scans.size());      // node each scan's pose is kept relative to
   std::vector<Pose2> relative(scans.size());  // pose of the scan in its anchor node's frame
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   info(0, 0) = info(1, 1) = 1.0 / (o.edge_sigma_m * o.edge_sigma_m);
@@ -60,7 +60,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       for (size_t j = 1; j < pts.size(); ++j) {
         const double gap = (pts[j] - pts[j - 1]).norm();
         const double range = std::min(pts[j].norm(), pts[j - 1].norm());
-        if (gap <= o.link_max_m && gap <= o.link_gap_ratio * range) segs.emplace_back(at.apply(pts[j - 1]), at.apply(pts[j]));
+        if (gap <= o.link_max_m && gap <= o.link_gap_ratio * range)
+          segs.emplace_back(at.apply(pts[j - 1]), at.apply(pts[j]));
       }
     }
     return segs;
@@ -80,7 +81,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     if (tracker_stale) {
       auto pts = local_map(last_node - o.local_map_keyframes + 1, last_node);
       tracker = std::make_unique<NdtPyramid>(pts, ndt);
-      correlative = std::make_unique<CorrelativeGrid>(pts, o.correlative, local_segments(last_node - o.local_map_keyframes + 1, last_node));
+      correlative = std::make_unique<CorrelativeGrid>(pts, o.correlative,
+                                                      local_segments(last_node - o.local_map_keyframes + 1, last_node));
       tracker_stale = false;
     }
     Pose2 previous = world_of(i - 1);
@@ -90,7 +92,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       const auto& pts = scans[i].points;
       // The correlative maximum around the constant-velocity prediction (small window first
       // while the motion is slow), then NDT on the finest grid for sub-cell accuracy.
-      const bool slow = std::hypot(velocity.x, velocity.y) < o.slow_motion_m && std::abs(velocity.theta) < o.slow_motion_rad;
+      const bool slow =
+          std::hypot(velocity.x, velocity.y) < o.slow_motion_m && std::abs(velocity.theta) < o.slow_motion_rad;
       CorrelativeMatch c;
       bool found = false;
       if (slow) {
@@ -104,7 +107,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       pose = c.pose;
       const size_t finest = tracker->levels().empty() ? 0 : tracker->levels().size() - 1;
       NdtMatch m = tracker->match(pts, c.pose, finest);
-      if (m.overlap >= kMinTrackingOverlap && std::hypot(m.pose.x - c.pose.x, m.pose.y - c.pose.y) <= o.ndt_max_shift_m &&
+      if (m.overlap >= kMinTrackingOverlap &&
+          std::hypot(m.pose.x - c.pose.x, m.pose.y - c.pose.y) <= o.ndt_max_shift_m &&
           std::abs(wrap_angle(m.pose.theta - c.pose.theta)) <= o.ndt_max_shift_rad) {
         pose = m.pose;
       }
@@ -132,7 +136,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
         if (d <= o.loop_radius_m) candidates.push_back({d, k});
       }
       std::sort(candidates.begin(), candidates.end());
-      if (static_cast<int>(candidates.size()) > o.loop_candidates) candidates.resize(static_cast<size_t>(o.loop_candidates));
+      if (static_cast<int>(candidates.size()) > o.loop_candidates)
+        candidates.resize(static_cast<size_t>(o.loop_candidates));
       for (const auto& [dist, k] : candidates) {
         NdtPyramid ref(local_map(k - kLoopNeighbourhood, k + kLoopNeighbourhood), ndt);
         NdtMatch fine = ref.search(scans[i].points, pose, kLoopWindow);
@@ -194,7 +199,8 @@ Result<std::vector<TimedPose2>> localize_dataset(const AcquisitionDataset& ds, c
   // Also below the laser's own max range: at or beyond it a reading means "no return".
   const double max_range = std::min(o.max_range_m, std::nextafter(l1->max_range_m, 0.0));
   for (const auto& s : l1->scans) {
-    scans.push_back(make_planar_scan(s.stamp_s, s.range_m, l1->start_angle_rad, l1->angle_step_rad, o.min_range_m, max_range));
+    scans.push_back(
+        make_planar_scan(s.stamp_s, s.range_m, l1->start_angle_rad, l1->angle_step_rad, o.min_range_m, max_range));
   }
   auto loc = localize_scans(scans, o, progress);
   if (!loc) return loc.error();
@@ -229,7 +235,8 @@ std::vector<PlanarScan> planar_scans(const std::vector<CarmenScan>& log, const L
   std::vector<PlanarScan> out;
   out.reserve(log.size());
   for (const auto& s : log) {
-    out.push_back(make_planar_scan(s.stamp_s, s.range_m, s.start_angle_rad, s.angle_step_rad, o.min_range_m, o.max_range_m));
+    out.push_back(
+        make_planar_scan(s.stamp_s, s.range_m, s.start_angle_rad, s.angle_step_rad, o.min_range_m, o.max_range_m));
   }
   return out;
 }
@@ -272,7 +279,8 @@ TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::
   out.ate_rms_m = std::sqrt(sq / static_cast<double>(n));
 
   std::vector<double> travelled(n, 0.0);
-  for (size_t i = 1; i < n; ++i) travelled[i] = travelled[i - 1] + std::hypot(ref[i].x - ref[i - 1].x, ref[i].y - ref[i - 1].y);
+  for (size_t i = 1; i < n; ++i)
+    travelled[i] = travelled[i - 1] + std::hypot(ref[i].x - ref[i - 1].x, ref[i].y - ref[i - 1].y);
   auto rpe = [&](double segment, double& trans_rms, double& rot_rms) {
     double st = 0, sr = 0;
     size_t count = 0, j = 0;

@@ -12,12 +12,12 @@
 namespace fog::reconstruction {
 namespace {
 
-constexpr double kMaxStepCells = 0.5;    // a Newton step moves at most half a cell
-constexpr double kMaxStepRad = 0.25;     // and turns at most ~15 deg
-constexpr int kBacktrackSteps = 6;       // halvings of a step that lowered the score
-constexpr double kMinCurvature = 1e-6;   // Hessian eigenvalue floor when forcing definiteness
-constexpr size_t kSearchThinning = 3;    // every third point scores a search candidate
-constexpr size_t kSearchStarts = 8;      // Newton runs from the best few candidates
+constexpr double kMaxStepCells = 0.5;            // a Newton step moves at most half a cell
+constexpr double kMaxStepRad = 0.25;             // and turns at most ~15 deg
+constexpr int kBacktrackSteps = 6;               // halvings of a step that lowered the score
+constexpr double kMinCurvature = 1e-6;           // Hessian eigenvalue floor when forcing definiteness
+constexpr size_t kSearchThinning = 3;            // every third point scores a search candidate
+constexpr size_t kSearchStarts = 8;              // Newton runs from the best few candidates
 constexpr double kSearchSeparationSteps = 1.01;  // not a translation neighbour at the same heading
 
 struct Cell {

@@ -9,7 +9,7 @@
 namespace fog::reconstruction {
 namespace {
 
-constexpr double kAnchorWeight = 1e9;     // holds node 0 where it is (gauge freedom)
+constexpr double kAnchorWeight = 1e9;  // holds node 0 where it is (gauge freedom)
 constexpr double kConvergedUpdate = 1e-6;
 
 Eigen::Matrix2d rot(double t) {

@@ -49,7 +49,8 @@ Result<Grid> make_grid(const PanoramicCameraModel& model, const PanoramicStereoO
   Grid g;
   g.width = o.azimuth_samples;
   g.height = static_cast<int>(std::floor((el_max - el_min) / step));
-  if (g.width < 16 || g.height < 4) return Error("stereo: the panorama grid is too small (azimuth_samples, elevation_step_deg)");
+  if (g.width < 16 || g.height < 4)
+    return Error("stereo: the panorama grid is too small (azimuth_samples, elevation_step_deg)");
   g.rays_camera.resize(static_cast<size_t>(g.width) * g.height);
   g.map_x.create(g.height, g.width, CV_32F);
   g.map_y.create(g.height, g.width, CV_32F);
@@ -143,8 +144,7 @@ size_t fill_circle(float* row, const uint8_t* keep, int width, int max_run) {
 }  // namespace
 
 Result<PanoramicDepth> match_panoramic(const PanoramicCameraModel& model, const PosedPanorama& reference,
-                                       const std::vector<PosedPanorama>& neighbours,
-                                       const PanoramicStereoOptions& o) {
+                                       const std::vector<PosedPanorama>& neighbours, const PanoramicStereoOptions& o) {
   if (neighbours.empty()) return Error("stereo: a reference panorama needs at least one neighbour");
   if (!(o.min_distance_m > 0) || !(o.max_distance_m > o.min_distance_m)) {
     return Error("stereo: need 0 < min_distance_m < max_distance_m");
@@ -194,8 +194,8 @@ Result<PanoramicDepth> match_panoramic(const PanoramicCameraModel& model, const 
   const double inv_near = 1.0 / o.min_distance_m, inv_far = 1.0 / o.max_distance_m;
   const double cell_rad = std::min(2 * kPi / width, deg_to_rad(o.elevation_step_deg));
   const double wanted_step = o.label_step_cells * cell_rad / std::max(baseline, 1e-6);
-  const int labels =
-      std::clamp(static_cast<int>(std::ceil((inv_near - inv_far) / wanted_step)) + 1, kMinLabels, std::max(o.max_labels, kMinLabels));
+  const int labels = std::clamp(static_cast<int>(std::ceil((inv_near - inv_far) / wanted_step)) + 1, kMinLabels,
+                                std::max(o.max_labels, kMinLabels));
   const double inv_step = (inv_near - inv_far) / (labels - 1);
   depth.labels = labels;
 
@@ -297,7 +297,8 @@ Result<PanoramicDepth> match_panoramic(const PanoramicCameraModel& model, const 
         continue;
       }
       bool near_epipole = false;
-      for (const Vec3& b : baselines) near_epipole = near_epipole || std::abs(b.dot(depth.rays_world[p])) > cos_exclusion;
+      for (const Vec3& b : baselines)
+        near_epipole = near_epipole || std::abs(b.dot(depth.rays_world[p])) > cos_exclusion;
       if (near_epipole) {
         removed[p] = 1;
         ++depth.removed_epipole;

@@ -114,7 +114,8 @@ SmoothnessWeights edge_weights(const Image8& image, float smoothness, float edge
   w.down.assign(static_cast<size_t>(width) * height, smoothness);
   auto step = [&](int x0, int y0, int x1, int y1) {
     int largest = 0;
-    for (int c = 0; c < image.channels; ++c) largest = std::max(largest, std::abs(image.at(x0, y0, c) - image.at(x1, y1, c)));
+    for (int c = 0; c < image.channels; ++c)
+      largest = std::max(largest, std::abs(image.at(x0, y0, c) - image.at(x1, y1, c)));
     return static_cast<float>(largest);
   };
   for (int y = 0; y < height; ++y) {
@@ -159,9 +160,9 @@ Result<DisparityMap> match_sgbm(const Image8& left, const Image8& right, int max
   if (Status s = check_pair(left, right, max_disparity); !s) return s.error();
   const int cn = left.channels;
   const int disparities = (max_disparity + 15) / 16 * 16;  // SGBM needs a multiple of 16
-  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, disparities, block_size, 8 * cn * block_size * block_size,
-                                                        32 * cn * block_size * block_size, 1, 63, 10, 100, 32,
-                                                        cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Ptr<cv::StereoSGBM> sgbm =
+      cv::StereoSGBM::create(0, disparities, block_size, 8 * cn * block_size * block_size,
+                             32 * cn * block_size * block_size, 1, 63, 10, 100, 32, cv::StereoSGBM::MODE_SGBM_3WAY);
   auto to_mat = [](const Image8& im) {
     cv::Mat m(im.height, im.width, CV_8UC(im.channels), const_cast<uint8_t*>(im.data.data()));
     return m.clone();

@@ -20,8 +20,8 @@ constexpr double kPoseExtrapolationS = 0.5;
 // Neighbours farther than this many frames away are not searched when the cart stood still.
 constexpr int kMaxNeighbourSearch = 4;
 constexpr size_t kMaxEvaluatedPoints = 200000;
-constexpr double kNearestCellM = 0.05;   // hash-grid cell of distances_to_points
-constexpr int kNearestMaxRings = 40;     // distances are capped at kNearestCellM * rings (2 m)
+constexpr double kNearestCellM = 0.05;  // hash-grid cell of distances_to_points
+constexpr int kNearestMaxRings = 40;    // distances are capped at kNearestCellM * rings (2 m)
 
 DistanceStats summarize(std::vector<double>& d) {
   DistanceStats s;
@@ -47,7 +47,8 @@ DistanceStats summarize(std::vector<double>& d) {
 
 size_t stride_for(size_t n) { return std::max<size_t>(1, (n + kMaxEvaluatedPoints - 1) / kMaxEvaluatedPoints); }
 
-Result<scenes::Model> flow_entry(const std::filesystem::path& dir, const FlowOptions& flow, const ProgressFn& progress) {
+Result<scenes::Model> flow_entry(const std::filesystem::path& dir, const FlowOptions& flow,
+                                 const ProgressFn& progress) {
   Result<PanoramicStereoOptions> options = parse_panoramic_options(flow.params);
   if (!options) return options.error();
   if (flow.threads > 0) options->threads = flow.threads;
@@ -92,7 +93,8 @@ Result<PanoramicStereoOptions> parse_panoramic_options(const Json& params) {
   obj.get("threads", o.threads, false, 0, 1024);
   obj.finish();
   if (!diag.ok()) return diag.to_error();
-  if (o.max_distance_m <= o.min_distance_m) return Error("stereo flow params: max_distance_m must exceed min_distance_m");
+  if (o.max_distance_m <= o.min_distance_m)
+    return Error("stereo flow params: max_distance_m must exceed min_distance_m");
   return o;
 }
 
@@ -174,10 +176,11 @@ Result<scenes::Model> run_stereo_flow(const AcquisitionDataset& dataset, const P
     }
     Result<PanoramicDepth> depth = match_panoramic(camera.model, {*ref_image, *poses[ref]}, nbs, options);
     if (!depth) return depth.error().with_context(camera.frames[ref].file.string());
-    log().debug("stereo: panorama {}: {} labels, energy {:.0f} -> {:.0f}, {} cycles; removed {} near epipoles, "
-                "{} unreliable, {} on the floor, {} filled",
-                ref, depth->labels, depth->initial_energy, depth->energy, depth->cycles, depth->removed_epipole,
-                depth->unreliable, depth->floor_snapped, depth->holes_filled);
+    log().debug(
+        "stereo: panorama {}: {} labels, energy {:.0f} -> {:.0f}, {} cycles; removed {} near epipoles, "
+        "{} unreliable, {} on the floor, {} filled",
+        ref, depth->labels, depth->initial_energy, depth->energy, depth->cycles, depth->removed_epipole,
+        depth->unreliable, depth->floor_snapped, depth->holes_filled);
     merged.append(depth_to_model(*depth));
     ++pairs;
   }
@@ -215,7 +218,8 @@ DistanceStats distances_to_points(const scenes::Model& model, const scenes::Mode
                static_cast<int>(std::floor(p[2] / kNearestCellM))};
   };
   std::unordered_map<Key, std::vector<uint32_t>, Hash> grid;
-  for (size_t i = 0; i < reference.point_count(); ++i) grid[key_of(&reference.positions[3 * i])].push_back(static_cast<uint32_t>(i));
+  for (size_t i = 0; i < reference.point_count(); ++i)
+    grid[key_of(&reference.positions[3 * i])].push_back(static_cast<uint32_t>(i));
   std::vector<double> d;
   const size_t n = model.point_count();
   if (grid.empty()) return {};
@@ -233,7 +237,8 @@ DistanceStats distances_to_points(const scenes::Model& model, const scenes::Mode
             if (it == grid.end()) continue;
             for (uint32_t j : it->second) {
               const float* q = &reference.positions[3 * j];
-              const double e = (double(p[0]) - q[0]) * (double(p[0]) - q[0]) + (double(p[1]) - q[1]) * (double(p[1]) - q[1]) +
+              const double e = (double(p[0]) - q[0]) * (double(p[0]) - q[0]) +
+                               (double(p[1]) - q[1]) * (double(p[1]) - q[1]) +
                                (double(p[2]) - q[2]) * (double(p[2]) - q[2]);
               best2 = std::min(best2, e);
             }

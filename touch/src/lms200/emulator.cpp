@@ -42,11 +42,11 @@ enum class SegmentKind { kOther, kScan, kBaudSwitchAfter, kPowerOn };
 
 struct Segment {
   std::vector<uint8_t> bytes;
-  Time start{};        // virtual line time of the first bit
+  Time start{};  // virtual line time of the first bit
   size_t written = 0;
   SegmentKind kind = SegmentKind::kOther;
   uint64_t scan_counter = 0;
-  int new_baud = 0;    // kBaudSwitchAfter
+  int new_baud = 0;               // kBaudSwitchAfter
   std::function<void()> on_done;  // state changes the scanner makes once its reply is out
 };
 
@@ -105,9 +105,9 @@ struct Lms200Emulator::Impl {
   std::vector<uint8_t> config;
   bool powered = false;
   Time power_on_at{};
-  uint64_t turn = 0;            // next mirror turn to complete
-  uint64_t scan_counter = 0;    // full scans completed (real-time index = low byte)
-  std::vector<uint16_t> last_scan;  // newest full scan (for 0x30)
+  uint64_t turn = 0;                  // next mirror turn to complete
+  uint64_t scan_counter = 0;          // full scans completed (real-time index = low byte)
+  std::vector<uint16_t> last_scan;    // newest full scan (for 0x30)
   std::vector<uint16_t> turn_values;  // assembling interlaced turns
   Time stall_until{};
   Time replug_at{};
@@ -169,8 +169,8 @@ struct Lms200Emulator::Impl {
   }
 
   // ---- output ----
-  Time enqueue(std::vector<uint8_t> bytes, Time earliest, SegmentKind kind = SegmentKind::kOther,
-               uint64_t counter = 0, int new_baud = 0) {
+  Time enqueue(std::vector<uint8_t> bytes, Time earliest, SegmentKind kind = SegmentKind::kOther, uint64_t counter = 0,
+               int new_baud = 0) {
     Segment seg;
     seg.start = std::max(earliest, line_free_at);
     seg.bytes = std::move(bytes);
@@ -281,8 +281,7 @@ struct Lms200Emulator::Impl {
     }
   }
 
-  std::vector<uint8_t> values_telegram(const std::vector<uint16_t>& values, int part, bool partial,
-                                       uint64_t counter) {
+  std::vector<uint8_t> values_telegram(const std::vector<uint16_t>& values, int part, bool partial, uint64_t counter) {
     MeasuredValues mv;
     mv.values = values;
     mv.partial_index = static_cast<uint8_t>(part);
@@ -537,8 +536,9 @@ struct Lms200Emulator::Impl {
       }
       if (!powered && t >= power_on_at && !unplugged) {
         powered = true;
-        enqueue(encode_reply(kReplyPowerOn, std::vector<uint8_t>(kPowerOnText, kPowerOnText + std::strlen(kPowerOnText))),
-                t, SegmentKind::kPowerOn);
+        enqueue(
+            encode_reply(kReplyPowerOn, std::vector<uint8_t>(kPowerOnText, kPowerOnText + std::strlen(kPowerOnText))),
+            t, SegmentKind::kPowerOn);
       }
       // Mirror turns (catching up in order if this thread was late).
       while (next_turn <= t) {

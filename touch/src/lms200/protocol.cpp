@@ -100,7 +100,10 @@ void StreamParser::parse(Time at, const Handlers& handlers) {
     if (b != kStx) {
       if (b == kAck || b == kNak) {
         skipping_ = false;
-        if (b == kAck) ++counters_.acks; else ++counters_.naks;
+        if (b == kAck)
+          ++counters_.acks;
+        else
+          ++counters_.naks;
         ++pos;
         if (handlers.on_ack) handlers.on_ack(b == kAck, at);
         continue;
@@ -159,8 +162,7 @@ std::vector<uint8_t> encode_values(const MeasuredValues& v) {
 
 Result<MeasuredValues> decode_values(const std::vector<uint8_t>& data, bool realtime_index) {
   if (data.size() < 2) {
-    return Error("measured values: byte 0: telegram of " + std::to_string(data.size()) +
-                 " bytes has no count word");
+    return Error("measured values: byte 0: telegram of " + std::to_string(data.size()) + " bytes has no count word");
   }
   MeasuredValues v;
   const uint16_t count_word = get_u16(data.data());
@@ -175,9 +177,9 @@ Result<MeasuredValues> decode_values(const std::vector<uint8_t>& data, bool real
   v.units = static_cast<Units>(unit_bits);
   const size_t expected = 2 + 2 * count + (realtime_index ? 1 : 0);
   if (data.size() != expected) {
-    return Error("measured values: byte " + std::to_string(std::min(data.size(), expected)) +
-                 ": count word says " + std::to_string(count) + " values (" + std::to_string(expected) +
-                 " bytes) but the telegram has " + std::to_string(data.size()));
+    return Error("measured values: byte " + std::to_string(std::min(data.size(), expected)) + ": count word says " +
+                 std::to_string(count) + " values (" + std::to_string(expected) + " bytes) but the telegram has " +
+                 std::to_string(data.size()));
   }
   v.values.resize(count);
   for (size_t i = 0; i < count; ++i) v.values[i] = get_u16(&data[2 + 2 * i]);
@@ -214,27 +216,35 @@ Result<Variant> decode_variant_request(const std::vector<uint8_t>& data) {
 
 std::optional<uint8_t> baud_mode_byte(int baud) {
   switch (baud) {
-    case 9600: return kModeBaud9600;
-    case 19200: return kModeBaud19200;
-    case 38400: return kModeBaud38400;
-    case 500000: return kModeBaud500k;
-    default: return std::nullopt;
+    case 9600:
+      return kModeBaud9600;
+    case 19200:
+      return kModeBaud19200;
+    case 38400:
+      return kModeBaud38400;
+    case 500000:
+      return kModeBaud500k;
+    default:
+      return std::nullopt;
   }
 }
 
 std::optional<int> baud_from_mode_byte(uint8_t mode) {
   switch (mode) {
-    case kModeBaud9600: return 9600;
-    case kModeBaud19200: return 19200;
-    case kModeBaud38400: return 38400;
-    case kModeBaud500k: return 500000;
-    default: return std::nullopt;
+    case kModeBaud9600:
+      return 9600;
+    case kModeBaud19200:
+      return 19200;
+    case kModeBaud38400:
+      return 38400;
+    case kModeBaud500k:
+      return 500000;
+    default:
+      return std::nullopt;
   }
 }
 
-uint16_t baud_status_code(int baud) {
-  return static_cast<uint16_t>(0x8000 | (1000000 / baud - 1));
-}
+uint16_t baud_status_code(int baud) { return static_cast<uint16_t>(0x8000 | (1000000 / baud - 1)); }
 
 std::optional<int> baud_from_status_code(uint16_t code) {
   for (int baud : {9600, 19200, 38400, 500000}) {
@@ -276,9 +286,11 @@ Result<ScannerStatus> decode_status(const std::vector<uint8_t>& data) {
   const uint16_t baud_code = get_u16(&data[kStatusBaud]);
   const auto baud = baud_from_status_code(baud_code);
   if (!baud) {
-    return Error("status block: byte " + std::to_string(kStatusBaud) + ": baud code 0x" +
-                 [&] { char b[8]; std::snprintf(b, sizeof b, "%04X", baud_code); return std::string(b); }() +
-                 " is not a rate of the LMS200");
+    return Error("status block: byte " + std::to_string(kStatusBaud) + ": baud code 0x" + [&] {
+      char b[8];
+      std::snprintf(b, sizeof b, "%04X", baud_code);
+      return std::string(b);
+    }() + " is not a rate of the LMS200");
   }
   s.baud = *baud;
   const uint8_t units = data[kStatusUnits];

@@ -25,13 +25,20 @@ std::string errno_text() { return std::strerror(errno); }
 
 speed_t standard_speed(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 500000: return B500000;
-    default: return 0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 500000:
+      return B500000;
+    default:
+      return 0;
   }
 }
 

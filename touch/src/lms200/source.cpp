@@ -255,8 +255,8 @@ class Lms200Source final : public ScanSource {
     if (!config) return config.error();
     std::vector<uint8_t> block = config->data;
     if (block.size() != kConfigBlockSize && block.size() != kConfigBlockSizeOld) {
-      return SessionError::make(port_->path(), "configuration block of " + std::to_string(block.size()) +
-                                                   " bytes (expected 32 or 34)");
+      return SessionError::make(
+          port_->path(), "configuration block of " + std::to_string(block.size()) + " bytes (expected 32 or 34)");
     }
     std::vector<uint8_t> wanted = block;
     if (options_.configure) {
@@ -343,8 +343,8 @@ class Lms200Source final : public ScanSource {
       scan.sequence = stats_.scans++;
       stats_.scans_lost += lost;
       if (rate_window_.size() >= 2) {
-        stats_.scan_rate_hz = static_cast<double>(rate_window_.size() - 1) /
-                              to_seconds(rate_window_.back() - rate_window_.front());
+        stats_.scan_rate_hz =
+            static_cast<double>(rate_window_.size() - 1) / to_seconds(rate_window_.back() - rate_window_.front());
       }
     }
     if (callback_) callback_(scan);
@@ -362,8 +362,8 @@ class Lms200Source final : public ScanSource {
     while (running_.load()) {
       if (auto s = pump(kReadSlice); !s) return s;
       if (now() - last_scan_at_ > kLmsStreamTimeout) {
-        return SessionError::make(port_->path(), "no scans for " +
-                                                     std::to_string(to_seconds(kLmsStreamTimeout)) + " s");
+        return SessionError::make(port_->path(),
+                                  "no scans for " + std::to_string(to_seconds(kLmsStreamTimeout)) + " s");
       }
     }
     return Status::Ok();

@@ -61,8 +61,10 @@ Result<UsbAdapterSpec> parse_usb_spec(const std::string& text) {
   const std::string where = "USB adapter \"" + text + "\"";
   if (parts.size() < 2) return Error(where + ": expected usb:VID:PID[:SERIAL] (hex ids)");
   UsbAdapterSpec spec;
-  if (!parse_hex16(parts[0], spec.vendor_id)) return Error(where + ": vendor id \"" + std::string(parts[0]) + "\" is not 1-4 hex digits");
-  if (!parse_hex16(parts[1], spec.product_id)) return Error(where + ": product id \"" + std::string(parts[1]) + "\" is not 1-4 hex digits");
+  if (!parse_hex16(parts[0], spec.vendor_id))
+    return Error(where + ": vendor id \"" + std::string(parts[0]) + "\" is not 1-4 hex digits");
+  if (!parse_hex16(parts[1], spec.product_id))
+    return Error(where + ": product id \"" + std::string(parts[1]) + "\" is not 1-4 hex digits");
   if (parts.size() == 3) {
     spec.serial = std::string(parts[2]);
     if (spec.serial.empty()) return Error(where + ": empty serial after the last ':'");
@@ -200,8 +202,8 @@ Result<std::unique_ptr<UsbHotplugWatcher>> UsbHotplugWatcher::create(const UsbAd
     const int r = libusb_hotplug_register_callback(
         impl->ctx,
         static_cast<libusb_hotplug_event>(LIBUSB_HOTPLUG_EVENT_DEVICE_ARRIVED | LIBUSB_HOTPLUG_EVENT_DEVICE_LEFT),
-        LIBUSB_HOTPLUG_NO_FLAGS, spec.vendor_id, spec.product_id, LIBUSB_HOTPLUG_MATCH_ANY, &Impl::on_event,
-        impl.get(), &impl->handle);
+        LIBUSB_HOTPLUG_NO_FLAGS, spec.vendor_id, spec.product_id, LIBUSB_HOTPLUG_MATCH_ANY, &Impl::on_event, impl.get(),
+        &impl->handle);
     impl->hotplug = r == LIBUSB_SUCCESS;
   }
   Impl* raw = impl.get();

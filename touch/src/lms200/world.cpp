@@ -84,8 +84,8 @@ Result<EmulatorWorld> parse_emulator_world(const std::string& text, const std::s
         for (size_t j = 0; j < line.size(); ++j) {
           std::array<double, 2> p{};
           if (!read_point(line[j], p)) {
-            diag.error(path + "[" + std::to_string(j) + "]", "expected a point [x, y] in metres, got " +
-                                                                 describe_json(line[j]));
+            diag.error(path + "[" + std::to_string(j) + "]",
+                       "expected a point [x, y] in metres, got " + describe_json(line[j]));
             break;
           }
           if (std::hypot(p[0], p[1]) > kMaxWorldRangeM) {

@@ -27,8 +27,7 @@ struct View {
 
 }  // namespace
 
-DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const TouchPipeline& pipeline,
-                             int size_px) {
+DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const TouchPipeline& pipeline, int size_px) {
   const auto& film = pipeline.options().film_size_m;
   const ScanToScreen& map = pipeline.map();
   Vec2 scanner = map.to_screen({0, 0});
@@ -54,8 +53,7 @@ DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const To
       cv::line(img, v.px(scanner), v.px(clip(on_screen(scan.range_m[i], i))), cv::Scalar(45, 45, 45), 1);
     }
   }
-  cv::rectangle(img, v.px({-film[0] / 2, film[1] / 2}), v.px({film[0] / 2, -film[1] / 2}),
-                cv::Scalar(60, 160, 60), 2);
+  cv::rectangle(img, v.px({-film[0] / 2, film[1] / 2}), v.px({film[0] / 2, -film[1] / 2}), cv::Scalar(60, 160, 60), 2);
   for (size_t i = 0; i < scan.size() && i < bg.size(); ++i) {
     if (bg[i] <= max_range) cv::circle(img, v.px(clip(on_screen(bg[i], i))), 1, cv::Scalar(200, 120, 40), -1);
   }
@@ -73,13 +71,13 @@ DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const To
   }
   for (const auto& t : frame.touches) {
     cv::circle(img, v.px(t.position_m), 8, t.occluded ? cv::Scalar(128, 128, 128) : cv::Scalar(255, 255, 255), 2);
-    cv::putText(img, std::to_string(t.id), v.px(t.position_m) + cv::Point(10, -10), cv::FONT_HERSHEY_SIMPLEX,
-                0.5, cv::Scalar(255, 255, 255), 1);
+    cv::putText(img, std::to_string(t.id), v.px(t.position_m) + cv::Point(10, -10), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(255, 255, 255), 1);
   }
   cv::circle(img, v.px(scanner), 5, cv::Scalar(0, 200, 0), -1);
   std::string status = frame.learning ? "learning background" : std::to_string(frame.touches.size()) + " touches";
-  cv::putText(img, "scan " + std::to_string(frame.scan_sequence) + "  " + status, {10, 20},
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(230, 230, 230), 1);
+  cv::putText(img, "scan " + std::to_string(frame.scan_sequence) + "  " + status, {10, 20}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, cv::Scalar(230, 230, 230), 1);
 
   DebugImage out;
   out.width = out.height = size_px;

@@ -26,8 +26,7 @@ constexpr double kVelocityBlend = 0.5;
 
 bool beam_valid(const Scan& scan, size_t i, double max_range_m) {
   float r = scan.range_m[i];
-  return (i >= scan.flags.size() || scan.flags[i] == kBeamOk) && std::isfinite(r) && r > 0.0f &&
-         r <= max_range_m;
+  return (i >= scan.flags.size() || scan.flags[i] == kBeamOk) && std::isfinite(r) && r > 0.0f && r <= max_range_m;
 }
 
 Vec2 beam_point(const Scan& scan, size_t i) {
@@ -240,10 +239,9 @@ std::vector<Contact> cluster_foreground(const Scan& scan, const std::vector<uint
       const auto& prev = current.back();
       size_t skipped = i - prev.beam - 1;
       // The spacing of neighbouring beams grows with range: allow it for each bridged beam.
-      double allowed = o.max_gap_m + static_cast<double>(skipped + 1) * p.scanner.norm() *
-                                         std::fabs(scan.angle_step_rad);
-      if (skipped > static_cast<size_t>(std::max(0, o.max_gap_beams)) ||
-          (p.scanner - prev.scanner).norm() > allowed) {
+      double allowed =
+          o.max_gap_m + static_cast<double>(skipped + 1) * p.scanner.norm() * std::fabs(scan.angle_step_rad);
+      if (skipped > static_cast<size_t>(std::max(0, o.max_gap_beams)) || (p.scanner - prev.scanner).norm() > allowed) {
         close_cluster(current, scan, map, o, out);
         current.clear();
       }

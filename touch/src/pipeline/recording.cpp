@@ -54,8 +54,8 @@ std::string record_bytes(const Scan& s) {
   put<uint32_t>(out, kRecordMagic);
   put<uint32_t>(out, static_cast<uint32_t>(payload.size()));
   out += payload;
-  put<uint32_t>(out, static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(payload.data()),
-                                                 static_cast<uInt>(payload.size()))));
+  put<uint32_t>(out, static_cast<uint32_t>(
+                         crc32(0, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size()))));
   return out;
 }
 
@@ -68,7 +68,7 @@ std::string format_scan_recording(const std::vector<Scan>& scans, const std::str
 }
 
 Result<std::unique_ptr<ScanRecorder>> ScanRecorder::create(const std::filesystem::path& path,
-                                                          const std::string& source) {
+                                                           const std::string& source) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return Error(path.string() + ": cannot create recording: " + std::strerror(errno));
   std::string h = header_bytes(source);

@@ -78,7 +78,8 @@ void parse_touch_section(JsonObject& s, TouchConfig& out) {
     t->get("port", out.tuio.port, false, 0, 65535);
     t->get("tcp", out.tuio.tcp);
     int max_bytes = static_cast<int>(out.tuio.max_packet_bytes);
-    if (t->get("max_packet_bytes", max_bytes, false, 128, 65507)) out.tuio.max_packet_bytes = static_cast<size_t>(max_bytes);
+    if (t->get("max_packet_bytes", max_bytes, false, 128, 65507))
+      out.tuio.max_packet_bytes = static_cast<size_t>(max_bytes);
     t->get("source", out.tuio.source);
     t->finish();
   }

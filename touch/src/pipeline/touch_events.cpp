@@ -6,10 +6,14 @@ namespace fog::touch {
 
 const char* to_string(TouchEventType type) {
   switch (type) {
-    case TouchEventType::kDown: return "down";
-    case TouchEventType::kMove: return "move";
-    case TouchEventType::kUp: return "up";
-    case TouchEventType::kBody: return "body";
+    case TouchEventType::kDown:
+      return "down";
+    case TouchEventType::kMove:
+      return "move";
+    case TouchEventType::kUp:
+      return "up";
+    case TouchEventType::kBody:
+      return "body";
   }
   return "?";
 }
@@ -23,9 +27,7 @@ void put(std::string& out, T value) {
   out.append(bytes, sizeof(T));
 }
 
-int64_t to_ns(Time t) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
+int64_t to_ns(Time t) { return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count(); }
 
 }  // namespace
 

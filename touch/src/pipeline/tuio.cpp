@@ -124,8 +124,8 @@ std::vector<std::string> encode_tuio_frame(const std::vector<TouchPoint>& touche
 struct TuioSender::Impl {
   TuioOptions o;
   std::string source;
-  int fd = -1;                // UDP socket, or the TCP listener
-  std::vector<int> clients;   // TCP
+  int fd = -1;               // UDP socket, or the TCP listener
+  std::vector<int> clients;  // TCP
   int port = 0;
   int32_t fseq = 0;
   TuioStats stats;
@@ -215,7 +215,7 @@ Result<std::unique_ptr<TuioSender>> TuioSender::create(const TuioOptions& o) {
     impl->port = o.port;
     if (o.tcp && getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) == 0) {
       impl->port = ntohs(local.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&local)->sin6_port
-                                                      : reinterpret_cast<sockaddr_in*>(&local)->sin_port);
+                                                     : reinterpret_cast<sockaddr_in*>(&local)->sin_port);
     }
     break;
   }

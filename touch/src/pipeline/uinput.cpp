@@ -26,12 +26,15 @@ int to_px(double norm, int size_px) {
 std::string uinput_error_message(const std::string& path, int err) {
   std::string msg = "uinput: cannot open " + path + " (" + std::strerror(err) + "): ";
   if (err == ENOENT || err == ENODEV) {
-    msg += "the uinput kernel module is not loaded; run `sudo modprobe uinput` (and add `uinput` to "
-           "/etc/modules-load.d/ to load it at boot)";
+    msg +=
+        "the uinput kernel module is not loaded; run `sudo modprobe uinput` (and add `uinput` to "
+        "/etc/modules-load.d/ to load it at boot)";
   } else if (err == EACCES || err == EPERM || err == EROFS) {
-    msg += "no write permission; install docs/udev/99-fogscreen-uinput.rules into /etc/udev/rules.d/, "
-           "add the exhibit user to the `uinput` group (sudo groupadd --system uinput; sudo usermod -aG uinput USER), run `sudo udevadm control --reload && sudo "
-           "udevadm trigger /dev/uinput` and log in again";
+    msg +=
+        "no write permission; install docs/udev/99-fogscreen-uinput.rules into /etc/udev/rules.d/, "
+        "add the exhibit user to the `uinput` group (sudo groupadd --system uinput; sudo usermod -aG uinput USER), run "
+        "`sudo udevadm control --reload && sudo "
+        "udevadm trigger /dev/uinput` and log in again";
   } else {
     msg += "see docs/touch.md (uinput)";
   }
@@ -59,7 +62,7 @@ UinputDevice::UinputDevice(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) 
 UinputDevice::~UinputDevice() = default;
 
 Result<std::unique_ptr<UinputDevice>> UinputDevice::create(const UinputOptions& o,
-                                                          const std::array<double, 2>& film_m) {
+                                                           const std::array<double, 2>& film_m) {
   auto impl = std::make_unique<Impl>();
   impl->o = o;
   impl->fd = open(o.device_path.c_str(), O_RDWR | O_CLOEXEC);

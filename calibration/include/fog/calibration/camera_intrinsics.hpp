@@ -18,15 +18,15 @@ namespace fog::calibration {
 inline constexpr int kCameraIntrinsicsVersion = 1;
 
 struct CameraIntrinsics {
-  int image_width = 0;                     // pixels
+  int image_width = 0;  // pixels
   int image_height = 0;
-  std::array<double, 9> camera_matrix{};   // row-major K: fx 0 cx / 0 fy cy / 0 0 1, pixels
-  std::vector<double> distortion;          // OpenCV order k1 k2 p1 p2 k3 (5 values)
-  double reprojection_error_px = 0;        // RMS over all corners of all views used
-  int views = 0;                           // images that contributed
-  std::string camera;                      // what it was made for: device name/path or "files"
-  std::string board;                       // "chessboard 9x6 25mm" / "charuco 7x5 40mm/30mm DICT_4X4_50"
-  std::string created;                     // ISO 8601 UTC
+  std::array<double, 9> camera_matrix{};  // row-major K: fx 0 cx / 0 fy cy / 0 0 1, pixels
+  std::vector<double> distortion;         // OpenCV order k1 k2 p1 p2 k3 (5 values)
+  double reprojection_error_px = 0;       // RMS over all corners of all views used
+  int views = 0;                          // images that contributed
+  std::string camera;                     // what it was made for: device name/path or "files"
+  std::string board;                      // "chessboard 9x6 25mm" / "charuco 7x5 40mm/30mm DICT_4X4_50"
+  std::string created;                    // ISO 8601 UTC
   double fx() const { return camera_matrix[0]; }
   double fy() const { return camera_matrix[4]; }
   double cx() const { return camera_matrix[2]; }
@@ -44,10 +44,10 @@ enum class BoardKind { kChessboard, kCharuco };
 
 struct BoardOptions {
   BoardKind kind = BoardKind::kChessboard;
-  int squares_x = 10;              // squares along the board's width (inner corners = squares - 1)
-  int squares_y = 7;               // squares along its height
-  double square_m = 0.025;         // printed square side
-  double marker_m = 0.018;         // ChArUco only: printed marker side
+  int squares_x = 10;                      // squares along the board's width (inner corners = squares - 1)
+  int squares_y = 7;                       // squares along its height
+  double square_m = 0.025;                 // printed square side
+  double marker_m = 0.018;                 // ChArUco only: printed marker side
   std::string dictionary = "DICT_4X4_50";  // ChArUco only: an OpenCV predefined dictionary name
   std::string describe() const;
 };
@@ -64,15 +64,15 @@ struct GrayImage {
 
 struct ViewDetection {
   bool found = false;
-  int corners = 0;          // board corners found in this view
-  std::string message;      // why a view was not used ("board not found", "wrong image size")
+  int corners = 0;      // board corners found in this view
+  std::string message;  // why a view was not used ("board not found", "wrong image size")
 };
 
 struct CameraCalibrationResult {
   CameraIntrinsics intrinsics;
-  std::vector<double> per_view_error_px;   // RMS per used view, in the order they were added
-  std::vector<std::string> uncovered;      // image regions without any corner ("top-left", ...)
-  std::string coverage_hint;               // one line for the operator; empty when coverage is good
+  std::vector<double> per_view_error_px;  // RMS per used view, in the order they were added
+  std::vector<std::string> uncovered;     // image regions without any corner ("top-left", ...)
+  std::string coverage_hint;              // one line for the operator; empty when coverage is good
 };
 
 // Accumulates board views and solves for the intrinsics (cv::calibrateCamera or the ChArUco

@@ -31,10 +31,10 @@ class HoldDetector {
   // Returns the held point once it has been still for hold_s (then starts over).
   std::optional<HeldPoint> update(Time t, const std::optional<Vec3>& point);
   void reset();
-  double progress(Time t) const;      // 0..1 of the hold time reached, 0 when not holding
+  double progress(Time t) const;  // 0..1 of the hold time reached, 0 when not holding
   bool holding() const { return count_ > 0; }
   Vec3 mean() const { return count_ > 0 ? Vec3(sum_ / count_) : Vec3(Vec3::Zero()); }
-  double spread_m() const;            // RMS distance of the samples to their mean
+  double spread_m() const;  // RMS distance of the samples to their mean
 
  private:
   HoldOptions options_;

@@ -13,23 +13,23 @@
 namespace fog::calibration {
 
 struct HomographyOptions {
-  double inlier_threshold_m = 0.04;   // transfer error above which a target is rejected: a few cm
-                                      // of systematic LMS200 error must still count as inliers
-  int max_random_samples = 2000;      // RANSAC iterations when minimal sets are too many to enumerate
-  int max_enumerated_sets = 5000;     // up to this many 4-point sets, try every one (deterministic)
-  uint32_t seed = 1;                  // random sampling seed (only used beyond the enumeration limit)
-  int max_refine_iterations = 100;    // Levenberg-Marquardt iterations on the inliers
-  double min_point_separation_m = 0.01;   // two targets closer than this are "coincident"
-  double min_spread_ratio = 0.05;     // smallest/largest principal spread below this = collinear
+  double inlier_threshold_m = 0.04;      // transfer error above which a target is rejected: a few cm
+                                         // of systematic LMS200 error must still count as inliers
+  int max_random_samples = 2000;         // RANSAC iterations when minimal sets are too many to enumerate
+  int max_enumerated_sets = 5000;        // up to this many 4-point sets, try every one (deterministic)
+  uint32_t seed = 1;                     // random sampling seed (only used beyond the enumeration limit)
+  int max_refine_iterations = 100;       // Levenberg-Marquardt iterations on the inliers
+  double min_point_separation_m = 0.01;  // two targets closer than this are "coincident"
+  double min_spread_ratio = 0.05;        // smallest/largest principal spread below this = collinear
 };
 
 struct HomographyFit {
-  Mat3 h = Mat3::Identity();         // dst ~ h * [src; 1], normalised so that h(2,2) = 1
-  std::vector<double> residual_m;    // per input point: |h(src) - dst| (rejected ones too)
-  std::vector<bool> inlier;          // per input point
-  std::vector<size_t> rejected;      // indices of points RANSAC rejected
-  double rms_m = 0;                  // RMS of residual_m over the inliers
-  double max_inlier_m = 0;           // largest inlier residual
+  Mat3 h = Mat3::Identity();       // dst ~ h * [src; 1], normalised so that h(2,2) = 1
+  std::vector<double> residual_m;  // per input point: |h(src) - dst| (rejected ones too)
+  std::vector<bool> inlier;        // per input point
+  std::vector<size_t> rejected;    // indices of points RANSAC rejected
+  double rms_m = 0;                // RMS of residual_m over the inliers
+  double max_inlier_m = 0;         // largest inlier residual
 };
 
 // Applies a homography to a 2D point; returns NaNs when the point maps to infinity.

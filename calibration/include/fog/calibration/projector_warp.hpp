@@ -33,15 +33,15 @@ class CornerPinEditor {
   int selected() const { return selected_; }
   bool dirty() const { return dirty_; }
   void mark_saved() { dirty_ = false; }
-  void select(int corner);              // 0..3; others ignored
+  void select(int corner);  // 0..3; others ignored
   void select_next();
   // Picks the corner within `radius_px` of `p` (nearest) and selects it; false when none is near.
   bool pick(const Vec2& p, double radius_px);
   void move_selected_to(const Vec2& p);  // clamped to within one output size of the output
   void nudge(double dx_px, double dy_px);
   void toggle_mirror();
-  void reset();                          // the identity (no warp)
-  bool valid() const;                    // convex, non-degenerate quad
+  void reset();        // the identity (no warp)
+  bool valid() const;  // convex, non-degenerate quad
 
  private:
   int width_, height_;

@@ -11,15 +11,15 @@
 namespace fog::calibration {
 
 struct RigidOptions {
-  bool with_scale = false;            // false: rigid (scale 1); true: similarity (uniform scale)
+  bool with_scale = false;               // false: rigid (scale 1); true: similarity (uniform scale)
   double min_point_separation_m = 0.01;  // two points closer than this are "coincident"
-  double min_spread_ratio = 0.02;     // 2nd/1st principal spread below this = collinear
+  double min_spread_ratio = 0.02;        // 2nd/1st principal spread below this = collinear
 };
 
 struct RigidFit {
   Isometry3 transform = Isometry3::Identity();  // dst ~ scale * R * src + t (rotation + translation)
-  double scale = 1.0;                 // 1 for a rigid fit
-  std::vector<double> residual_m;     // per point: |scale R src + t - dst|
+  double scale = 1.0;                           // 1 for a rigid fit
+  std::vector<double> residual_m;               // per point: |scale R src + t - dst|
   double rms_m = 0;
   double max_m = 0;
   // dst ~ scale * (R src) + t as one 4x4 matrix (upper-left 3x3 = scale * R).

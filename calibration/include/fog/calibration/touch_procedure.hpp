@@ -32,8 +32,8 @@ Result<std::vector<Vec2>> make_targets(const TargetGrid& grid, double film_width
 Result<TargetGrid> parse_grid(const std::string& text);
 
 struct TouchProcedureOptions {
-  HoldOptions hold;                // when a contact counts as held on a target
-  double lift_s = 0.3;             // no contact near the last target for this long = lifted
+  HoldOptions hold;     // when a contact counts as held on a target
+  double lift_s = 0.3;  // no contact near the last target for this long = lifted
   // Contacts farther than this from the awaited target (mapped by the current guess) are another
   // hand, an arm or a wrong touch: ignored. Generous, since the initial guess (the placement) may
   // be several centimetres off.
@@ -41,7 +41,7 @@ struct TouchProcedureOptions {
   // Once this many targets are taken, the guess becomes a homography fit of them (so the preview
   // cursor follows the finger better than the placement does). 0 = keep the initial guess.
   int refine_guess_after = 4;
-  HomographyOptions fit;           // the final fit
+  HomographyOptions fit;  // the final fit
 };
 
 enum class TouchStep {
@@ -54,10 +54,10 @@ enum class TouchStep {
 const char* to_string(TouchStep step);
 
 struct TakenTarget {
-  size_t index = 0;       // into targets()
-  Vec2 film_m;            // the target, S metres
-  Vec2 scan_m;            // mean contact centroid during the hold, scanner frame metres
-  double spread_m = 0;    // RMS jitter of the contact during the hold
+  size_t index = 0;     // into targets()
+  Vec2 film_m;          // the target, S metres
+  Vec2 scan_m;          // mean contact centroid during the hold, scanner frame metres
+  double spread_m = 0;  // RMS jitter of the contact during the hold
   int samples = 0;
 };
 

@@ -18,16 +18,16 @@ namespace fog::calibration {
 
 struct TouchSessionSnapshot {
   TouchStep step = TouchStep::kAwaitTouch;
-  size_t current = 0;                 // awaited target index (== targets.size() when done)
-  std::vector<Vec2> targets_m;        // S metres
-  std::vector<size_t> taken;          // indices taken so far
-  std::optional<Vec2> cursor_m;       // the contact nearest the awaited target, on the film (guess)
-  std::vector<Vec2> contacts_m;       // every touch contact of the last scan, on the film (guess)
-  double hold_progress = 0;           // 0..1
-  bool learning = true;               // the background is still being learned: stay clear
+  size_t current = 0;            // awaited target index (== targets.size() when done)
+  std::vector<Vec2> targets_m;   // S metres
+  std::vector<size_t> taken;     // indices taken so far
+  std::optional<Vec2> cursor_m;  // the contact nearest the awaited target, on the film (guess)
+  std::vector<Vec2> contacts_m;  // every touch contact of the last scan, on the film (guess)
+  double hold_progress = 0;      // 0..1
+  bool learning = true;          // the background is still being learned: stay clear
   uint64_t scans = 0;
-  std::string status;                 // TouchProcedure::status_line, or "learning the background"
-  std::string source;                 // describe() of the scan source
+  std::string status;  // TouchProcedure::status_line, or "learning the background"
+  std::string source;  // describe() of the scan source
 };
 
 class TouchSession {
@@ -37,8 +37,7 @@ class TouchSession {
   // placement a few centimetres off still sees the targets near the edges.
   static Result<std::unique_ptr<TouchSession>> create(const touch::TouchConfig& config,
                                                       std::unique_ptr<touch::ScanSource> source,
-                                                      std::vector<Vec2> targets_m,
-                                                      TouchProcedureOptions options = {},
+                                                      std::vector<Vec2> targets_m, TouchProcedureOptions options = {},
                                                       double region_margin_m = 0.15);
   ~TouchSession();
   TouchSession(const TouchSession&) = delete;

@@ -27,7 +27,7 @@ struct TrackerProcedureOptions {
   // After a point is taken, the target must move this far from it before the next hold starts
   // (so one long hold is not taken for two points).
   double move_away_m = 0.15;
-  RigidOptions fit;                // rigid by default; with_scale for a similarity
+  RigidOptions fit;  // rigid by default; with_scale for a similarity
 };
 
 enum class TrackerStep { kAwaitHold, kHolding, kAwaitMove, kDone, kAborted };
@@ -35,8 +35,8 @@ const char* to_string(TrackerStep step);
 
 struct TakenPoint {
   size_t index = 0;
-  Vec3 screen_m;     // the known point in S
-  Vec3 tracker_m;    // mean tracked position during the hold, tracker frame
+  Vec3 screen_m;   // the known point in S
+  Vec3 tracker_m;  // mean tracked position during the hold, tracker frame
   double spread_m = 0;
   int samples = 0;
 };
@@ -69,8 +69,7 @@ class TrackerProcedure {
 };
 
 // The tracking module's calibration record for a fit.
-tracking::TrackerCalibration make_tracker_calibration(const RigidFit& fit, int samples,
-                                                      const std::string& installation,
+tracking::TrackerCalibration make_tracker_calibration(const RigidFit& fit, int samples, const std::string& installation,
                                                       const std::string& source, const std::string& tracker);
 // One line per point (residual in mm), then the last line "rms_mm <value>".
 std::string format_tracker_report(const std::vector<TakenPoint>& taken, const RigidFit& fit);

@@ -57,13 +57,11 @@ class JsonObject {
   bool get(const std::string& key, bool& out, bool required = false);
   bool get(const std::string& key, std::string& out, bool required = false);
   bool get(const std::string& key, double& out, bool required = false,
-           double min = -std::numeric_limits<double>::infinity(),
-           double max = std::numeric_limits<double>::infinity());
+           double min = -std::numeric_limits<double>::infinity(), double max = std::numeric_limits<double>::infinity());
   bool get(const std::string& key, float& out, bool required = false,
-           double min = -std::numeric_limits<double>::infinity(),
-           double max = std::numeric_limits<double>::infinity());
-  bool get(const std::string& key, int& out, bool required = false,
-           int min = std::numeric_limits<int>::min(), int max = std::numeric_limits<int>::max());
+           double min = -std::numeric_limits<double>::infinity(), double max = std::numeric_limits<double>::infinity());
+  bool get(const std::string& key, int& out, bool required = false, int min = std::numeric_limits<int>::min(),
+           int max = std::numeric_limits<int>::max());
   // Fixed-size numeric arrays ([x, y, z], [w, h]); every element within [min, max].
   template <size_t N>
   bool get(const std::string& key, std::array<double, N>& out, bool required = false,
@@ -90,8 +88,8 @@ class JsonObject {
   std::optional<JsonObject> object(const std::string& key, bool required = false);
   std::vector<JsonObject> objects(const std::string& key, bool required = false);
   // Array of fixed-size number arrays, e.g. polylines [[x, y], ...]; `count` 0 = any length.
-  bool get_points(const std::string& key, size_t dims, std::vector<std::vector<double>>& out,
-                  size_t count = 0, bool required = false);
+  bool get_points(const std::string& key, size_t dims, std::vector<std::vector<double>>& out, size_t count = 0,
+                  bool required = false);
 
   // Marks keys as known without reading them (e.g. sections parsed by another module).
   void allow(const std::string& key);
@@ -101,8 +99,8 @@ class JsonObject {
   void error(const std::string& key, const std::string& message);
 
  private:
-  bool get_numbers(const std::string& key, size_t n, std::vector<double>& out, bool required,
-                   double min, double max, bool integers);
+  bool get_numbers(const std::string& key, size_t n, std::vector<double>& out, bool required, double min, double max,
+                   bool integers);
   const Json* fetch(const std::string& key, bool required);
 
   const Json* node_;

@@ -16,8 +16,8 @@ using Isometry3 = Eigen::Isometry3d;
 // A 2D pose (x, y in metres, theta in radians, counter-clockwise).
 struct Pose2 {
   double x = 0, y = 0, theta = 0;
-  Vec2 apply(const Vec2& p) const;            // this * p
-  Pose2 compose(const Pose2& other) const;    // this * other
+  Vec2 apply(const Vec2& p) const;          // this * p
+  Pose2 compose(const Pose2& other) const;  // this * other
   Pose2 inverse() const;
 };
 double wrap_angle(double rad);  // to (-pi, pi]

@@ -10,10 +10,10 @@
 namespace fog {
 
 struct LogOptions {
-  std::string level = "info";          // trace, debug, info, warn, error, off
-  std::filesystem::path file;          // empty = stderr only
-  size_t max_file_bytes = 10u << 20;   // per rotated file
-  size_t max_files = 5;                // rotated files kept
+  std::string level = "info";         // trace, debug, info, warn, error, off
+  std::filesystem::path file;         // empty = stderr only
+  size_t max_file_bytes = 10u << 20;  // per rotated file
+  size_t max_files = 5;               // rotated files kept
 };
 
 // Sets up the process-wide logger; safe to call again (replaces the sinks).

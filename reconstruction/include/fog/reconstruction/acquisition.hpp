@@ -28,15 +28,15 @@ struct LaserScan {
 // A LMS200 on the cart. Sensor frame: beams in its x-y plane, beam i at angle
 // start_angle_rad + i * angle_step_rad counter-clockwise from +x; a return is r (cos a, sin a, 0).
 struct LaserSensor {
-  std::string name;                      // "L1", "L2", "L3"
-  std::string role = "geometry";         // "localization" (L1) or "geometry" (L2, L3)
+  std::string name;                         // "L1", "L2", "L3"
+  std::string role = "geometry";            // "localization" (L1) or "geometry" (L2, L3)
   Isometry3 mount = Isometry3::Identity();  // sensor frame -> cart frame
   int beam_count = 361;
   double start_angle_rad = -1.5707963267948966;
   double angle_step_rad = 0.008726646259971648;  // 0.5 deg
-  double max_range_m = 30.0;             // returns at or beyond this are "no return"
-  double range_noise_m = 0.01;           // 1-sigma range noise (calibration/simulation; informative)
-  std::vector<LaserScan> scans;          // increasing stamp_s
+  double max_range_m = 30.0;                     // returns at or beyond this are "no return"
+  double range_noise_m = 0.01;                   // 1-sigma range noise (calibration/simulation; informative)
+  std::vector<LaserScan> scans;                  // increasing stamp_s
 
   double beam_angle(int i) const { return start_angle_rad + i * angle_step_rad; }
   // Valid returns of one scan as points in the sensor frame (z = 0).
@@ -67,11 +67,11 @@ struct GroundTruth {
 };
 
 struct AcquisitionDataset {
-  std::filesystem::path dir;           // where it was loaded from / is saved to
+  std::filesystem::path dir;  // where it was loaded from / is saved to
   std::string description;
-  std::vector<LaserSensor> lasers;     // usually L1, L2, L3
+  std::vector<LaserSensor> lasers;  // usually L1, L2, L3
   std::optional<PanoramicCamera> camera;
-  GroundTruth ground_truth;            // empty trajectory / no geometry when unknown
+  GroundTruth ground_truth;  // empty trajectory / no geometry when unknown
 
   const LaserSensor* find_laser(const std::string& name) const;
   // The first sensor with role "localization", or nullptr.

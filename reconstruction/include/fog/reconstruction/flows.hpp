@@ -18,13 +18,13 @@ namespace fog::reconstruction {
 using ProgressFn = std::function<void(double fraction, const std::string& stage)>;
 
 struct FlowOptions {
-  int threads = 0;          // 0 = hardware concurrency
-  bool mesh = false;        // also build a mesh where the flow can
+  int threads = 0;               // 0 = hardware concurrency
+  bool mesh = false;             // also build a mesh where the flow can
   Json params = Json::object();  // flow-specific parameters (documented in docs/reconstruction.md)
 };
 
-using FlowFn = std::function<Result<scenes::Model>(const std::filesystem::path& dataset_dir,
-                                                   const FlowOptions& options, const ProgressFn& progress)>;
+using FlowFn = std::function<Result<scenes::Model>(const std::filesystem::path& dataset_dir, const FlowOptions& options,
+                                                   const ProgressFn& progress)>;
 
 // Registers a flow; called from a static initialiser in the flow's source file.
 bool register_flow(const std::string& name, FlowFn fn);

@@ -26,9 +26,9 @@ struct LaserFlowOptions {
   // trajectory present, this aligns them rigidly to it first, so the model can be scored against
   // the ground-truth geometry ("align_to_ground_truth").
   bool align_to_ground_truth = false;
-  double max_pose_gap_s = 0.5;     // sweeps farther than this outside the trajectory are dropped ("max_pose_gap_s")
-  double min_range_m = 0.15;       // closer returns are the cart itself ("min_range_m")
-  double max_range_m = 20.0;       // farther ones are sparse and noisy; also below the laser's own ("max_range_m")
+  double max_pose_gap_s = 0.5;  // sweeps farther than this outside the trajectory are dropped ("max_pose_gap_s")
+  double min_range_m = 0.15;    // closer returns are the cart itself ("min_range_m")
+  double max_range_m = 20.0;    // farther ones are sparse and noisy; also below the laser's own ("max_range_m")
   // Colour: a point takes the colour of the panorama nearest in time in which it is in view and
   // not occluded, trying up to `color_candidates` panoramas by time ("color", "color_candidates").
   bool color = true;
@@ -48,7 +48,7 @@ struct LaserFlowOptions {
   bool mesh = false;
   double mesh_max_edge_m = 0.08;
   double mesh_edge_factor = 0.02;
-  int threads = 0;                     // depth-buffer threads, 0 = hardware concurrency ("threads")
+  int threads = 0;  // depth-buffer threads, 0 = hardware concurrency ("threads")
   LocalizationOptions localization;
 };
 

@@ -24,12 +24,12 @@ struct PlanarScan {
 
 struct NdtOptions {
   std::vector<double> cell_sizes_m{2.0, 1.0, 0.5};  // coarse to fine: the coarse grids widen the basin
-  int max_iterations = 25;           // Newton steps per cell size
-  double converged_step_m = 1e-4;    // stop when the step is below this (and the angle step below
-  double converged_step_rad = 1e-4;  // this)
-  int min_points_per_cell = 3;       // cells with fewer points carry no distribution
-  double min_eigen_ratio = 0.01;     // covariance eigenvalues raised to this fraction of the largest
-  double min_sigma_m = 0.02;         // and to at least this squared: keeps thin walls well posed
+  int max_iterations = 25;                          // Newton steps per cell size
+  double converged_step_m = 1e-4;                   // stop when the step is below this (and the angle step below
+  double converged_step_rad = 1e-4;                 // this)
+  int min_points_per_cell = 3;                      // cells with fewer points carry no distribution
+  double min_eigen_ratio = 0.01;                    // covariance eigenvalues raised to this fraction of the largest
+  double min_sigma_m = 0.02;                        // and to at least this squared: keeps thin walls well posed
   // and to at least (this x the cell size) squared: a wall is a few centimetres thin otherwise, on
   // the coarse grids too, and attracts only points already within a few centimetres of it.
   double min_sigma_cell_ratio = 0.0;
@@ -68,10 +68,10 @@ class NdtGrid {
 
 // A window of poses searched exhaustively around a guess (score only, on the coarsest grid).
 struct SearchWindow {
-  double half_width_m = 1.2;              // +- in x and y
+  double half_width_m = 1.2;  // +- in x and y
   double step_m = 0.3;
   double half_angle_rad = 3.14159265358979;  // +- in theta (pi: all headings)
-  double step_rad = 0.0872664626;         // 5 deg
+  double step_rad = 0.0872664626;            // 5 deg
 };
 
 // The grids of one reference at every cell size of the options, built once, matched many times.
@@ -99,12 +99,12 @@ class NdtPyramid {
 // branch and bound over a max-pooled grid: the result is the window's global maximum, not a local
 // one, so it cannot slide down a corridor toward less travel as Newton on NDT does.
 struct CorrelativeOptions {
-  double resolution_m = 0.05;   // likelihood-field cell = translation step
-  double sigma_m = 0.1;         // blur of the field
+  double resolution_m = 0.05;             // likelihood-field cell = translation step
+  double sigma_m = 0.1;                   // blur of the field
   double angle_step_rad = 0.00872664626;  // 0.5 deg
-  int coarse_cells = 8;         // branch-and-bound block: coarse_cells^2 fine offsets
-  size_t max_points = 180;      // the scan is thinned evenly to at most this many points
-  double max_range_m = 30.0;    // scan points farther from the scanner are not scored
+  int coarse_cells = 8;                   // branch-and-bound block: coarse_cells^2 fine offsets
+  size_t max_points = 180;                // the scan is thinned evenly to at most this many points
+  double max_range_m = 30.0;              // scan points farther from the scanner are not scored
   // Motion prior: score - prior_weight x (|dt|^2 / prior_sigma_m^2 + dtheta^2 / prior_sigma_rad^2) / 2
   // for the offset (dt, dtheta) from the window's centre (the predicted pose).
   double prior_weight = 0.0;
@@ -116,15 +116,15 @@ struct CorrelativeOptions {
 };
 
 struct CorrelativeWindow {
-  double half_width_m = 2.0;        // +- in x and y around the centre
+  double half_width_m = 2.0;                   // +- in x and y around the centre
   double half_angle_rad = 1.5707963267948966;  // +- in theta (90 deg)
 };
 
 struct CorrelativeMatch {
   Pose2 pose;
-  double score = 0;       // mean field value at the thinned scan points (without the prior)
-  double objective = 0;   // score minus the prior penalty: what the search maximised
-  size_t evaluated = 0;   // poses scored (coarse bounds and fine poses)
+  double score = 0;      // mean field value at the thinned scan points (without the prior)
+  double objective = 0;  // score minus the prior penalty: what the search maximised
+  size_t evaluated = 0;  // poses scored (coarse bounds and fine poses)
 };
 
 // Immutable after construction; thread-safe.
@@ -157,11 +157,11 @@ NdtMatch ndt_match(const std::vector<Vec2>& reference, const std::vector<Vec2>& 
 
 struct LocalizationOptions {
   NdtOptions ndt;
-  double min_range_m = 0.1;             // returns closer than this are the cart itself
-  double max_range_m = 40.0;            // farther returns are too sparse to match (and 81.91 = none)
-  double keyframe_distance_m = 0.4;     // a scan becomes a graph node after this much travel
-  double keyframe_angle_rad = 0.35;     // or this much turning (20 deg)
-  int local_map_keyframes = 8;          // scan-to-map odometry against the last N nodes
+  double min_range_m = 0.1;          // returns closer than this are the cart itself
+  double max_range_m = 40.0;         // farther returns are too sparse to match (and 81.91 = none)
+  double keyframe_distance_m = 0.4;  // a scan becomes a graph node after this much travel
+  double keyframe_angle_rad = 0.35;  // or this much turning (20 deg)
+  int local_map_keyframes = 8;       // scan-to-map odometry against the last N nodes
   // Tracking: a correlative search (global maximum of the window, with a constant-velocity motion
   // prior) around the constant-velocity prediction, then NDT from there on the finest grid; the NDT
   // pose is kept only when it stays within ndt_max_shift of the correlative one (NDT slides along
@@ -182,21 +182,21 @@ struct LocalizationOptions {
   double link_max_m = 1.5;
   double ndt_max_shift_m = 0.1;
   double ndt_max_shift_rad = 0.03;
-  double loop_radius_m = 5.0;           // loop candidates: earlier nodes within this distance
-  int loop_min_separation = 25;         // and at least this many nodes back
-  int loop_candidates = 2;              // closest candidates tried per new node
-  double loop_min_score = 0.25;         // acceptance: score_per_point at the finest level
-  double loop_min_overlap = 0.75;       // and overlap
-  double loop_max_correction_m = 2.5;   // and a correction no larger than this
-  int optimize_every = 5;               // re-optimise the graph after this many loop edges
-  double edge_sigma_m = 0.03;           // registration uncertainty for the graph edges
+  double loop_radius_m = 5.0;          // loop candidates: earlier nodes within this distance
+  int loop_min_separation = 25;        // and at least this many nodes back
+  int loop_candidates = 2;             // closest candidates tried per new node
+  double loop_min_score = 0.25;        // acceptance: score_per_point at the finest level
+  double loop_min_overlap = 0.75;      // and overlap
+  double loop_max_correction_m = 2.5;  // and a correction no larger than this
+  int optimize_every = 5;              // re-optimise the graph after this many loop edges
+  double edge_sigma_m = 0.03;          // registration uncertainty for the graph edges
   double edge_sigma_rad = 0.01;
-  bool refine_against_map = true;       // final pass: every scan against the whole map
-  double map_cell_size_m = 0.5;         // finest cell size of the final map
+  bool refine_against_map = true;  // final pass: every scan against the whole map
+  double map_cell_size_m = 0.5;    // finest cell size of the final map
 };
 
 struct LocalizationResult {
-  std::vector<TimedPose2> poses;   // one per input scan, scanner frame in the map frame
+  std::vector<TimedPose2> poses;  // one per input scan, scanner frame in the map frame
   size_t keyframes = 0;
   size_t loop_closures = 0;
   size_t graph_iterations = 0;
@@ -221,10 +221,10 @@ std::vector<PlanarScan> planar_scans(const std::vector<CarmenScan>& log, const L
 
 // Accuracy against a reference trajectory with corresponding entries (same length).
 struct TrajectoryErrors {
-  double ate_rms_m = 0;          // absolute trajectory error after the best rigid 2D alignment
-  double rpe_1m_rms_m = 0;       // relative pose error (translation) over 1 m of reference travel
-  double rpe_1m_rms_rad = 0;     // (rotation)
-  double rpe_5m_rms_m = 0;       // over 5 m
+  double ate_rms_m = 0;       // absolute trajectory error after the best rigid 2D alignment
+  double rpe_1m_rms_m = 0;    // relative pose error (translation) over 1 m of reference travel
+  double rpe_1m_rms_rad = 0;  // (rotation)
+  double rpe_5m_rms_m = 0;    // over 5 m
   double rpe_5m_rms_rad = 0;
   size_t count = 0;
 };

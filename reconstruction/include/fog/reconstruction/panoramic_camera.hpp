@@ -16,16 +16,16 @@ namespace fog::reconstruction {
 // +x toward azimuth 0 (the cart's forward direction when mounted unrotated), +y to the left.
 // Image coordinates: u to the right, v down, in pixels; the centre of the top-left pixel is (0, 0).
 struct PanoramicCameraModel {
-  int width_px = 1000;             // image size
+  int width_px = 1000;  // image size
   int height_px = 1000;
-  double center_u_px = 499.5;      // image of the mirror axis
+  double center_u_px = 499.5;  // image of the mirror axis
   double center_v_px = 499.5;
   // elevation(r) = c[0] + c[1] r + c[2] r^2 + c[3] r^3, r = image radius in pixels, radians.
   // Must be strictly increasing on [min_radius_px, max_radius_px] (validate() checks it).
   std::array<double, 4> elevation_coeffs{0, 0, 0, 0};
-  double min_radius_px = 80;       // inner edge of the mirror ring (camera's own reflection inside)
-  double max_radius_px = 490;      // outer edge of the mirror ring
-  double azimuth_offset_rad = 0;   // azimuth of the image direction +u (v = centre)
+  double min_radius_px = 80;      // inner edge of the mirror ring (camera's own reflection inside)
+  double max_radius_px = 490;     // outer edge of the mirror ring
+  double azimuth_offset_rad = 0;  // azimuth of the image direction +u (v = centre)
   // A mirror flips the image: true = azimuth grows clockwise in the image (as a real mirror shows
   // it), false = counter-clockwise (v up).
   bool mirrored = true;

@@ -10,10 +10,10 @@
 namespace fog::reconstruction {
 
 struct PoseEdge {
-  int from = 0, to = 0;  // node indices
-  Pose2 measurement;     // pose of `to` in the frame of `from`
+  int from = 0, to = 0;                                       // node indices
+  Pose2 measurement;                                          // pose of `to` in the frame of `from`
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();  // inverse covariance of (x, y, theta)
-  bool robust = false;   // loop closures get a Huber kernel: a false match cannot drag the map far
+  bool robust = false;  // loop closures get a Huber kernel: a false match cannot drag the map far
 };
 
 // Not thread-safe; plain data plus an in-place optimiser.

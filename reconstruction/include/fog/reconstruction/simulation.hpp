@@ -15,17 +15,17 @@
 namespace fog::reconstruction {
 
 struct SimulationOptions {
-  int panorama_size_px = 1000;   // square panoramas, this many pixels on a side
-  int panorama_count = 24;       // spread evenly in time along the path (0 = no camera images)
-  double speed_mps = 0.5;        // walking pace of a pushed cart
-  double laser_rate_hz = 37.5;   // LMS200 sweep rate at 0.5 deg resolution (interlaced 75 Hz)
-  double range_noise_m = 0.01;   // 1-sigma range noise
-  double range_step_m = 0.01;    // range resolution (cm mode)
-  double max_range_m = 30.0;     // no return beyond this
-  double dropout = 0.002;        // probability that a beam returns nothing
-  double path_fraction = 1.0;    // simulate only the first part of the path (0..1], e.g. for tests
-  uint32_t seed = 1;             // noise seed; the same options give the same data set
-  int threads = 0;               // panorama rendering threads, 0 = hardware concurrency
+  int panorama_size_px = 1000;  // square panoramas, this many pixels on a side
+  int panorama_count = 24;      // spread evenly in time along the path (0 = no camera images)
+  double speed_mps = 0.5;       // walking pace of a pushed cart
+  double laser_rate_hz = 37.5;  // LMS200 sweep rate at 0.5 deg resolution (interlaced 75 Hz)
+  double range_noise_m = 0.01;  // 1-sigma range noise
+  double range_step_m = 0.01;   // range resolution (cm mode)
+  double max_range_m = 30.0;    // no return beyond this
+  double dropout = 0.002;       // probability that a beam returns nothing
+  double path_fraction = 1.0;   // simulate only the first part of the path (0..1], e.g. for tests
+  uint32_t seed = 1;            // noise seed; the same options give the same data set
+  int threads = 0;              // panorama rendering threads, 0 = hardware concurrency
 };
 
 // The cart path through make_synthetic_building() (about 58 m, two rooms and back along the
@@ -35,7 +35,6 @@ std::vector<TimedPose2> default_cart_path(double speed_mps, double step_s);
 // Simulates into `out_dir` (created; existing files of a previous run are overwritten) and returns
 // the data set as load_acquisition would read it. Errors name the file that could not be written.
 Result<AcquisitionDataset> simulate_acquisition(const std::filesystem::path& out_dir,
-                                                const SimulationOptions& options = {},
-                                                const ProgressFn& progress = {});
+                                                const SimulationOptions& options = {}, const ProgressFn& progress = {});
 
 }  // namespace fog::reconstruction

@@ -27,9 +27,7 @@ struct DataCost {
   int height = 0;
   int labels = 0;
   std::vector<float> cost;
-  float at(int x, int y, int label) const {
-    return cost[(static_cast<size_t>(y) * width + x) * labels + label];
-  }
+  float at(int x, int y, int label) const { return cost[(static_cast<size_t>(y) * width + x) * labels + label]; }
 };
 
 // Potts smoothness weights of the 4-neighbourhood: the energy pays weight * [f_p != f_q].
@@ -41,20 +39,20 @@ struct SmoothnessWeights {
 };
 
 struct ExpansionOptions {
-  unsigned seed = 1;         // random label order of each cycle (deterministic for a given seed)
-  int max_cycles = 20;       // cycles over all labels; stops earlier when a cycle lowers nothing
+  unsigned seed = 1;    // random label order of each cycle (deterministic for a given seed)
+  int max_cycles = 20;  // cycles over all labels; stops earlier when a cycle lowers nothing
   // A move is accepted only when it lowers the energy by more than this (relative to the energy),
   // so float round-off cannot make the iteration cycle forever.
   double min_relative_gain = 1e-9;
 };
 
 struct ExpansionResult {
-  std::vector<int> labels;   // per pixel, 0..labels-1
-  double initial_energy = 0; // of the winner-take-all start
-  double energy = 0;         // final
-  int cycles = 0;            // cycles run (the last one lowered nothing unless max_cycles was hit)
+  std::vector<int> labels;    // per pixel, 0..labels-1
+  double initial_energy = 0;  // of the winner-take-all start
+  double energy = 0;          // final
+  int cycles = 0;             // cycles run (the last one lowered nothing unless max_cycles was hit)
   int moves_accepted = 0;
-  bool converged = false;    // true when a full cycle found no lowering expansion
+  bool converged = false;  // true when a full cycle found no lowering expansion
 };
 
 // E(f) = sum_p D_p(f_p) + sum_{p,q} w_pq [f_p != f_q]. Starts from the per-pixel minimum of the
@@ -74,7 +72,7 @@ float subpixel_offset(const DataCost& data, int x, int y, int label);
 // ---- Rectified pairs (straight horizontal epipolar lines; disparity d: left x <-> right x - d) ----
 
 struct MatcherOptions {
-  int max_disparity = 16;        // labels 0 .. max_disparity - 1 (pixels)
+  int max_disparity = 16;  // labels 0 .. max_disparity - 1 (pixels)
   // SSD window (2r+1)^2. 0 (pixel-wise, as Boykov-Veksler-Zabih) measured best on Middlebury:
   // the smoothness term already pools evidence, and windows fatten foreground objects.
   int window_radius = 0;
@@ -83,9 +81,9 @@ struct MatcherOptions {
   bool sampling_insensitive = true;
   // true: squared differences (SSD); false: absolute differences (SAD), for comparison.
   bool squared = true;
-  float truncation = 400.f;      // data cost cap (mean squared grey difference per window pixel)
-  float smoothness = 80.f;       // Potts weight K (same unit as the data cost)
-  float edge_threshold = 8.f;    // grey difference below which two neighbours count as "same surface"
+  float truncation = 400.f;         // data cost cap (mean squared grey difference per window pixel)
+  float smoothness = 80.f;          // Potts weight K (same unit as the data cost)
+  float edge_threshold = 8.f;       // grey difference below which two neighbours count as "same surface"
   float same_surface_factor = 2.f;  // weight there is K * factor; across an intensity edge it is K
   // Quadratic fit of the cost around the winner. Off for scoring against integer ground truth:
   // a label one step off then lands just beyond the 1-pixel threshold (see docs/stereo.md).
@@ -110,8 +108,8 @@ struct DisparityMap {
 // image (x - d < 0) repeat the border column. Errors: size mismatch, empty image, max_disparity < 2.
 Result<DataCost> rectified_data_cost(const Image8& left, const Image8& right, const MatcherOptions& options);
 // Potts weights of an image: K * factor where the grey step to the neighbour is below the threshold.
-SmoothnessWeights edge_weights(const Image8& image, float smoothness, float edge_threshold,
-                               float same_surface_factor, bool wrap_x = false);
+SmoothnessWeights edge_weights(const Image8& image, float smoothness, float edge_threshold, float same_surface_factor,
+                               bool wrap_x = false);
 // The whole matcher: cost, expansion, sub-pixel. Thread-safe; runs on the calling thread.
 Result<DisparityMap> match_rectified(const Image8& left, const Image8& right, const MatcherOptions& options = {});
 // OpenCV's StereoSGBM (mode SGBM_3WAY, P1/P2 = 8/32 * 3 * block^2 as OpenCV's sample), for
@@ -136,7 +134,7 @@ struct DisparityScore {
   double mean_abs_error = 0;      // over pixels with ground truth and an estimate
   size_t scored_all = 0;
   size_t scored_nonocc = 0;
-  size_t unknown = 0;             // pixels with ground truth but no estimate (counted as bad)
+  size_t unknown = 0;  // pixels with ground truth but no estimate (counted as bad)
 };
 // `border_px` pixels along each edge are ignored (Middlebury ignores 18 on tsukuba, 10 on venus).
 DisparityScore score_disparity(const DisparityMap& estimate, const DisparityMap& truth, double threshold_px = 1.0,

@@ -19,8 +19,8 @@ namespace fog::reconstruction::stereo {
 struct PanoramicStereoOptions {
   // The reference panorama is resampled on an azimuth x elevation grid ("unwrapped"): each row is a
   // concentric circle of the mirror image.
-  int azimuth_samples = 720;          // grid columns over 360 deg ("azimuth_samples")
-  double elevation_step_deg = 0.5;    // grid row spacing ("elevation_step_deg")
+  int azimuth_samples = 720;        // grid columns over 360 deg ("azimuth_samples")
+  double elevation_step_deg = 0.5;  // grid row spacing ("elevation_step_deg")
   // Depth labels are uniform in inverse distance between these ("min_distance_m", "max_distance_m").
   double min_distance_m = 0.7;
   double max_distance_m = 15.0;
@@ -28,11 +28,11 @@ struct PanoramicStereoOptions {
   // the widest baseline, capped by max_labels ("label_step_cells", "max_labels").
   double label_step_cells = 2.0;
   int max_labels = 64;
-  int window_radius = 2;              // SSD window on the grid, (2r+1)^2 ("window_radius")
-  float truncation = 900.f;           // data cost cap, mean squared difference ("truncation")
-  float smoothness = 150.f;           // Potts K ("smoothness")
-  float edge_threshold = 8.f;         // grey step counted as an intensity edge ("edge_threshold")
-  float same_surface_factor = 2.f;    // K * factor away from edges ("same_surface_factor")
+  int window_radius = 2;            // SSD window on the grid, (2r+1)^2 ("window_radius")
+  float truncation = 900.f;         // data cost cap, mean squared difference ("truncation")
+  float smoothness = 150.f;         // Potts K ("smoothness")
+  float edge_threshold = 8.f;       // grey step counted as an intensity edge ("edge_threshold")
+  float same_surface_factor = 2.f;  // K * factor away from edges ("same_surface_factor")
   // Post-processing ("subpixel", "epipole_exclusion_deg", "floor_correction", "floor_tolerance_m",
   // "max_hole_deg", "unreliable_cost_fraction").
   bool subpixel = true;
@@ -44,14 +44,14 @@ struct PanoramicStereoOptions {
   float unreliable_cost_fraction = 0.8f;
   // Pairs: each panorama is a reference, matched against its previous and next one. Neighbours
   // closer than min_baseline_m (cart standing) are skipped ("frame_step", "min_baseline_m").
-  int frame_step = 1;                 // use every n-th panorama as a reference
+  int frame_step = 1;  // use every n-th panorama as a reference
   double min_baseline_m = 0.2;
   // "ground_truth" uses the data set's ground-truth trajectory (simulation); "localized" the
   // trajectory file `trajectory` inside the data set ("poses", "trajectory").
   std::string poses = "ground_truth";
   std::string trajectory_file = "trajectory.txt";
   ExpansionOptions expansion;
-  int threads = 0;                    // data-cost threads, 0 = hardware concurrency
+  int threads = 0;  // data-cost threads, 0 = hardware concurrency
 };
 
 // Reads the params object of FlowOptions; unknown keys and bad values are errors naming the key.
@@ -59,18 +59,18 @@ Result<PanoramicStereoOptions> parse_panoramic_options(const Json& params);
 
 // One panorama with its camera pose in the world.
 struct PosedPanorama {
-  const Image8* image = nullptr;      // RGB or grey mirror image as recorded
+  const Image8* image = nullptr;  // RGB or grey mirror image as recorded
   Isometry3 camera_to_world = Isometry3::Identity();
 };
 
 // Depth of one reference panorama on its azimuth x elevation grid.
 struct PanoramicDepth {
-  int width = 0;                      // azimuth samples
-  int height = 0;                     // elevation rows, top = highest elevation
-  std::vector<float> distance_m;      // along the ray; NaN = none (removed, hole, out of range)
-  std::vector<uint8_t> rgb;           // colour of the reference at each cell
-  std::vector<Vec3> rays_world;       // unit ray per cell, world frame
-  Vec3 origin_world = Vec3::Zero();   // camera centre
+  int width = 0;                     // azimuth samples
+  int height = 0;                    // elevation rows, top = highest elevation
+  std::vector<float> distance_m;     // along the ray; NaN = none (removed, hole, out of range)
+  std::vector<uint8_t> rgb;          // colour of the reference at each cell
+  std::vector<Vec3> rays_world;      // unit ray per cell, world frame
+  Vec3 origin_world = Vec3::Zero();  // camera centre
   int labels = 0;
   double energy = 0, initial_energy = 0;
   int cycles = 0;
@@ -96,7 +96,7 @@ Result<scenes::Model> run_stereo_flow(const AcquisitionDataset& dataset, const P
 struct DistanceStats {
   size_t count = 0;
   double mean_m = 0, median_m = 0, p95_m = 0;
-  double within_5cm = 0;              // fraction 0..1
+  double within_5cm = 0;  // fraction 0..1
 };
 // Distance of each model point to the nearest quad of the synthetic geometry.
 DistanceStats distances_to_scene(const scenes::Model& model, const SyntheticScene& scene);

@@ -19,10 +19,10 @@ namespace fog::reconstruction {
 // Procedural texture of a surface, evaluated in the quad's own (a, b) metres.
 struct SyntheticMaterial {
   std::string name;
-  std::string pattern = "checker";               // "plain", "checker", "stripes", "bricks", "noise"
+  std::string pattern = "checker";                // "plain", "checker", "stripes", "bricks", "noise"
   std::array<uint8_t, 3> color_a{200, 200, 200};  // sRGB
   std::array<uint8_t, 3> color_b{60, 60, 60};
-  double scale_m = 0.25;                          // pattern period
+  double scale_m = 0.25;  // pattern period
 };
 
 // The rectangle origin + a * edge_u + b * edge_v, a, b in [0, 1], seen from both sides.
@@ -30,13 +30,13 @@ struct SyntheticQuad {
   Vec3 origin = Vec3::Zero();  // world frame, metres (z up, floor at z = 0)
   Vec3 edge_u = Vec3::UnitX();
   Vec3 edge_v = Vec3::UnitY();
-  int material = 0;            // index into SyntheticScene::materials
+  int material = 0;  // index into SyntheticScene::materials
 };
 
 struct RayHit {
   double distance_m = 0;  // along the unit ray
   int quad = -1;
-  double a = 0, b = 0;    // position on the quad in [0, 1]
+  double a = 0, b = 0;  // position on the quad in [0, 1]
 };
 
 // Owns the quads and an acceleration structure built by finalize(). Read-only use (raycast,

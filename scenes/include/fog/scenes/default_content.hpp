@@ -11,9 +11,9 @@
 namespace fog::scenes {
 
 struct DefaultContentOptions {
-  size_t room_points = 600000;   // points sampled on the room's surfaces
-  double scan_noise_m = 0.003;   // range-like noise added to each point
-  uint32_t seed = 20061008;      // RNG seed (the ICIP 2006 paper's conference date)
+  size_t room_points = 600000;  // points sampled on the room's surfaces
+  double scan_noise_m = 0.003;  // range-like noise added to each point
+  uint32_t seed = 20061008;     // RNG seed (the ICIP 2006 paper's conference date)
 };
 
 Model generate_room_cloud(const DefaultContentOptions& options = {});

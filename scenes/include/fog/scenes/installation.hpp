@@ -38,7 +38,7 @@ struct OutputConfig {
 
 struct ViewerConfig {
   double ipd_m = 0.064;
-  Vec3 default_eye_front{0.0, 0.0, 2.0};   // metres in S
+  Vec3 default_eye_front{0.0, 0.0, 2.0};  // metres in S
   Vec3 default_eye_back{0.0, 0.0, -2.0};
   OtherSide other_side = OtherSide::kSpectator;
   double crossing_zone_m = 0.15;    // |z| below this: the viewer is inside the film, eyes ease across
@@ -56,7 +56,7 @@ struct Installation {
   double screen_height_m = 1.5;
   ViewerConfig viewer;
   std::vector<OutputConfig> outputs;
-  std::filesystem::path scene;               // resolved against the installation file's folder
+  std::filesystem::path scene;                // resolved against the installation file's folder
   std::vector<std::filesystem::path> scenes;  // `scene` first, then the optional `scenes` list
   Json raw;  // the whole document, for sections other modules parse (tracking, touch, runtime)
 
@@ -71,8 +71,7 @@ struct SectionParser {
   std::function<void(JsonObject& section)> parse;
 };
 
-Result<Installation> load_installation(const std::filesystem::path& path,
-                                       std::span<const SectionParser> sections = {});
+Result<Installation> load_installation(const std::filesystem::path& path, std::span<const SectionParser> sections = {});
 // Same, from text already in memory (file name only used for messages and relative paths).
 Result<Installation> parse_installation(const std::string& text, const std::filesystem::path& path,
                                         std::span<const SectionParser> sections = {});

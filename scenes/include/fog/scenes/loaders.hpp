@@ -15,8 +15,8 @@
 namespace fog::scenes {
 
 struct LoadOptions {
-  bool load_textures = true;                  // false: skip decoding images (fogscreen info)
-  std::function<void(double)> progress;       // 0..1, called from the loading thread; may be empty
+  bool load_textures = true;             // false: skip decoding images (fogscreen info)
+  std::function<void(double)> progress;  // 0..1, called from the loading thread; may be empty
 };
 
 // Picks the loader by extension (.ply, .pcd, .obj, .gltf, .glb); case-insensitive.
@@ -33,7 +33,8 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
 
 enum class PlyFormat { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
 // Writes x/y/z (float), red/green/blue/alpha (uchar) when present, nx/ny/nz when present, and faces.
-Status write_ply(const std::filesystem::path& path, const Model& model, PlyFormat format = PlyFormat::kBinaryLittleEndian);
+Status write_ply(const std::filesystem::path& path, const Model& model,
+                 PlyFormat format = PlyFormat::kBinaryLittleEndian);
 
 // Decodes a PNG/JPEG file into an RGBA texture.
 Result<Texture> load_texture(const std::filesystem::path& path);

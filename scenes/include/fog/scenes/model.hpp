@@ -33,17 +33,17 @@ struct Texture {
 struct Submesh {
   uint32_t first_index = 0;
   uint32_t index_count = 0;
-  int texture = -1;                                  // index into Model::textures, -1 = none
+  int texture = -1;                                     // index into Model::textures, -1 = none
   std::array<float, 4> base_color{1.f, 1.f, 1.f, 1.f};  // multiplies vertex colour and texture
 };
 
 struct Model {
-  std::vector<float> positions;   // x, y, z per vertex, model frame, metres
-  std::vector<uint8_t> colors;    // r, g, b, a per vertex; empty = no vertex colours
-  std::vector<float> normals;     // x, y, z per vertex; empty = none
-  std::vector<float> uvs;         // u, v per vertex (v = 0 at the image's bottom row, as GL); empty = none
-  std::vector<uint32_t> indices;  // 3 per triangle; empty = a point cloud
-  std::vector<Submesh> submeshes; // empty with indices present = one untextured submesh over all
+  std::vector<float> positions;    // x, y, z per vertex, model frame, metres
+  std::vector<uint8_t> colors;     // r, g, b, a per vertex; empty = no vertex colours
+  std::vector<float> normals;      // x, y, z per vertex; empty = none
+  std::vector<float> uvs;          // u, v per vertex (v = 0 at the image's bottom row, as GL); empty = none
+  std::vector<uint32_t> indices;   // 3 per triangle; empty = a point cloud
+  std::vector<Submesh> submeshes;  // empty with indices present = one untextured submesh over all
   std::vector<Texture> textures;
   Bounds bounds;
 

@@ -21,11 +21,11 @@ struct ModelEntry {
   std::string flow = "laser";     // with `dataset`: "laser" or "stereo"
   std::string name;               // defaults to the file's stem
   Vec3 position_m{0, 0, 0};
-  Vec3 rotation_deg{0, 0, 0};     // applied x, then y, then z
+  Vec3 rotation_deg{0, 0, 0};  // applied x, then y, then z
   double scale = 1.0;
   double point_size_px = 2.0;
   PointStyle point_style = PointStyle::kRound;
-  Isometry3 transform() const;    // model -> S
+  Isometry3 transform() const;  // model -> S
 };
 
 struct Scene {

@@ -31,10 +31,10 @@ void write_text(const std::filesystem::path& path, const std::string& text);
 }  // namespace fog::test
 
 // Skips the current test with a clear message when a shared data file is absent.
-#define FOG_REQUIRE_SHARED_DATA(relative)                                                     \
-  do {                                                                                        \
-    if (!std::filesystem::exists(::fog::test::shared_data_dir() / (relative))) {              \
-      GTEST_SKIP() << "real data " << (::fog::test::shared_data_dir() / (relative)).string()  \
-                   << " is absent (outside clone without ../shared/data); skipping";          \
-    }                                                                                         \
+#define FOG_REQUIRE_SHARED_DATA(relative)                                                    \
+  do {                                                                                       \
+    if (!std::filesystem::exists(::fog::test::shared_data_dir() / (relative))) {             \
+      GTEST_SKIP() << "real data " << (::fog::test::shared_data_dir() / (relative)).string() \
+                   << " is absent (outside clone without ../shared/data); skipping";         \
+    }                                                                                        \
   } while (0)

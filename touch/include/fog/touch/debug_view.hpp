@@ -19,8 +19,7 @@ struct DebugImage {
 };
 
 // Draws one frame (S's film plane, +y up, scaled to fit the film and the scanner). Thread-safe.
-DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const TouchPipeline& pipeline,
-                             int size_px);
+DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const TouchPipeline& pipeline, int size_px);
 // Writes the image as PNG (atomically); the error names the file.
 Status write_debug_png(const DebugImage& image, const std::filesystem::path& path);
 

@@ -19,8 +19,8 @@ namespace fog::touch::lms200 {
 inline constexpr uint8_t kStx = 0x02;
 inline constexpr uint8_t kAck = 0x06;
 inline constexpr uint8_t kNak = 0x15;
-inline constexpr uint8_t kHostAddress = 0x00;   // host -> scanner telegrams
-inline constexpr uint8_t kReplyBit = 0x80;      // set in the address and command of replies
+inline constexpr uint8_t kHostAddress = 0x00;  // host -> scanner telegrams
+inline constexpr uint8_t kReplyBit = 0x80;     // set in the address and command of replies
 // Largest length field the parser accepts (command + data + status). The largest real telegram is
 // a 0.25 deg measured-values reply (401 values): 2 + 802 + 2 bytes; anything bigger is garbage.
 inline constexpr size_t kMaxLength = 1024;
@@ -31,7 +31,7 @@ inline constexpr Duration kInterByteTimeout = std::chrono::milliseconds(35);
 // Commands (host -> scanner) and replies (command | 0x80, scanner -> host).
 enum Command : uint8_t {
   kCmdReset = 0x10,
-  kCmdRequestValues = 0x30,   // single scan (in mode 0x25)
+  kCmdRequestValues = 0x30,  // single scan (in mode 0x25)
   kCmdStatus = 0x31,
   kCmdErrorTest = 0x32,
   kCmdType = 0x3A,
@@ -41,7 +41,7 @@ enum Command : uint8_t {
   kCmdWriteConfig = 0x77,
   kReplyPowerOn = 0x90,
   kReplyReset = 0x91,
-  kReplyUnknown = 0x92,        // "command not known / not allowed"
+  kReplyUnknown = 0x92,  // "command not known / not allowed"
   kReplySwitchMode = 0xA0,
   kReplyValues = 0xB0,
   kReplyStatus = 0xB1,
@@ -54,9 +54,9 @@ enum Command : uint8_t {
 
 // Mode bytes of command 0x20.
 enum Mode : uint8_t {
-  kModeInstallation = 0x00,     // followed by the 8-byte password
-  kModeContinuous = 0x24,       // all values of each scan, continuously
-  kModeOnRequest = 0x25,        // values only on 0x30
+  kModeInstallation = 0x00,       // followed by the 8-byte password
+  kModeContinuous = 0x24,         // all values of each scan, continuously
+  kModeOnRequest = 0x25,          // values only on 0x30
   kModePartialContinuous = 0x2A,  // each mirror turn's partial scan, continuously
   kModeBaud38400 = 0x40,
   kModeBaud19200 = 0x41,
@@ -91,9 +91,9 @@ class StreamParser {
   struct Counters {
     uint64_t telegrams = 0;
     uint64_t crc_errors = 0;
-    uint64_t resyncs = 0;        // runs of skipped bytes (each run counts once)
+    uint64_t resyncs = 0;  // runs of skipped bytes (each run counts once)
     uint64_t bytes_skipped = 0;
-    uint64_t timeouts = 0;       // partial telegrams dropped for a stalled byte stream
+    uint64_t timeouts = 0;  // partial telegrams dropped for a stalled byte stream
     uint64_t acks = 0;
     uint64_t naks = 0;
   };
@@ -126,21 +126,21 @@ class StreamParser {
 enum class Units : uint8_t { kCm = 0, kMm = 1 };
 // Distance field codes (13-bit distance in the default 8 m / 80 m measuring mode).
 inline constexpr uint16_t kDistanceMask = 0x1FFF;
-inline constexpr uint16_t kCodeNoReturn = 0x1FFF;     // no echo / not valid
-inline constexpr uint16_t kCodeDazzle = 0x1FFE;       // dazzled
-inline constexpr uint16_t kCodeOverflow = 0x1FFD;     // operation overflow
-inline constexpr uint16_t kCodeSnrLow = 0x1FFB;       // signal-to-noise ratio too small
-inline constexpr uint16_t kCodeChannelError = 0x1FFA; // error reading channel 1
-inline constexpr uint16_t kCodeAboveMax = 0x1FF7;     // measured value > maximum; first error code
+inline constexpr uint16_t kCodeNoReturn = 0x1FFF;      // no echo / not valid
+inline constexpr uint16_t kCodeDazzle = 0x1FFE;        // dazzled
+inline constexpr uint16_t kCodeOverflow = 0x1FFD;      // operation overflow
+inline constexpr uint16_t kCodeSnrLow = 0x1FFB;        // signal-to-noise ratio too small
+inline constexpr uint16_t kCodeChannelError = 0x1FFA;  // error reading channel 1
+inline constexpr uint16_t kCodeAboveMax = 0x1FF7;      // measured value > maximum; first error code
 inline constexpr uint16_t kFirstErrorCode = 0x1FF7;
 // Bits 13..15 of each value: field A, field B, field C / dazzle flag.
 inline constexpr uint16_t kValueFlagsMask = 0xE000;
 
 struct MeasuredValues {
-  std::vector<uint16_t> values;   // raw 16-bit words: distance bits | flag bits
-  uint8_t partial_index = 0;      // 0..3: start offset 0, 0.25, 0.5, 0.75 deg (partial scans)
-  bool partial = false;           // count-word bit 13: a partial scan of an interlaced scan
-  Units units = Units::kMm;       // count-word bits 14..15
+  std::vector<uint16_t> values;       // raw 16-bit words: distance bits | flag bits
+  uint8_t partial_index = 0;          // 0..3: start offset 0, 0.25, 0.5, 0.75 deg (partial scans)
+  bool partial = false;               // count-word bit 13: a partial scan of an interlaced scan
+  Units units = Units::kMm;           // count-word bits 14..15
   std::optional<uint8_t> scan_index;  // real-time scan index (configuration availability bit 0x02)
 };
 
@@ -153,8 +153,8 @@ Result<MeasuredValues> decode_values(const std::vector<uint8_t>& data, bool real
 // ---- Variants, status and configuration blocks ----------------------------------------------
 
 struct Variant {
-  int fov_deg = 180;             // 100 or 180
-  int resolution_cdeg = 50;      // 25, 50 or 100 (1/100 deg)
+  int fov_deg = 180;         // 100 or 180
+  int resolution_cdeg = 50;  // 25, 50 or 100 (1/100 deg)
   bool operator==(const Variant&) const = default;
   int beams() const { return fov_deg * 100 / resolution_cdeg + 1; }
   double start_deg() const { return (180.0 - fov_deg) / 2.0; }  // 0 for 180, 40 for 100
@@ -176,7 +176,7 @@ std::optional<int> baud_from_status_code(uint16_t code);
 
 // The 152-byte status block of reply 0xB1 (offsets within the data, after the command byte).
 inline constexpr size_t kStatusBlockSize = 152;
-inline constexpr size_t kStatusVersion = 0;          // 7 ASCII characters, "V02.10 "
+inline constexpr size_t kStatusVersion = 0;  // 7 ASCII characters, "V02.10 "
 inline constexpr size_t kStatusOperatingMode = 7;
 inline constexpr size_t kStatusVariantType = 17;
 inline constexpr size_t kStatusMeasuringMode = 101;

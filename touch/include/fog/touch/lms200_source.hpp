@@ -15,11 +15,11 @@ namespace fog::touch {
 
 // Per-operation timeouts of the session (generous against a loaded host; the manual's figures are
 // in docs/lms200.md).
-inline constexpr Duration kLmsAckTimeout = std::chrono::milliseconds(500);      // manual: 60 ms
+inline constexpr Duration kLmsAckTimeout = std::chrono::milliseconds(500);  // manual: 60 ms
 inline constexpr Duration kLmsReplyTimeout = std::chrono::milliseconds(1500);
 inline constexpr Duration kLmsModeSwitchTimeout = std::chrono::seconds(3);
 inline constexpr Duration kLmsConfigWriteTimeout = std::chrono::seconds(15);  // EEPROM write
-inline constexpr Duration kLmsProbeTimeout = std::chrono::milliseconds(300);    // per baud probe
+inline constexpr Duration kLmsProbeTimeout = std::chrono::milliseconds(300);  // per baud probe
 // No valid scan for this long while streaming = the link is dead: reconnect.
 inline constexpr Duration kLmsStreamTimeout = std::chrono::milliseconds(1500);
 inline constexpr int kLmsRequestTries = 3;  // sends of one request before the session restarts

@@ -21,14 +21,14 @@
 namespace fog::touch {
 
 struct BackgroundOptions {
-  double learn_time_s = 2.0;     // learning after the first scan (by scan stamps); at most 3 s
-  int min_learn_scans = 10;      // and at least this many scans
-  double min_delta_m = 0.05;     // foreground is at least this much nearer than the background
-  double noise_sigmas = 5.0;     // ... and this many noise sigmas (per beam, learned)
-  double max_range_m = 8.0;      // readings beyond are ignored (LMS200 8 m mode)
-  double far_adapt_s = 2.0;      // time constant toward a farther reading (clutter that left)
-  double near_adapt_s = 60.0;    // time constant toward a nearer static object outside the region
-  double drift_adapt_s = 10.0;   // time constant inside the noise band (slow drift)
+  double learn_time_s = 2.0;    // learning after the first scan (by scan stamps); at most 3 s
+  int min_learn_scans = 10;     // and at least this many scans
+  double min_delta_m = 0.05;    // foreground is at least this much nearer than the background
+  double noise_sigmas = 5.0;    // ... and this many noise sigmas (per beam, learned)
+  double max_range_m = 8.0;     // readings beyond are ignored (LMS200 8 m mode)
+  double far_adapt_s = 2.0;     // time constant toward a farther reading (clutter that left)
+  double near_adapt_s = 60.0;   // time constant toward a nearer static object outside the region
+  double drift_adapt_s = 10.0;  // time constant inside the noise band (slow drift)
 };
 
 struct ClusterOptions {
@@ -39,17 +39,17 @@ struct ClusterOptions {
   // A cluster that crosses the region's edge (one end on the film) and is at least this elongated
   // (main over minor spread) is an arm reaching in from the side: its touch is the tip on the film.
   double arm_min_elongation = 4.0;
-  double region_margin_m = 0.0;    // grows (+) or shrinks (-) the film rectangle for the region
+  double region_margin_m = 0.0;  // grows (+) or shrinks (-) the film rectangle for the region
 };
 
 struct TrackerOptions {
-  int down_after_scans = 2;        // consecutive scans a new contact must be seen before its down
-  int up_after_misses = 3;         // consecutive missed scans before an up
-  double gate_m = 0.12;            // max distance from the prediction to a matching contact
-  double gate_speed_factor = 1.0;  // + this * |velocity| * dt (fast contacts get wider gates)
-  double occlusion_hold_s = 0.5;   // a contact hidden behind another keeps its id this long
+  int down_after_scans = 2;          // consecutive scans a new contact must be seen before its down
+  int up_after_misses = 3;           // consecutive missed scans before an up
+  double gate_m = 0.12;              // max distance from the prediction to a matching contact
+  double gate_speed_factor = 1.0;    // + this * |velocity| * dt (fast contacts get wider gates)
+  double occlusion_hold_s = 0.5;     // a contact hidden behind another keeps its id this long
   double occlusion_margin_m = 0.03;  // the occluder must be this much nearer the scanner
-  size_t max_touches = 32;         // new contacts beyond this are ignored
+  size_t max_touches = 32;           // new contacts beyond this are ignored
   // Position smoothing (metres); the cutoff rises with speed so fast drags are not lagged.
   OneEuroParams smoothing{.min_cutoff_hz = 2.0, .beta = 8.0, .d_cutoff_hz = 2.0};
 };
@@ -76,7 +76,7 @@ struct Contact {
   Vec2 scanner_m = Vec2::Zero();   // the same point in the scanner frame
   double size_m = 0;               // width along the scan
   size_t first_beam = 0, last_beam = 0;
-  double near_range_m = 0;         // nearest range of its points (for occlusion)
+  double near_range_m = 0;  // nearest range of its points (for occlusion)
   int points = 0;
 };
 
@@ -87,7 +87,7 @@ struct TouchPoint {
   Vec2 position_norm = Vec2::Zero();
   Vec2 velocity_mps = Vec2::Zero();
   Vec2 velocity_norm = Vec2::Zero();  // the same in normalised units per second (TUIO's X, Y)
-  double accel_norm = 0;  // |d velocity_norm / dt| (TUIO's m), normalised units per s^2
+  double accel_norm = 0;              // |d velocity_norm / dt| (TUIO's m), normalised units per s^2
   double size_m = 0;
   bool occluded = false;  // held by the occlusion rule this scan
 };
@@ -96,11 +96,11 @@ struct TouchPoint {
 struct TouchFrame {
   Time scan_stamp{};
   uint64_t scan_sequence = 0;
-  bool learning = true;               // background still being learned: no contacts yet
-  std::vector<uint8_t> foreground;    // per beam: 1 = foreground inside or outside the region
-  std::vector<Contact> contacts;      // touches and bodies inside the region
-  std::vector<TouchPoint> touches;    // live touches after this scan
-  std::vector<TouchEvent> events;     // down/move/up/body of this scan
+  bool learning = true;             // background still being learned: no contacts yet
+  std::vector<uint8_t> foreground;  // per beam: 1 = foreground inside or outside the region
+  std::vector<Contact> contacts;    // touches and bodies inside the region
+  std::vector<TouchPoint> touches;  // live touches after this scan
+  std::vector<TouchEvent> events;   // down/move/up/body of this scan
 };
 
 // Per-beam background: median of the learning scans, noise from their spread, slow adaptation.
@@ -111,8 +111,7 @@ class BackgroundModel {
   // Feeds a scan; fills `foreground` (one per beam, 1 = nearer than the background). While learning
   // every beam reads 0. A scan of another geometry (beam count, angles) restarts learning.
   // `inside_region` (optional, per beam) stops near-adaptation where a point is on the film.
-  void update(const Scan& scan, std::vector<uint8_t>& foreground,
-              const std::vector<uint8_t>* inside_region = nullptr);
+  void update(const Scan& scan, std::vector<uint8_t>& foreground, const std::vector<uint8_t>* inside_region = nullptr);
   bool learning() const { return !learned_; }
   void relearn();  // forget everything; learns again from the next scan
   // Per beam; a value above max_range_m means "no return" (nothing within range).
@@ -140,8 +139,7 @@ std::vector<Contact> cluster_foreground(const Scan& scan, const std::vector<uint
 // Ids, debounce, smoothing, occlusion. Not thread-safe.
 class ContactTracker {
  public:
-  ContactTracker(TrackerOptions options, std::array<double, 2> film_size_m)
-      : o_(options), film_(film_size_m) {}
+  ContactTracker(TrackerOptions options, std::array<double, 2> film_size_m) : o_(options), film_(film_size_m) {}
   // Matches this scan's touch contacts to the tracks and appends the resulting events (without
   // side/event stamp, which the pipeline sets). `scan` and `map` answer whether a lost track is
   // hidden behind a nearer contact.

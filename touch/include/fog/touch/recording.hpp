@@ -19,9 +19,9 @@ inline constexpr uint32_t kScanRecordingVersion = 1;
 
 struct ScanRecording {
   uint32_t version = kScanRecordingVersion;
-  std::string source;           // ScanSource::describe() of what was recorded
+  std::string source;  // ScanSource::describe() of what was recorded
   std::vector<Scan> scans;
-  std::string warning;          // e.g. "truncated after 1234 scans at byte 56789"; empty if clean
+  std::string warning;  // e.g. "truncated after 1234 scans at byte 56789"; empty if clean
 };
 
 // Appends scans to a file. Not thread-safe (one thread writes). Each scan is flushed to the OS as

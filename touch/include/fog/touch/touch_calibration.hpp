@@ -19,13 +19,13 @@ namespace fog::touch {
 inline constexpr int kTouchCalibrationVersion = 1;
 
 struct TouchCalibration {
-  Mat3 scan_to_screen = Mat3::Identity();      // homogeneous scanner (x, y, 1) -> S (x, y, 1)
-  std::string scanner;                         // port or serial number it was made for; may be empty
+  Mat3 scan_to_screen = Mat3::Identity();       // homogeneous scanner (x, y, 1) -> S (x, y, 1)
+  std::string scanner;                          // port or serial number it was made for; may be empty
   std::array<double, 2> film_size_m{0.0, 0.0};  // film width, height it was made for; 0 = unknown
-  double rms_residual_m = 0.0;                 // fit residuals on the calibration points
+  double rms_residual_m = 0.0;                  // fit residuals on the calibration points
   double max_residual_m = 0.0;
-  int points = 0;                              // calibration points used
-  std::string created_utc;                     // ISO 8601, informational
+  int points = 0;           // calibration points used
+  std::string created_utc;  // ISO 8601, informational
 };
 
 // Parses calibration text; errors name the file and field ("touch.cal: homography[2]: ...").

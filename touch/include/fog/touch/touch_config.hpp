@@ -24,14 +24,14 @@ struct DebugViewOptions {
 };
 
 struct TouchConfig {
-  Lms200Options scanner;                 // touch.scanner
-  std::optional<Placement> placement;    // touch.placement
+  Lms200Options scanner;                   // touch.scanner
+  std::optional<Placement> placement;      // touch.placement
   std::filesystem::path calibration_file;  // touch.calibration_file (resolved by the caller); wins
-  PipelineOptions pipeline;              // touch.background / clusters / tracking
-  TuioOptions tuio;                      // touch.tuio
-  UinputOptions uinput;                  // touch.uinput
-  std::filesystem::path record_file;     // touch.record_file: raw scans recorded here; empty = off
-  DebugViewOptions debug_view;           // touch.debug_view
+  PipelineOptions pipeline;                // touch.background / clusters / tracking
+  TuioOptions tuio;                        // touch.tuio
+  UinputOptions uinput;                    // touch.uinput
+  std::filesystem::path record_file;       // touch.record_file: raw scans recorded here; empty = off
+  DebugViewOptions debug_view;             // touch.debug_view
 };
 
 // Reads the `touch` section into `out` (which keeps its defaults for absent fields). Every problem

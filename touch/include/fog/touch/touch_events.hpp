@@ -26,15 +26,15 @@ const char* to_string(TouchEventType type);
 
 struct TouchEvent {
   TouchEventType type = TouchEventType::kDown;
-  uint32_t id = 0;                       // stable per contact from down to up, from 1; 0 for bodies
-  Vec2 position_m = Vec2::Zero();        // in S (film plane x, y), 1-euro smoothed
-  Vec2 position_norm = Vec2::Zero();     // 0..1 across the film, origin top-left seen from the front
-  Vec2 velocity_mps = Vec2::Zero();      // in S
-  double size_m = 0;                     // contact width along the scan
-  Time scan_stamp{};                     // arrival of the scan the event comes from
+  uint32_t id = 0;                    // stable per contact from down to up, from 1; 0 for bodies
+  Vec2 position_m = Vec2::Zero();     // in S (film plane x, y), 1-euro smoothed
+  Vec2 position_norm = Vec2::Zero();  // 0..1 across the film, origin top-left seen from the front
+  Vec2 velocity_mps = Vec2::Zero();   // in S
+  double size_m = 0;                  // contact width along the scan
+  Time scan_stamp{};                  // arrival of the scan the event comes from
   uint64_t scan_sequence = 0;
-  Time event_stamp{};                    // when the pipeline made it (the scan stamp on replay)
-  Side side = Side::kFront;              // which face of the film the touch came from
+  Time event_stamp{};        // when the pipeline made it (the scan stamp on replay)
+  Side side = Side::kFront;  // which face of the film the touch came from
 };
 
 // Canonical bytes of an event list (every field, fixed width, little-endian): replays compare it.

@@ -17,11 +17,11 @@
 namespace fog::touch {
 
 struct TouchRuntimeStats {
-  uint64_t scans = 0;            // processed
-  uint64_t scans_dropped = 0;    // the worker fell behind by more than its queue
+  uint64_t scans = 0;          // processed
+  uint64_t scans_dropped = 0;  // the worker fell behind by more than its queue
   uint64_t events = 0;
   uint64_t snapshots = 0;
-  double mean_process_s = 0;     // pipeline + outputs per scan
+  double mean_process_s = 0;  // pipeline + outputs per scan
   double max_process_s = 0;
   bool tuio = false, uinput = false, recording = false;  // outputs that are running
   uint64_t tuio_packets = 0;

@@ -15,12 +15,12 @@
 namespace fog::touch {
 
 struct UinputOptions {
-  bool enabled = false;                   // the installation (or --uinput / --mouse) turns it on
-  bool mouse = false;                     // single pointer (first touch) instead of multitouch
+  bool enabled = false;  // the installation (or --uinput / --mouse) turns it on
+  bool mouse = false;    // single pointer (first touch) instead of multitouch
   std::string device_path = "/dev/uinput";
-  std::string name = "fogscreen touch";   // the input device's name (udev, xinput, libinput)
-  std::array<int, 2> size_px{1920, 1080}; // the output the touches map onto (ABS ranges)
-  int max_slots = 10;                     // simultaneous touches reported (protocol B slots)
+  std::string name = "fogscreen touch";    // the input device's name (udev, xinput, libinput)
+  std::array<int, 2> size_px{1920, 1080};  // the output the touches map onto (ABS ranges)
+  int max_slots = 10;                      // simultaneous touches reported (protocol B slots)
 };
 
 // Writes events for each frame. Not thread-safe (one thread feeds it).

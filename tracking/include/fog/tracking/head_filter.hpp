@@ -19,21 +19,21 @@ struct HeadFilterOptions {
   // prediction_s), a 0.25 Hz sway keeps its shape within 6 mm rms. A higher beta trades rest
   // jitter for less lag (beta 40: 1.1 mm at rest, 4 mm lag).
   OneEuroParams one_euro{.min_cutoff_hz = 0.5, .beta = 10.0, .d_cutoff_hz = 1.0};
-  double max_jump_m = 0.30;        // a sample further than this from the last accepted one
-                                   // (plus max_speed_mps * dt) is an outlier
-  double max_speed_mps = 3.0;      // fastest plausible head speed (a brisk walk through the film)
-  int jump_confirm_samples = 3;    // that many consecutive outliers agreeing with each other
-                                   // (within max_jump_m) are a real jump (a new viewer): re-seed
-  double prediction_s = 0.0;       // extrapolate by this latency (camera + render + projector)
-  double max_extrapolation_s = 0.2;  // never extrapolate further past the newest sample
-  double timeout_s = 0.5;          // no accepted sample for this long: tracking is lost
+  double max_jump_m = 0.30;                   // a sample further than this from the last accepted one
+                                              // (plus max_speed_mps * dt) is an outlier
+  double max_speed_mps = 3.0;                 // fastest plausible head speed (a brisk walk through the film)
+  int jump_confirm_samples = 3;               // that many consecutive outliers agreeing with each other
+                                              // (within max_jump_m) are a real jump (a new viewer): re-seed
+  double prediction_s = 0.0;                  // extrapolate by this latency (camera + render + projector)
+  double max_extrapolation_s = 0.2;           // never extrapolate further past the newest sample
+  double timeout_s = 0.5;                     // no accepted sample for this long: tracking is lost
   Mat4 tracker_to_screen = Mat4::Identity();  // applied to kTracker samples before filtering
 };
 
 struct HeadFilterStats {
   uint64_t accepted = 0;
-  uint64_t rejected_jumps = 0;     // outliers dropped
-  uint64_t reseeds = 0;            // confirmed jumps that restarted the filter
+  uint64_t rejected_jumps = 0;  // outliers dropped
+  uint64_t reseeds = 0;         // confirmed jumps that restarted the filter
 };
 
 class HeadFilter {
@@ -60,9 +60,9 @@ class HeadFilter {
   void seed(const HeadSample& s);
   HeadFilterOptions options_;
   OneEuroFilter axis_[3];
-  std::optional<HeadSample> last_;          // filtered, in S
-  std::optional<HeadSample> last_raw_;      // last accepted raw sample, in S
-  std::optional<HeadSample> candidate_;     // first of a run of consecutive outliers
+  std::optional<HeadSample> last_;       // filtered, in S
+  std::optional<HeadSample> last_raw_;   // last accepted raw sample, in S
+  std::optional<HeadSample> candidate_;  // first of a run of consecutive outliers
   // Velocity of the filtered position, low-passed at d_cutoff_hz. (OneEuroFilter::derivative()
   // is taken against the lagging filtered value, so it overestimates speed: fine for adapting
   // the cutoff, wrong for extrapolating.)

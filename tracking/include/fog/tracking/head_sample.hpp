@@ -14,12 +14,12 @@
 namespace fog::tracking {
 
 struct HeadSample {
-  Time stamp{};                                    // steady clock, taken when the sample arrived
-  Vec3 position_m = Vec3::Zero();                  // eye midpoint (metres): tracker frame from a
-                                                   // source, screen frame S after HeadFilter
-  std::optional<Eigen::Quaterniond> orientation;   // head orientation when the source measures it
-  double confidence = 1.0;                         // 0..1; sources without a measure report 1
-  Side side = Side::kFront;                        // side of the film (meaningful in S only)
+  Time stamp{};                                   // steady clock, taken when the sample arrived
+  Vec3 position_m = Vec3::Zero();                 // eye midpoint (metres): tracker frame from a
+                                                  // source, screen frame S after HeadFilter
+  std::optional<Eigen::Quaterniond> orientation;  // head orientation when the source measures it
+  double confidence = 1.0;                        // 0..1; sources without a measure report 1
+  Side side = Side::kFront;                       // side of the film (meaningful in S only)
 };
 
 // The frame a source's positions are given in.

@@ -14,11 +14,11 @@
 namespace fog::tracking {
 
 struct SourceStats {
-  uint64_t received = 0;                        // samples delivered to the callback
-  uint64_t rejected = 0;                        // inputs dropped (sum of rejected_by_reason)
+  uint64_t received = 0;                               // samples delivered to the callback
+  uint64_t rejected = 0;                               // inputs dropped (sum of rejected_by_reason)
   std::map<std::string, uint64_t> rejected_by_reason;  // "size", "not-finite", "out-of-range", ...
-  double rate_hz = 0;                           // delivered samples per second over the last ~2 s
-  bool connected = false;                       // device open / peer connected / socket bound
+  double rate_hz = 0;                                  // delivered samples per second over the last ~2 s
+  bool connected = false;                              // device open / peer connected / socket bound
 };
 
 using SampleCallback = std::function<void(const HeadSample&)>;

@@ -18,15 +18,15 @@ namespace fog::tracking {
 
 struct TrackerCalibration {
   enum class Kind { kRigid, kSimilarity };
-  Kind kind = Kind::kRigid;          // rigid: pure rotation + translation; similarity: + uniform scale
+  Kind kind = Kind::kRigid;                   // rigid: pure rotation + translation; similarity: + uniform scale
   Mat4 tracker_to_screen = Mat4::Identity();  // p_S = T * p_tracker (homogeneous, metres)
-  double residual_rms_m = 0;         // RMS distance of the fitted samples after the fit
-  double residual_max_m = 0;         // largest such distance
-  int sample_count = 0;              // samples the fit used
-  std::string made_for_installation; // installation file (name or path) the fit was made for
-  std::string made_for_source;       // tracking source kind ("opentrack", "vrpn", "camera-face", ...)
-  std::string made_for_tracker;      // free text: device, serial number, marker id
-  std::string created_utc;           // ISO 8601, filled by the writer when empty
+  double residual_rms_m = 0;                  // RMS distance of the fitted samples after the fit
+  double residual_max_m = 0;                  // largest such distance
+  int sample_count = 0;                       // samples the fit used
+  std::string made_for_installation;          // installation file (name or path) the fit was made for
+  std::string made_for_source;                // tracking source kind ("opentrack", "vrpn", "camera-face", ...)
+  std::string made_for_tracker;               // free text: device, serial number, marker id
+  std::string created_utc;                    // ISO 8601, filled by the writer when empty
   std::string notes;
 
   // Uniform scale of the linear part (1 for rigid).

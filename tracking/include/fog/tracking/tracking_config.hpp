@@ -17,11 +17,11 @@
 namespace fog::tracking {
 
 struct CameraConfig {
-  int device = 0;                  // V4L2 index (/dev/videoN) when video_file is empty
-  std::string video_file;          // a recorded video instead of a live camera (relative: base_dir)
-  std::string intrinsics_file;     // OpenCV FileStorage YAML/XML (camera_matrix, distortion_coefficients);
-                                   // empty: a pinhole guess from horizontal_fov_deg
-  int width_px = 640;              // requested capture size
+  int device = 0;               // V4L2 index (/dev/videoN) when video_file is empty
+  std::string video_file;       // a recorded video instead of a live camera (relative: base_dir)
+  std::string intrinsics_file;  // OpenCV FileStorage YAML/XML (camera_matrix, distortion_coefficients);
+                                // empty: a pinhole guess from horizontal_fov_deg
+  int width_px = 640;           // requested capture size
   int height_px = 480;
   double fps = 60;                 // requested capture rate
   double horizontal_fov_deg = 60;  // only used without an intrinsics file
@@ -30,19 +30,19 @@ struct CameraConfig {
 
 struct FaceConfig {
   std::string cascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml";
-  double face_width_m = 0.15;      // width of the detected face box at the viewer (calibratable)
+  double face_width_m = 0.15;         // width of the detected face box at the viewer (calibratable)
   double eye_height_fraction = 0.40;  // eyes sit this far down the box, as a fraction of its height
-  int full_detect_interval = 15;   // frames between full-frame detections (ROI tracking between)
-  double detect_scale = 0.5;       // full-frame detection runs on the image scaled by this
-  int min_face_px = 40;            // smallest face box searched (full-resolution pixels)
+  int full_detect_interval = 15;      // frames between full-frame detections (ROI tracking between)
+  double detect_scale = 0.5;          // full-frame detection runs on the image scaled by this
+  int min_face_px = 40;               // smallest face box searched (full-resolution pixels)
 };
 
 struct MarkerConfig {
-  std::string dictionary = "DICT_4X4_50";  // any cv::aruco predefined name, incl. DICT_APRILTAG_36h11
-  int id = 0;                      // marker id to follow; -1: the first one seen
-  double size_m = 0.08;            // side of the black square
+  std::string dictionary = "DICT_4X4_50";          // any cv::aruco predefined name, incl. DICT_APRILTAG_36h11
+  int id = 0;                                      // marker id to follow; -1: the first one seen
+  double size_m = 0.08;                            // side of the black square
   std::array<double, 3> marker_to_eye_m{0, 0, 0};  // eye midpoint in the marker's frame (OpenCV's:
-                                   // x right, y up, z out of the printed face toward the camera)
+                                                   // x right, y up, z out of the printed face toward the camera)
 };
 
 struct NetworkConfig {
@@ -54,30 +54,30 @@ struct VrpnConfig {
   std::string host = "127.0.0.1";
   int port = 3883;
   std::string tracker = "Tracker0";  // VRPN device name ("Tracker0" of "Tracker0@host")
-  int sensor = 0;                  // sensor number of the head target
+  int sensor = 0;                    // sensor number of the head target
 };
 
 struct TrackingConfig {
-  std::string source = "none";     // camera-face, camera-marker, opentrack, vrpn, path, replay, none
+  std::string source = "none";  // camera-face, camera-marker, opentrack, vrpn, path, replay, none
   CameraConfig camera;
   FaceConfig face;
   MarkerConfig marker;
   NetworkConfig opentrack{.host = "127.0.0.1", .port = 4242};
   VrpnConfig vrpn;
-  std::string path_file;           // eye path (core/eye_path.hpp format), in S
-  double path_rate_hz = 60;        // rate the simulated viewer is sampled at
+  std::string path_file;     // eye path (core/eye_path.hpp format), in S
+  double path_rate_hz = 60;  // rate the simulated viewer is sampled at
   bool path_loop = true;
-  std::string replay_file;         // a head recording (docs/tracking.md)
-  bool replay_realtime = true;     // false: as fast as possible
-  HeadFilterOptions filter;        // filter {min_cutoff_hz, beta, d_cutoff_hz, max_jump_m, prediction_s}
-                                   // and timeout_s; tracker_to_screen resolved by the functions below
-  std::string calibration_file;    // tracker calibration file (relative: base_dir); wins over
+  std::string replay_file;                     // a head recording (docs/tracking.md)
+  bool replay_realtime = true;                 // false: as fast as possible
+  HeadFilterOptions filter;                    // filter {min_cutoff_hz, beta, d_cutoff_hz, max_jump_m, prediction_s}
+                                               // and timeout_s; tracker_to_screen resolved by the functions below
+  std::string calibration_file;                // tracker calibration file (relative: base_dir); wins over
   std::optional<Isometry3> tracker_to_screen;  // the section's {position_m, rotation_deg}
 };
 
 inline const std::vector<std::string>& tracking_source_names() {
   static const std::vector<std::string> k{"camera-face", "camera-marker", "opentrack", "vrpn",
-                                          "path", "replay", "none"};
+                                          "path",        "replay",        "none"};
   return k;
 }
 

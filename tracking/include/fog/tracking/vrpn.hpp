@@ -82,7 +82,7 @@ struct VrpnClientOptions {
   std::string host = "127.0.0.1";
   int port = kVrpnDefaultPort;
   std::string tracker = "Tracker0";
-  int sensor = 0;                  // -1: any sensor
+  int sensor = 0;                     // -1: any sensor
   double reconnect_interval_s = 1.0;  // between connection attempts after a failure or drop
   double connect_timeout_s = 2.0;
 };

@@ -22,25 +22,25 @@
 namespace fog::viewer {
 
 struct InteractionOptions {
-  double tap_max_s = 0.35;            // a touch shorter than this ...
-  double tap_max_move_m = 0.03;       // ... that strayed less than this from its start is a tap
-  double rotate_rad_per_m = 0;        // drag gain; 0 = 1 / (half the model's largest extent in S),
-                                      // so the surface under the finger follows it
-  double min_radius_m = 0.05;         // smallest radius used for that gain
-  double min_scale = 0.25;            // two-finger scale limits, relative to the scene file's pose
+  double tap_max_s = 0.35;       // a touch shorter than this ...
+  double tap_max_move_m = 0.03;  // ... that strayed less than this from its start is a tap
+  double rotate_rad_per_m = 0;   // drag gain; 0 = 1 / (half the model's largest extent in S),
+                                 // so the surface under the finger follows it
+  double min_radius_m = 0.05;    // smallest radius used for that gain
+  double min_scale = 0.25;       // two-finger scale limits, relative to the scene file's pose
   double max_scale = 4.0;
-  double max_offset_m = 1.5;          // two-finger moves keep the centre this close to its start
-  double idle_reset_s = 60;           // no input for this long: ease back to the initial poses; 0 = never
-  double reset_ease_s = 1.0;          // duration of that ease (0 = jump)
-  double key_rotate_deg = 10;         // per arrow key press
-  double key_scale_factor = 1.1;      // per +/- key press
+  double max_offset_m = 1.5;      // two-finger moves keep the centre this close to its start
+  double idle_reset_s = 60;       // no input for this long: ease back to the initial poses; 0 = never
+  double reset_ease_s = 1.0;      // duration of that ease (0 = jump)
+  double key_rotate_deg = 10;     // per arrow key press
+  double key_scale_factor = 1.1;  // per +/- key press
 };
 
 // A model as interaction sees it: where the scene file puts it and its bounds in its own frame.
 struct InteractiveModel {
   std::string name;
   Eigen::Affine3d model_to_screen = Eigen::Affine3d::Identity();  // the scene file's pose (may scale)
-  Vec3 bounds_min = Vec3::Zero();  // model frame
+  Vec3 bounds_min = Vec3::Zero();                                 // model frame
   Vec3 bounds_max = Vec3::Zero();
 };
 
@@ -56,21 +56,21 @@ struct TouchInput {
 };
 
 enum class KeyAction : uint8_t {
-  kRotateLeft,   // arrows: the surface facing the viewer moves left/right/up/down (viewer's view)
+  kRotateLeft,  // arrows: the surface facing the viewer moves left/right/up/down (viewer's view)
   kRotateRight,
   kRotateUp,
   kRotateDown,
-  kScaleUp,      // + / -
+  kScaleUp,  // + / -
   kScaleDown,
-  kReset,        // R: every model back to the scene file's pose at once
-  kToggleHud,    // H
-  kNextScene,    // Tab
-  kQuit,         // Esc
+  kReset,      // R: every model back to the scene file's pose at once
+  kToggleHud,  // H
+  kNextScene,  // Tab
+  kQuit,       // Esc
 };
 
 struct InteractionStats {
-  uint64_t touches = 0;     // downs seen
-  uint64_t picks = 0;       // downs that picked a model
+  uint64_t touches = 0;  // downs seen
+  uint64_t picks = 0;    // downs that picked a model
   uint64_t taps_on_fog = 0;
   uint64_t scene_requests = 0;
   uint64_t idle_resets = 0;
@@ -132,8 +132,8 @@ class Interaction {
     Time start{};
   };
 
-  Vec3 centre(size_t i) const;       // centre of the initial bounds, in S
-  double radius(size_t i) const;     // half the largest extent in S, at the current scale
+  Vec3 centre(size_t i) const;    // centre of the initial bounds, in S
+  double radius(size_t i) const;  // half the largest extent in S, at the current scale
   void rotate(size_t i, Side side, const Vec2& delta_m);
   void rotate_angles(size_t i, double yaw_rad, double pitch_rad);
   void pinch(size_t i, uint32_t moving_id, const Vec2& from_m, const Vec2& to_m);

@@ -30,7 +30,7 @@ struct LodNode {
   float half_size = 0;            // half the cell's edge
   uint32_t first = 0;             // range in the reordered vertex buffer
   uint32_t count = 0;
-  int32_t first_child = -1;       // children are nodes[first_child .. first_child + child_count)
+  int32_t first_child = -1;  // children are nodes[first_child .. first_child + child_count)
   uint8_t child_count = 0;
   uint8_t depth = 0;
 };

@@ -27,7 +27,7 @@ struct Frustum {
   Vec3 eye_m = Vec3::Zero();
   // glFrustum extents on the near plane (metres, in the eye's screen-aligned frame).
   double left = 0, right = 0, bottom = 0, top = 0, near_m = 0, far_m = 0;
-  double eye_distance_m = 0;  // eye to the film plane along the view normal
+  double eye_distance_m = 0;           // eye to the film plane along the view normal
   Mat4 view = Mat4::Identity();        // S -> eye frame (x = vr, y = vu, z = vn), OpenGL convention
   Mat4 projection = Mat4::Identity();  // eye frame -> clip, OpenGL glFrustum convention
   Mat4 view_projection() const { return projection * view; }

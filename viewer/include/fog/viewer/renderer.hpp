@@ -56,8 +56,8 @@ struct SceneContent {
 // Everything that determines one rendered view image.
 struct ViewSpec {
   Side side = Side::kFront;
-  Vec3 eye_m{0, 0, 2};             // eye midpoint in S
-  double intensity = 1.0;          // 0..1: the view fades to black (other_side = off)
+  Vec3 eye_m{0, 0, 2};     // eye midpoint in S
+  double intensity = 1.0;  // 0..1: the view fades to black (other_side = off)
   scenes::StereoMode stereo = scenes::StereoMode::kMono;
   double ipd_m = 0.064;
   double near_m = 0.05;
@@ -71,7 +71,7 @@ ViewSpec make_view_spec(const scenes::Installation& installation, const scenes::
                         const PlannedView& planned);
 
 struct RenderStats {
-  size_t points_drawn = 0;     // summed over views and eyes since the last reset
+  size_t points_drawn = 0;  // summed over views and eyes since the last reset
   size_t triangles_drawn = 0;
   size_t lod_nodes_drawn = 0;
   size_t draw_calls = 0;

@@ -34,7 +34,7 @@ struct PlannedView {
   Vec3 eye_m = Vec3::Zero();  // eye midpoint in S, always on the view's side
   double intensity = 1.0;     // 0 = black (off), 1 = full; eased like the eye
   EyeSource source = EyeSource::kSpectator;
-  bool easing = false;        // a transition towards `source` is in progress
+  bool easing = false;  // a transition towards `source` is in progress
 };
 
 struct ViewPlan {
@@ -46,9 +46,9 @@ struct ViewPlan {
 };
 
 struct ViewPlannerOptions {
-  scenes::ViewerConfig viewer;       // defaults, other_side, crossing_zone_m, ease_time_s, timeout
-  double lost_after_s = 0.25;        // a sample older than this counts as lost (tracker stalled)
-  double side_hysteresis_m = 0.02;   // the tracked side switches once the eye is this far past z = 0
+  scenes::ViewerConfig viewer;      // defaults, other_side, crossing_zone_m, ease_time_s, timeout
+  double lost_after_s = 0.25;       // a sample older than this counts as lost (tracker stalled)
+  double side_hysteresis_m = 0.02;  // the tracked side switches once the eye is this far past z = 0
 };
 
 class ViewPlanner {
@@ -69,11 +69,11 @@ class ViewPlanner {
  private:
   struct SideState {
     EyeSource source = EyeSource::kSpectator;
-    Vec3 eye_m = Vec3::Zero();   // last output
+    Vec3 eye_m = Vec3::Zero();  // last output
     double intensity = 1.0;
     Vec3 from_eye_m = Vec3::Zero();  // transition start
     double from_intensity = 1.0;
-    double progress = 1.0;           // 0..1, 1 = transition done
+    double progress = 1.0;  // 0..1, 1 = transition done
   };
 
   ViewPlannerOptions options_;
