@@ -34,10 +34,12 @@ function(fog_module name)
   endif()
 endfunction()
 
-# fog_test(<name> SOURCES ... LIBS ... [LABELS unit|integration|soak ...] [TIMEOUT s])
-# One GoogleTest binary; each TEST becomes a ctest entry carrying the labels.
+# fog_test(<name> SOURCES ... LIBS ... [LABELS unit|integration|soak ...] [TIMEOUT s] [RUN_SERIAL])
+# One GoogleTest binary; each TEST becomes a ctest entry carrying the labels. RUN_SERIAL: real-time
+# tests (an emulated device paced at its real rate) that must not share the 2 CI cores with
+# another test, or a starved emulator thread drops a scan as a real scanner never would.
 function(fog_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
@@ -47,8 +49,12 @@ function(fog_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} fog_test_support GTest::gtest GTest::gmock GTest::gtest_main)
   fog_project_warnings(${name})
+  set(serial "")
+  if(ARG_RUN_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+                       PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} ${serial})
 endfunction()
 
 # fog_fuzzer(<name> SOURCES ... LIBS ... [CORPUS dir]) builds a libFuzzer target (clang + FOG_FUZZ)

@@ -132,6 +132,14 @@ double read_binary(const char* p, ScalarType t, bool swap) {
   return 0;
 }
 
+// PLY lets list counts and vertex indices be any scalar type, floats included. The largest value
+// a double holds exactly as an integer; beyond it (or not finite, or fractional) a value is no
+// count or index, and converting it to an integer type would be undefined.
+constexpr double kMaxExactInteger = 9007199254740992.0;  // 2^53
+bool is_exact_integer(double v) { return std::isfinite(v) && v == std::floor(v) && std::fabs(v) <= kMaxExactInteger; }
+// A face index, or -1 (reported as out of range when faces are resolved) when it is not one.
+int64_t to_index(double v) { return is_exact_integer(v) ? static_cast<int64_t>(v) : -1; }
+
 uint8_t to_color_byte(double v, ScalarType t) {
   if (std::isnan(v)) return 0;  // a NaN colour channel (float colours) reads as black, not UB
   if (is_integer(t)) {
@@ -407,7 +415,7 @@ class PlyParser {
         for (const auto& prop : e.props) {
           double v = 0;
           if (prop.is_list) {
-            if (!next_number(v) || v < 0 || v != std::floor(v)) {
+            if (!next_number(v) || v < 0 || !is_exact_integer(v)) {
               return fail_line(line_no, "bad list count for property \"" + prop.name + "\"");
             }
             auto n = static_cast<uint64_t>(v);
@@ -418,7 +426,7 @@ class PlyParser {
                 return fail_line(line_no, "list \"" + prop.name + "\" declares " + std::to_string(n) +
                                               " items but has " + std::to_string(k));
               }
-              if (face) poly.push_back(static_cast<int64_t>(v));
+              if (face) poly.push_back(to_index(v));
             }
             if (face) add_polygon(poly);
           } else {
@@ -517,6 +525,9 @@ class PlyParser {
               return fail_offset(pos, "file ends inside " + e.name + " " + std::to_string(i));
             double cv = read_binary(data_.data() + pos, prop.count_type, swap);
             if (cv < 0) return fail_offset(pos, "negative list count in " + e.name + " " + std::to_string(i));
+            if (!is_exact_integer(cv)) {
+              return fail_offset(pos, "list count in " + e.name + " " + std::to_string(i) + " is not an integer");
+            }
             pos += cs;
             auto n = static_cast<uint64_t>(cv);
             size_t is = type_size(prop.type);
@@ -527,7 +538,7 @@ class PlyParser {
             if (is_face_list(e, prop)) {
               poly.clear();
               for (uint64_t k = 0; k < n; ++k)
-                poly.push_back(static_cast<int64_t>(read_binary(data_.data() + pos + k * is, prop.type, swap)));
+                poly.push_back(to_index(read_binary(data_.data() + pos + k * is, prop.type, swap)));
               add_polygon(poly);
             }
             pos += n * is;

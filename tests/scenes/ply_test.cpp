@@ -175,13 +175,26 @@ TEST(Ply, HeaderErrorsNameTheLine) {
 
 TEST(Ply, NanFloatColourReadsAsBlack) {
   // Found by the PLY fuzzer: a NaN float colour was converted to uchar (undefined behaviour).
-  auto m = parse_ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                     "property float red\nproperty float green\nproperty float blue\nend_header\n0 0 0 nan 1 0.5\n",
-                     "nan_colour.ply");
+  auto m = parse_ply(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float red\nproperty float green\nproperty float blue\nend_header\n0 0 0 nan 1 0.5\n",
+      "nan_colour.ply");
   ASSERT_TRUE(m) << m.error().message;
   ASSERT_EQ(m->point_count(), 1u);
   EXPECT_EQ(m->colors[0], 0);
   EXPECT_EQ(m->colors[1], 255);
+}
+
+TEST(Ply, HugeFloatFaceIndexIsAnErrorNotUndefined) {
+  // Found by the PLY fuzzer: a float index of 1.7e243 was converted to int64 (undefined behaviour).
+  auto m = parse_ply(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+      "3 0 1 1.7e243\n",
+      "huge_index.ply");
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("huge_index.ply: face 0 refers to vertex -1"), std::string::npos)
+      << m.error().message;
 }
 
 TEST(Ply, FaceIndexOutOfRangeIsAnError) {

@@ -12,7 +12,7 @@ target_include_directories(lms200_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/touch/s
 fog_test(lms200_session_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/lms200_session_test.cpp
   LIBS fog::touch
-  LABELS integration TIMEOUT 240)
+  LABELS integration TIMEOUT 240 RUN_SERIAL)
 
 # The same streaming checks for the full 10 minutes (label soak, excluded by default).
 fog_test(lms200_soak_tests

@@ -10,6 +10,7 @@ if(TARGET fogscreen AND TARGET fogscreen-calibrate)
     add_test(NAME calibration.${_name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${_script} $<TARGET_FILE:fogscreen>
                      $<TARGET_FILE:fogscreen-calibrate> ${CMAKE_CURRENT_BINARY_DIR}/${_dir})
-    set_tests_properties(calibration.${_name} PROPERTIES LABELS integration TIMEOUT 180)
+    # Real-time emulator runs: alone on the CI cores (see fog_test's RUN_SERIAL).
+    set_tests_properties(calibration.${_name} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
   endforeach()
 endif()
