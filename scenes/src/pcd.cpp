@@ -266,7 +266,9 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
         if (fields[irgb].type == 'F') {
           std::memcpy(&rgb, &fv, 4);
         } else {
-          rgb = static_cast<uint32_t>(vals[col(irgb)]);
+          // An integer-typed packed colour; anything outside uint32 (a corrupt file) reads as black.
+          const double v = vals[col(irgb)];
+          rgb = std::isfinite(v) && v >= 0 && v <= 4294967295.0 ? static_cast<uint32_t>(v) : 0;
         }
       }
       add_point(vals[col(ix)], vals[col(iy)], vals[col(iz)], rgb, has_normals ? vals[col(inx)] : 0,

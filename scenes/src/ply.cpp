@@ -505,6 +505,12 @@ class PlyParser {
     size_t pos = body_;
     std::vector<int64_t> poly;
     for (const auto& e : elements_) {
+      if (e.props.empty()) {
+        // Rows of nothing: no data can prove such a count (a fuzzer's 4-billion-row element spun
+        // here), so a vertex element without properties is refused and any other is skipped.
+        if (e.name == "vertex" && e.count > 0) return fail_offset(pos, "element \"vertex\" has no properties");
+        continue;
+      }
       size_t min_row = 0;
       for (const auto& p : e.props) min_row += p.is_list ? type_size(p.count_type) : type_size(p.type);
       const size_t left = data_.size() - std::min(pos, data_.size());

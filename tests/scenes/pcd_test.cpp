@@ -87,5 +87,16 @@ TEST(Pcd, CorruptAndLyingHeadersAreErrors) {
   EXPECT_NE(no_xyz.error().message.find("lacks x, y and z"), std::string::npos);
 }
 
+TEST(Pcd, OutOfRangeIntegerColourReadsAsBlack) {
+  // Found by the PCD fuzzer: an integer rgb of 4.1e15 was converted to uint32 (undefined behaviour).
+  auto m = parse_pcd(
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3 4108000000000000\n",
+      "big_rgb.pcd");
+  ASSERT_TRUE(m) << m.error().message;
+  ASSERT_EQ(m->point_count(), 1u);
+  EXPECT_EQ(m->colors[0], 0);
+}
+
 }  // namespace
 }  // namespace fog::scenes

@@ -197,6 +197,13 @@ TEST(Ply, HugeFloatFaceIndexIsAnErrorNotUndefined) {
       << m.error().message;
 }
 
+TEST(Ply, VertexElementWithoutPropertiesIsRefusedAtOnce) {
+  // Found by the PLY fuzzer: 4 billion rows of nothing were iterated one by one.
+  auto m = parse_ply("ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nend_header\n", "empty_rows.ply");
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("has no properties"), std::string::npos) << m.error().message;
+}
+
 TEST(Ply, FaceIndexOutOfRangeIsAnError) {
   auto r = parse_ply(
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
