@@ -3,6 +3,8 @@
 // bound over a max-pooled copy of the field (each pooled cell holds the largest field value of the
 // block of translations it stands for, so a block's pooled score bounds every pose inside it).
 #include <algorithm>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -57,14 +59,9 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
   g.inv_res = 1.0 / res;
   g.k = std::max(1, options.coarse_cells);
   if (reference.empty()) return;
-  double min_x = std::numeric_limits<double>::max(), min_y = min_x;
-  double max_x = std::numeric_limits<double>::lowest(), max_y = max_x;
-  for (const auto& p : reference) {
-    min_x = std::min(min_x, p.x());
-    min_y = std::min(min_y, p.y());
-    max_x = std::max(max_x, p.x());
-    max_y = std::max(max_y, p.y());
-  }
+  Eigen::AlignedBox2d box;
+  for (const auto& p : reference) box.extend(p);
+  const double min_x = box.min().x(), min_y = box.min().y(), max_x = box.max().x(), max_y = box.max().y();
   const double reach = 3.0 * options.sigma_m;  // the kernel is cut off here
   const int rc = static_cast<int>(std::ceil(reach * g.inv_res));
   g.origin_x = min_x - (rc + 1) * res;

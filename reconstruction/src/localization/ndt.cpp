@@ -2,6 +2,8 @@
 // overlapping grids of normal distributions; the score of a pose is the sum of the Gaussians at the
 // transformed scan points; Newton's method with the analytic gradient and Hessian maximises it.
 #include <algorithm>
+
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -52,14 +54,9 @@ NdtGrid::NdtGrid(const std::vector<Vec2>& reference, double cell_size_m, const N
   impl_->size = cell_size_m;
   impl_->inv_size = 1.0 / cell_size_m;
   if (reference.empty()) return;
-  double min_x = std::numeric_limits<double>::max(), min_y = min_x;
-  double max_x = std::numeric_limits<double>::lowest(), max_y = max_x;
-  for (const auto& p : reference) {
-    min_x = std::min(min_x, p.x());
-    min_y = std::min(min_y, p.y());
-    max_x = std::max(max_x, p.x());
-    max_y = std::max(max_y, p.y());
-  }
+  Eigen::AlignedBox2d box;
+  for (const auto& p : reference) box.extend(p);
+  const double min_x = box.min().x(), min_y = box.min().y(), max_x = box.max().x(), max_y = box.max().y();
   const double shifts[4][2] = {{0, 0}, {0.5, 0}, {0, 0.5}, {0.5, 0.5}};
   struct Acc {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
