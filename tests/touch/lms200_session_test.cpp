@@ -223,6 +223,21 @@ class RawLink {
     if (nak) *nak = naked;
     return got;
   }
+  // Reads until the scanner's power-on telegram (0x90) arrives, or 10 s pass.
+  bool wait_for_power_on() {
+    lms200::StreamParser parser(true);
+    bool power_on = false;
+    lms200::StreamParser::Handlers h;
+    h.on_telegram = [&](const Telegram& t, Time) { power_on = power_on || t.command == lms200::kReplyPowerOn; };
+    const Time limit = now() + 10s;
+    uint8_t buf[1024];
+    while (!power_on && now() < limit) {
+      auto n = port_->read(buf, sizeof buf, 50ms);
+      if (!n) return false;
+      parser.feed(buf, *n, now(), h);
+    }
+    return power_on;
+  }
   SerialPort& port() { return *port_; }
 
  private:
@@ -236,20 +251,7 @@ TEST(Lms200Emulator, AnswersLikeTheScanner) {
   ASSERT_TRUE(emu.start());
   RawLink link(emu.pty_path());
   // The power-on telegram comes first, at 9600 baud.
-  {
-    lms200::StreamParser parser(true);
-    bool power_on = false;
-    lms200::StreamParser::Handlers h;
-    h.on_telegram = [&](const Telegram& t, Time) { power_on = power_on || t.command == lms200::kReplyPowerOn; };
-    const Time limit = now() + 10s;
-    uint8_t buf[1024];
-    while (!power_on && now() < limit) {
-      auto n = link.port().read(buf, sizeof buf, 50ms);
-      ASSERT_TRUE(n);
-      parser.feed(buf, *n, now(), h);
-    }
-    ASSERT_TRUE(power_on);
-  }
+  ASSERT_TRUE(link.wait_for_power_on());
   // Field order: baud first, then 0x25, type, status, configuration, continuous.
   auto a = link.request(lms200::kCmdSwitchMode, {lms200::kModeBaud38400}, lms200::kReplySwitchMode);
   ASSERT_TRUE(a);
@@ -309,18 +311,7 @@ TEST(Lms200Emulator, AnswersLikeTheScanner) {
   // Reset: 0x91, then the power-on telegram 0x90 at 9600 baud.
   EXPECT_TRUE(link.request(lms200::kCmdReset, {}, lms200::kReplyReset));
   ASSERT_TRUE(link.port().set_baud(9600));
-  lms200::StreamParser parser(true);
-  bool power_on = false;
-  lms200::StreamParser::Handlers h;
-  h.on_telegram = [&](const Telegram& t, Time) { power_on = power_on || t.command == lms200::kReplyPowerOn; };
-  const Time limit = now() + 10s;
-  uint8_t buf[1024];
-  while (!power_on && now() < limit) {
-    auto n = link.port().read(buf, sizeof buf, 50ms);
-    ASSERT_TRUE(n);
-    parser.feed(buf, *n, now(), h);
-  }
-  EXPECT_TRUE(power_on);
+  EXPECT_TRUE(link.wait_for_power_on());
   emu.stop();
 }
 
