@@ -20,6 +20,17 @@ namespace {
 
 GrayImage view(const cv::Mat& m) { return {m.data, m.cols, m.rows, int(m.step)}; }
 
+// Times `tracker` on the same frame over and over; found_fraction says it kept finding its target.
+template <class Tracker>
+void run_frames(benchmark::State& state, Tracker& tracker, const cv::Mat& img) {
+  int found = 0, frames = 0;
+  for (auto _ : state) {
+    found += tracker.process(view(img), now()).has_value();
+    ++frames;
+  }
+  state.counters["found_fraction"] = frames ? double(found) / frames : 0;
+}
+
 void BM_FaceFrame(benchmark::State& state) {
   const std::filesystem::path photo = "/usr/share/doc/opencv-doc/examples/data/messi5.jpg";
   cv::Mat img = cv::imread(photo.string(), cv::IMREAD_GRAYSCALE);
@@ -29,12 +40,7 @@ void BM_FaceFrame(benchmark::State& state) {
   face.full_detect_interval = static_cast<int>(state.range(0));
   auto tracker = FaceTracker::create(face, guess_intrinsics(640, 480, 60));
   if (!tracker) return state.SkipWithError(tracker.error().message.c_str());
-  int found = 0, frames = 0;
-  for (auto _ : state) {
-    found += (*tracker)->process(view(img), now()).has_value();
-    ++frames;
-  }
-  state.counters["found_fraction"] = frames ? double(found) / frames : 0;
+  run_frames(state, **tracker, img);
 }
 BENCHMARK(BM_FaceFrame)->Arg(1)->Arg(15)->Unit(benchmark::kMillisecond);
 
@@ -46,12 +52,7 @@ void BM_MarkerFrame(benchmark::State& state) {
   marker.size_m = scene.size_m;
   auto tracker = MarkerTracker::create(marker, scene.k);
   if (!tracker) return state.SkipWithError(tracker.error().message.c_str());
-  int found = 0, frames = 0;
-  for (auto _ : state) {
-    found += (*tracker)->process(view(img), now()).has_value();
-    ++frames;
-  }
-  state.counters["found_fraction"] = frames ? double(found) / frames : 0;
+  run_frames(state, **tracker, img);
 }
 BENCHMARK(BM_MarkerFrame)->Unit(benchmark::kMillisecond);
 
