@@ -19,6 +19,15 @@ option(FOG_BUILD_BENCH "Build the benchmarks" ON)
 set(FOG_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real recorded test data (../shared/data); tests skip where it is absent")
 
+# ccache, when installed, makes rebuilds of a second tree (the ASan one, CI's fresh clone on the
+# same machine, a work tree) cheap. Paths are rewritten relative to the source folder so two clones
+# share the cache.
+find_program(FOG_CCACHE ccache)
+if(FOG_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${FOG_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_C_COMPILER_LAUNCHER})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(FogHelpers)
