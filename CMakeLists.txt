@@ -46,15 +46,15 @@ if(FOG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Modules in dependency order (arrows point one way: see docs/architecture.md).
-set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer)
+# Modules in dependency order (arrows point one way: see docs/architecture.md), then the apps
+# (thin programs over the libraries) and the example exhibits built on fog::runtime.
+set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer runtime)
 foreach(module IN LISTS FOG_MODULES)
-  # A module joins the build once it has sources (modules are written in dependency order).
-  file(GLOB_RECURSE _module_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/src/*.cpp")
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt" AND (_module_sources OR module STREQUAL "viewer"))
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()
+add_subdirectory(apps/fogscreen)
+add_subdirectory(apps/fogscreen-calibrate)
+add_subdirectory(examples)
 
 if(FOG_BUILD_TESTS)
   enable_testing()

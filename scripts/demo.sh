@@ -13,8 +13,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="$(realpath -m "${1:-fogscreen-demo}")"
 shift || true
-"$root/scripts/setup.sh" release
-app="$root/build/release/viewer/app/fogscreen"
+# Only what the demo needs: the app, the bundled content and the demo's acquired building (the
+# tests and benchmarks are built by scripts/test.sh).
+"$root/scripts/setup.sh" release fogscreen fog_default_content fog_demo_acquisition
+app="$root/build/release/apps/fogscreen/fogscreen"
 content="$root/build/release/content/default"
 
 echo "== fogscreen info: the bundled models"

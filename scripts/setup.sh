@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian packages fogscreen needs (only the missing ones, so a second run is fast)
-# and configures + builds the release tree. Works as root and as a user with sudo.
+# setup.sh [PRESET [TARGET...]]: installs the Debian packages fogscreen needs (only the missing
+# ones, so a second run is fast) and configures + builds the preset's tree (default release), all
+# of it or only TARGETs. Works as root and as a user with sudo.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,7 +19,12 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 preset="${1:-release}"
+shift || true
 if [ ! -f "build/$preset/CMakeCache.txt" ]; then
   cmake --preset "$preset"
 fi
-cmake --build --preset "$preset"
+if [ $# -gt 0 ]; then
+  cmake --build --preset "$preset" --target "$@"
+else
+  cmake --build --preset "$preset"
+fi

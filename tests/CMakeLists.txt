@@ -12,7 +12,5 @@ target_compile_definitions(fog_test_support PUBLIC
 fog_project_warnings(fog_test_support)
 
 foreach(module IN LISTS FOG_MODULES ITEMS integration)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt" AND (TARGET fog_${module} OR module STREQUAL "integration"))
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()

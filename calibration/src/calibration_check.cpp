@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 
 #include "fog/calibration/camera_intrinsics.hpp"
-#include "fog/core/config.hpp"
 #include "fog/touch/touch_calibration.hpp"
 #include "fog/touch/touch_config.hpp"
 #include "fog/tracking/tracker_calibration.hpp"
@@ -23,20 +22,11 @@ std::filesystem::path resolve(const std::filesystem::path& base, const std::stri
 
 }  // namespace
 
-std::vector<CalibrationWarning> check_calibrations(const std::filesystem::path& installation_file) {
+std::vector<CalibrationWarning> check_calibrations(const CalibrationCheckInput& input) {
   std::vector<CalibrationWarning> out;
-  const auto base = installation_file.parent_path();
-  auto doc = read_json_file(installation_file);
-  if (!doc.ok()) {
-    out.push_back({installation_file.string(), doc.error().message});
-    return out;
-  }
-  const Json& root = *doc;
-  if (root.is_object() && root.contains("touch")) {
-    auto cfg = touch::load_touch_config(installation_file);
-    if (!cfg.ok()) {
-      out.push_back({installation_file.string(), cfg.error().message});
-    } else if (!cfg->calibration_file.empty()) {
+  const auto& base = input.folder;
+  if (const touch::TouchConfig* cfg = input.touch) {
+    if (!cfg->calibration_file.empty()) {
       const auto file = cfg->calibration_file.string();
       auto cal = touch::load_touch_calibration(cfg->calibration_file);
       if (!cal.ok()) {
@@ -57,11 +47,8 @@ std::vector<CalibrationWarning> check_calibrations(const std::filesystem::path& 
       }
     }
   }
-  if (root.is_object() && root.contains("tracking")) {
-    auto cfg = tracking::load_tracking_config(installation_file);
-    if (!cfg.ok()) {
-      out.push_back({installation_file.string(), cfg.error().message});
-    } else {
+  if (const tracking::TrackingConfig* cfg = input.tracking) {
+    {
       if (!cfg->calibration_file.empty()) {
         const auto path = resolve(base, cfg->calibration_file);
         auto cal = tracking::load_tracker_calibration(path);

@@ -1,5 +1,6 @@
 # Installs the build tree into a fresh prefix, configures and builds tests/integration/consumer
-# against it with find_package(fogscreen), and runs the result on a generated PLY file.
+# against it with find_package(fogscreen), and runs the result on a generated PLY file; then builds
+# the example exhibits (examples/) against the same prefix and runs one off-screen.
 # Inputs: -DBUILD_DIR= -DSOURCE_DIR= -DWORK_DIR=
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
@@ -20,3 +21,16 @@ if(NOT last_output MATCHES "points 2")
   message(FATAL_ERROR "unexpected consumer output:\n${last_output}")
 endif()
 message(STATUS "consumer output:\n${last_output}")
+
+# The example exhibits, built on their own against the installed package (fog::runtime), and the
+# hotspots example run off-screen on the installed default installation.
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples" -B "${WORK_DIR}/examples" -G Ninja
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/examples")
+run("${WORK_DIR}/examples/fog_example_hotspots" --installation
+    "${WORK_DIR}/prefix/share/fogscreen/content/default/installation.json" --offscreen "${WORK_DIR}/hotspots"
+    --duration 6)
+if(NOT EXISTS "${WORK_DIR}/hotspots/frame_005.5s_front-projector.png")
+  message(FATAL_ERROR "the installed hotspots example wrote no frames:\n${last_output}")
+endif()
+message(STATUS "hotspots example (installed):\n${last_output}")

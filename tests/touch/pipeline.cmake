@@ -11,11 +11,9 @@ fog_test(touch_tuio_test
   LIBS fog::touch PkgConfig::LIBLO LABELS integration TIMEOUT 120)
 
 # The daemon end to end: emulator pty -> fogscreen touch -> TUIO on loopback -> oscdump.
-if(TARGET fogscreen)
-  add_test(NAME touch.emulator_to_tuio
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touch_e2e_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
-  set_tests_properties(touch.emulator_to_tuio PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
-endif()
+add_test(NAME touch.emulator_to_tuio
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/touch_e2e_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+set_tests_properties(touch.emulator_to_tuio PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # Recorded buildings (../shared/data/lms) as clutter: no touch without a finger, every finger found.
 fog_test(touch_real_clutter_test

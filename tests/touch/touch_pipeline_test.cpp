@@ -157,8 +157,7 @@ TEST(Pipeline, TapGivesOneDownAndOneUpWithOneId) {
   const TouchEvent& down = run.events.front();
   EXPECT_NEAR(down.position_norm.x(), 0.3 / 2.0 + 0.5, 0.01);
   EXPECT_NEAR(down.position_norm.y(), 0.5 + 0.2 / 1.5, 0.01);  // origin top-left
-  EXPECT_EQ(down.side, Side::kFront);
-  EXPECT_EQ(down.event_stamp, down.scan_stamp);  // deterministic default clock
+  EXPECT_EQ(down.event_stamp, down.scan_stamp);                // deterministic default clock
 }
 
 TEST(Pipeline, DragKeepsItsIdAndFollowsWithoutLag) {
@@ -275,20 +274,13 @@ TEST(Pipeline, DebounceRejectsSingleScanFlicker) {
   EXPECT_EQ(run.count(TouchEventType::kDown), 0u);
 }
 
-TEST(Pipeline, SideAndClockComeFromTheRuntime) {
+TEST(Pipeline, ClockComesFromTheRuntime) {
   PipelineOptions o;
-  o.side = [] { return Side::kBack; };
   Time fixed = Time(from_seconds(42.0));
   o.clock = [fixed] { return fixed; };
   ScriptRun run = run_script([](double) { return room_with({{{0.0, -0.3}, kFingerRadiusM}}); }, 0.5, o);
   ASSERT_FALSE(run.events.empty());
-  EXPECT_EQ(run.events.front().side, Side::kBack);
   EXPECT_EQ(run.events.front().event_stamp, fixed);
-  PipelineOptions back;
-  back.plane_z_m = -0.02;
-  run = run_script([](double) { return room_with({{{0.0, -0.3}, kFingerRadiusM}}); }, 0.5, back);
-  ASSERT_FALSE(run.events.empty());
-  EXPECT_EQ(run.events.front().side, Side::kBack);
 }
 
 TEST(Pipeline, RelearnLiftsTouchesAndLearnsAgain) {
@@ -336,7 +328,7 @@ TEST(Events, SerializationCoversEveryField) {
   b.event_stamp = Time(from_seconds(1.0));
   EXPECT_NE(serialize_events({a}), serialize_events({b}));
   b = a;
-  b.side = Side::kBack;
+  b.scan_sequence = 9;
   EXPECT_NE(serialize_events({a}), serialize_events({b}));
 }
 

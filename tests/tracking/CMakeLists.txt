@@ -16,8 +16,6 @@ foreach(parser opentrack vrpn_stream head_recording tracker_calibration)
 endforeach()
 
 # `fogscreen track` end to end: path source with --json/--record, replay, opentrack over loopback.
-if(TARGET fogscreen)
-  add_test(NAME tracking.track_cli
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_cli_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/track_cli)
-  set_tests_properties(tracking.track_cli PROPERTIES LABELS integration TIMEOUT 120)
-endif()
+add_test(NAME tracking.track_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/track_cli_test.sh $<TARGET_FILE:fogscreen> ${CMAKE_CURRENT_BINARY_DIR}/track_cli)
+set_tests_properties(tracking.track_cli PROPERTIES LABELS integration TIMEOUT 120)

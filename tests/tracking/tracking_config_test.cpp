@@ -131,18 +131,5 @@ TEST(TrackingConfig, MakeHeadSourceReportsMissingFiles) {
   EXPECT_NE((*r)->describe().find("4242"), std::string::npos);
 }
 
-TEST(TrackingConfig, LoadsTheSectionOfAnInstallationFile) {
-  test::TempDir dir;
-  test::write_text(dir / "inst.json",
-                   R"({"screen": {"size_m": [2, 1.5]}, "tracking": {"source": "vrpn", "vrpn": {"tracker": "Head"}}})");
-  auto c = load_tracking_config(dir / "inst.json");
-  ASSERT_TRUE(c) << c.error().message;
-  EXPECT_EQ(c->source, "vrpn");
-  test::write_text(dir / "bad.json", R"({"tracking": {"source": "vrpn", "vrpn": {"trackr": "Head"}}})");
-  auto bad = load_tracking_config(dir / "bad.json");
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("bad.json: tracking.vrpn"), std::string::npos) << bad.error().message;
-}
-
 }  // namespace
 }  // namespace fog::tracking

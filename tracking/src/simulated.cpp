@@ -55,6 +55,7 @@ class PathSource final : public detail::SourceBase {
         }  // finished: wait for stop()
         break;
       }
+      if (t < o_.absent_until_s) continue;  // the visitor has not arrived yet
       HeadSample s;
       s.stamp = due;
       s.position_m = path_.at(t0_path + t);

@@ -100,20 +100,6 @@ void parse_tracking_section(JsonObject& s, TrackingConfig& out) {
   s.finish();
 }
 
-Result<TrackingConfig> load_tracking_config(const std::filesystem::path& installation_file) {
-  auto json = read_json_file(installation_file);
-  if (!json) return json.error();
-  Diagnostics diag(installation_file.string());
-  TrackingConfig config;
-  if (!json->is_object() || !json->contains("tracking")) {
-    return Error(installation_file.string() + ": tracking: missing section");
-  }
-  JsonObject section((*json)["tracking"], "tracking", diag);
-  parse_tracking_section(section, config);
-  if (!diag.ok()) return diag.to_error();
-  return config;
-}
-
 Result<Mat4> resolve_tracker_to_screen(const TrackingConfig& c, const std::filesystem::path& base) {
   if (!c.calibration_file.empty()) {
     auto cal = load_tracker_calibration(resolve(c.calibration_file, base));

@@ -3,6 +3,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <deque>
 #include <mutex>
 
 #include "fog/core/log.hpp"
@@ -49,9 +50,71 @@ GLFWmonitor* find_monitor(const std::string& spec, std::string& available) {
   return nullptr;
 }
 
+std::optional<Key> named_key(int key) {
+  switch (key) {
+    case GLFW_KEY_ESCAPE:
+      return Key::kEscape;
+    case GLFW_KEY_ENTER:
+    case GLFW_KEY_KP_ENTER:
+      return Key::kEnter;
+    case GLFW_KEY_TAB:
+      return Key::kTab;
+    case GLFW_KEY_SPACE:
+      return Key::kSpace;
+    case GLFW_KEY_BACKSPACE:
+      return Key::kBackspace;
+    case GLFW_KEY_LEFT:
+      return Key::kLeft;
+    case GLFW_KEY_RIGHT:
+      return Key::kRight;
+    case GLFW_KEY_UP:
+      return Key::kUp;
+    case GLFW_KEY_DOWN:
+      return Key::kDown;
+    case GLFW_KEY_EQUAL:
+    case GLFW_KEY_KP_ADD:
+      return Key::kPlus;
+    case GLFW_KEY_MINUS:
+    case GLFW_KEY_KP_SUBTRACT:
+      return Key::kMinus;
+    default:
+      return std::nullopt;
+  }
+}
+
+constexpr size_t kMaxQueuedInput = 256;
+
 class GlfwWindow final : public GlWindow {
  public:
-  explicit GlfwWindow(GLFWwindow* window) : window_(window) {}
+  explicit GlfwWindow(GLFWwindow* window) : window_(window) {
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
+      if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+      InputEvent e;
+      if (auto k = named_key(key)) {
+        e.key = *k;
+      } else if (key >= GLFW_KEY_A && key <= GLFW_KEY_Z) {
+        e.key = Key::kCharacter;
+        e.character = static_cast<char>('a' + (key - GLFW_KEY_A));
+      } else if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) {
+        e.key = Key::kCharacter;
+        e.character = static_cast<char>('0' + (key - GLFW_KEY_0));
+      }
+      e.shift = (mods & GLFW_MOD_SHIFT) != 0;
+      e.control = (mods & GLFW_MOD_CONTROL) != 0;
+      static_cast<GlfwWindow*>(glfwGetWindowUserPointer(w))->queue(e);
+    });
+    glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int mods) {
+      if (button != GLFW_MOUSE_BUTTON_LEFT || action != GLFW_PRESS) return;
+      auto* self = static_cast<GlfwWindow*>(glfwGetWindowUserPointer(w));
+      InputEvent e;
+      e.type = InputEvent::Type::kMousePress;
+      e.shift = (mods & GLFW_MOD_SHIFT) != 0;
+      e.control = (mods & GLFW_MOD_CONTROL) != 0;
+      e.cursor_px = self->cursor_px();
+      self->queue(e);
+    });
+  }
   ~GlfwWindow() override {
     glfwDestroyWindow(window_);
     release_glfw();
@@ -83,9 +146,29 @@ class GlfwWindow final : public GlWindow {
   void swap_buffers() override { glfwSwapBuffers(window_); }
   bool should_close() const override { return glfwWindowShouldClose(window_); }
   void set_should_close(bool close) override { glfwSetWindowShouldClose(window_, close ? GLFW_TRUE : GLFW_FALSE); }
-  void* glfw_handle() const override { return window_; }
+  std::vector<InputEvent> take_input() override {
+    std::vector<InputEvent> out(input_.begin(), input_.end());
+    input_.clear();
+    return out;
+  }
+  std::array<double, 2> cursor_px() const override {
+    double x = 0, y = 0;
+    glfwGetCursorPos(window_, &x, &y);
+    int ww = 1, wh = 1;
+    glfwGetWindowSize(window_, &ww, &wh);
+    const auto fb = framebuffer_size_px();
+    // Cursor positions are in screen coordinates; on scaled displays the framebuffer is larger.
+    return {x * fb[0] / std::max(ww, 1), y * fb[1] / std::max(wh, 1)};
+  }
+  bool mouse_down() const override { return glfwGetMouseButton(window_, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS; }
+  GLFWwindow* handle() const { return window_; }
 
  private:
+  void queue(const InputEvent& e) {
+    if (input_.size() >= kMaxQueuedInput) input_.pop_front();
+    input_.push_back(e);
+  }
+  std::deque<InputEvent> input_;
   GLFWwindow* window_;
   GlFunctions gl_;
   std::string description_;
@@ -121,8 +204,7 @@ Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
   }
   GLFWwindow* share = nullptr;
   if (options.share) {
-    if (const auto* w = dynamic_cast<const GlWindow*>(options.share))
-      share = static_cast<GLFWwindow*>(w->glfw_handle());
+    if (const auto* w = dynamic_cast<const GlfwWindow*>(options.share)) share = w->handle();
   }
   g_glfw_error.clear();
   GLFWwindow* window = glfwCreateWindow(width, height, options.title.c_str(), monitor, share);
@@ -138,9 +220,14 @@ Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
   return std::unique_ptr<GlWindow>(std::move(result));
 }
 
-void poll_window_events() {
+void poll_window_events(double wait_s) {
   std::lock_guard lock(g_glfw_mutex);
-  if (g_glfw_windows > 0) glfwPollEvents();
+  if (g_glfw_windows == 0) return;
+  if (wait_s > 0) {
+    glfwWaitEventsTimeout(wait_s);
+  } else {
+    glfwPollEvents();
+  }
 }
 
 }  // namespace fog::viewer

@@ -89,6 +89,7 @@ struct GpuModel {
   std::vector<GpuSubmesh> submeshes;
   std::optional<PointLod> lod;
   Eigen::Affine3d model_to_screen = Eigen::Affine3d::Identity();
+  bool visible = true;
   float point_size_px = 2;
   scenes::PointStyle style = scenes::PointStyle::kRound;
 };
@@ -131,6 +132,20 @@ struct Renderer::Impl {
   std::array<Target, kMaxSlots> targets;
   std::array<ViewSpec, kMaxSlots> views;
   Target output_target;  // render_output_image's framebuffer
+  Target canvas;         // off-screen stand-in for a window's default framebuffer (set_canvas_size)
+
+  Status draw_overlay_into(const Image& image, std::array<int, 4> viewport_px, const std::function<void()>& bind);
+
+  // The framebuffer clear/compose/overlay/read draw into: the window's, else the canvas.
+  Result<std::array<int, 2>> bind_canvas() {
+    if (context.has_default_framebuffer()) {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+      return context.framebuffer_size_px();
+    }
+    if (!canvas.fbo[0]) return Error("renderer: the context has no window and no canvas (set_canvas_size)");
+    gl.BindFramebuffer(GL_FRAMEBUFFER, canvas.fbo[0]);
+    return canvas.size;
+  }
   RenderStats stats;
   LodSelection selection;
   bool warned_quad_image = false;
@@ -141,6 +156,7 @@ struct Renderer::Impl {
     release_models();
     for (auto& t : targets) release_target(t);
     release_target(output_target);
+    release_target(canvas);
     if (empty_vao) gl.DeleteVertexArrays(1, &empty_vao);
     if (overlay_texture) gl.DeleteTextures(1, &overlay_texture);
     for (Program* p : {&points, &mesh, &compose, &overlay}) {
@@ -250,6 +266,7 @@ struct Renderer::Impl {
     GpuModel g;
     g.name = entry.name;
     g.model_to_screen = entry.model_to_screen;
+    g.visible = entry.visible;
     g.point_size_px = static_cast<float>(entry.point_size_px);
     g.style = entry.point_style;
     g.mesh = m.is_mesh();
@@ -372,6 +389,7 @@ struct Renderer::Impl {
     const Vec3 light = scene.light_dir.normalized();
     for (size_t i = 0; i < models.size(); ++i) {
       const GpuModel& m = models[i];
+      if (!m.visible) continue;
       const Eigen::Matrix4d model = m.model_to_screen.matrix();
       const Eigen::Matrix4f mvp = to_float(vp * model);
       gl.BindVertexArray(m.vao);
@@ -452,10 +470,10 @@ struct Renderer::Impl {
     size_t lod_budget_left = options.point_budget_per_view;
     size_t lod_points_total = 0;
     for (const auto& m : models) {
-      if (m.lod) lod_points_total += m.lod->point_count();
+      if (m.visible && m.lod) lod_points_total += m.lod->point_count();
     }
     for (size_t i = 0; i < models.size(); ++i) {
-      if (!models[i].lod || view.intensity <= 0) continue;
+      if (!models[i].lod || !models[i].visible || view.intensity <= 0) continue;
       // Each cloud gets a share of the budget proportional to its size.
       const size_t share = lod_points_total ? size_t(double(options.point_budget_per_view) *
                                                      double(models[i].lod->point_count()) / double(lod_points_total))
@@ -625,11 +643,31 @@ Status Renderer::set_model_transform(size_t model, const Eigen::Affine3d& model_
   return {};
 }
 
+Status Renderer::set_canvas_size(std::array<int, 2> size_px) {
+  if (impl_->context.has_default_framebuffer()) return {};
+  if (size_px[0] <= 0 || size_px[1] <= 0) return Error("renderer: set_canvas_size: the size must be positive");
+  return impl_->ensure_target(impl_->canvas, size_px, false, false);
+}
+
+std::array<int, 2> Renderer::canvas_size_px() const {
+  return impl_->context.has_default_framebuffer() ? impl_->context.framebuffer_size_px() : impl_->canvas.size;
+}
+
+Status Renderer::set_model_visible(size_t model, bool visible) {
+  if (model >= impl_->models.size()) {
+    return Error("renderer: set_model_visible: no model " + std::to_string(model) + " (the scene has " +
+                 std::to_string(impl_->models.size()) + ")");
+  }
+  impl_->models[model].visible = visible;
+  impl_->scene.models[model].visible = visible;
+  return {};
+}
+
 Status Renderer::clear_default_framebuffer(std::array<double, 3> color) {
-  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
+  auto bound = impl_->bind_canvas();
+  if (!bound) return bound.error();
   const auto& gl = impl_->gl;
-  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  const auto size = impl_->context.framebuffer_size_px();
+  const auto size = *bound;
   gl.Viewport(0, 0, size[0], size[1]);
   gl.ClearColor(float(color[0]), float(color[1]), float(color[2]), 1.0f);
   gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -637,11 +675,28 @@ Status Renderer::clear_default_framebuffer(std::array<double, 3> color) {
 }
 
 Status Renderer::draw_overlay(const Image& image, std::array<int, 4> viewport_px) {
-  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
+  if (!impl_->context.has_default_framebuffer() && !impl_->canvas.fbo[0]) {
+    return Error("renderer: the context has no window and no canvas (set_canvas_size)");
+  }
+  return impl_->draw_overlay_into(image, viewport_px, [this] { (void)impl_->bind_canvas(); });
+}
+
+Status Renderer::draw_view_overlay(ViewHandle view, const Image& image, std::array<int, 4> rect_px) {
+  auto t = impl_->rendered(view);
+  if (!t) return t.error();
+  const GLuint fbo = (*t)->fbo[0];
+  const int h = (*t)->size[1];
+  // The rectangle counts from the view image's top-left; GL viewports from the bottom-left.
+  return impl_->draw_overlay_into(image, {rect_px[0], h - rect_px[1] - rect_px[3], rect_px[2], rect_px[3]},
+                                  [this, fbo] { impl_->gl.BindFramebuffer(GL_FRAMEBUFFER, fbo); });
+}
+
+Status Renderer::Impl::draw_overlay_into(const Image& image, std::array<int, 4> viewport_px,
+                                         const std::function<void()>& bind) {
   if (image.width <= 0 || image.height <= 0 || image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
     return Error("renderer: draw_overlay: the image is empty or its size does not match its pixels");
   }
-  auto& impl = *impl_;
+  auto& impl = *this;
   const auto& gl = impl.gl;
   if (!impl.overlay_texture) {
     gl.GenTextures(1, &impl.overlay_texture);
@@ -655,7 +710,7 @@ Status Renderer::draw_overlay(const Image& image, std::array<int, 4> viewport_px
   gl.BindTexture(GL_TEXTURE_2D, impl.overlay_texture);
   gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
-  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  bind();
   gl.Disable(GL_DEPTH_TEST);
   gl.Enable(GL_BLEND);
   gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -700,11 +755,10 @@ Result<Image> Renderer::render_output_image(ViewHandle view, const scenes::Outpu
 }
 
 Status Renderer::compose_output(ViewHandle view, const scenes::OutputConfig& output, std::array<int, 4> viewport_px) {
-  if (!impl_->context.has_default_framebuffer()) return Error("output " + output.name + ": the context has no window");
   auto t = impl_->rendered(view);
   if (!t) return t.error();
   const auto& gl = impl_->gl;
-  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (auto bound = impl_->bind_canvas(); !bound) return bound.error().with_context("output " + output.name);
   if ((*t)->two_eyes && impl_->context.quad_buffer_stereo()) {
     for (int e = 0; e < 2; ++e) {
       gl.DrawBuffer(e == 0 ? GL_BACK_LEFT : GL_BACK_RIGHT);
@@ -717,12 +771,11 @@ Status Renderer::compose_output(ViewHandle view, const scenes::OutputConfig& out
 }
 
 Result<Image> Renderer::read_default_framebuffer(std::array<int, 4> rect_px) {
-  if (!impl_->context.has_default_framebuffer()) return Error("renderer: the context has no window");
   const auto& gl = impl_->gl;
+  if (auto bound = impl_->bind_canvas(); !bound) return bound.error();
   Image image{rect_px[2], rect_px[3], std::vector<uint8_t>(size_t(rect_px[2]) * rect_px[3] * 4)};
   std::vector<uint8_t> raw(image.rgba.size());
-  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  gl.ReadBuffer(GL_BACK);
+  if (impl_->context.has_default_framebuffer()) gl.ReadBuffer(GL_BACK);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.ReadPixels(rect_px[0], rect_px[1], rect_px[2], rect_px[3], GL_RGBA, GL_UNSIGNED_BYTE, raw.data());
   if (Status s = impl_->check("reading the window"); !s) return s.error();

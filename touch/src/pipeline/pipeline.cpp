@@ -482,12 +482,8 @@ const TouchFrame& TouchPipeline::process(const Scan& scan) {
     frame_.events.push_back(e);
   }
   if (!frame_.events.empty()) {
-    Side side = o_.side ? o_.side() : side_of_z(o_.plane_z_m);
     Time stamp = o_.clock ? o_.clock() : scan.stamp;
-    for (auto& e : frame_.events) {
-      e.side = side;
-      e.event_stamp = stamp;
-    }
+    for (auto& e : frame_.events) e.event_stamp = stamp;
   }
   return frame_;
 }

@@ -104,29 +104,6 @@ void parse_touch_section(JsonObject& s, TouchConfig& out) {
   s.finish();
 }
 
-Result<TouchConfig> load_touch_config(const std::filesystem::path& file) {
-  auto json = read_json_file(file);
-  if (!json) return json.error();
-  Diagnostics diag(file.string());
-  TouchConfig config;
-  JsonObject root(*json, "", diag);
-  if (auto screen = root.object("screen")) {
-    screen->get("width_m", config.pipeline.film_size_m[0], true, 0.01, 100.0);
-    screen->get("height_m", config.pipeline.film_size_m[1], true, 0.01, 100.0);
-  }
-  if (auto touch = root.object("touch", true)) parse_touch_section(*touch, config);
-  if (!diag.ok()) return diag.to_error();
-  // Other modules own the rest of the document: no unknown-key report at the top level here.
-  auto folder = std::filesystem::absolute(file).parent_path();
-  auto resolve = [&](std::filesystem::path& p) {
-    if (!p.empty() && p.is_relative()) p = folder / p;
-  };
-  resolve(config.calibration_file);
-  resolve(config.record_file);
-  resolve(config.debug_view.snapshot_dir);
-  return config;
-}
-
 Result<ScanToScreen> touch_map_from_config(const TouchConfig& config) {
   if (!config.calibration_file.empty()) {
     auto cal = load_touch_calibration(config.calibration_file);

@@ -47,7 +47,6 @@ std::string serialize_events(const std::vector<TouchEvent>& events) {
     put<int64_t>(out, to_ns(e.scan_stamp));
     put<uint64_t>(out, e.scan_sequence);
     put<int64_t>(out, to_ns(e.event_stamp));
-    put<uint8_t>(out, static_cast<uint8_t>(e.side));
   }
   return out;
 }

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "fog/touch/touch_config.hpp"
+#include "fog/tracking/tracking_config.hpp"
+
 namespace fog::calibration {
 
 struct CalibrationWarning {
@@ -15,8 +18,16 @@ struct CalibrationWarning {
   std::string message;  // what no longer matches and what to do ("re-run fogscreen-calibrate touch")
 };
 
-// Reads the installation's `touch`, `tracking` and `screen` members and the calibration files they
-// name. Never fails: problems are returned as warnings. Thread-safe (reads files only).
-std::vector<CalibrationWarning> check_calibrations(const std::filesystem::path& installation_file);
+// The parsed sections of an installation (fog::runtime::load_site reads them; this library does
+// not read the installation itself).
+struct CalibrationCheckInput {
+  std::filesystem::path folder;                        // the installation's folder (relative tracking paths)
+  const touch::TouchConfig* touch = nullptr;           // paths already resolved; null = no touch section
+  const tracking::TrackingConfig* tracking = nullptr;  // null = no tracking section
+};
+
+// Reads the calibration files the sections name. Never fails: problems are returned as warnings.
+// Thread-safe (reads files only).
+std::vector<CalibrationWarning> check_calibrations(const CalibrationCheckInput& input);
 
 }  // namespace fog::calibration

@@ -59,10 +59,8 @@ struct PipelineOptions {
   ClusterOptions cluster;
   TrackerOptions tracker;
   std::array<double, 2> film_size_m{2.0, 1.5};  // the film rectangle |x| <= w/2, |y| <= h/2 in S
-  // Which face the touches come from (e.g. the tracked viewer's side); called once per scan with
-  // events, on the pipeline's thread. Empty = side_of_z(plane_z_m).
-  std::function<Side()> side;
-  double plane_z_m = 0.0;
+  double plane_z_m = 0.0;                       // scan plane offset from the film (+ = front); events carry no side:
+                                                // the runtime assigns one from the view plan
   // Event stamps. Empty = the scan stamp (deterministic; what replays use). The live runtime
   // passes fog::now.
   std::function<Time()> clock;

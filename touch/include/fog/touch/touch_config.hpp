@@ -40,10 +40,8 @@ struct TouchConfig {
 // or `calibration_file`.
 void parse_touch_section(JsonObject& section, TouchConfig& out);
 
-// A whole installation document's `touch` section (for tools that do not load the scenes module):
-// also reads the film size from the top level (`screen.width_m`, `screen.height_m`) into pipeline.film_size_m
-// and resolves relative paths against the file's folder. Errors name the file and the field.
-Result<TouchConfig> load_touch_config(const std::filesystem::path& installation_file);
+// Whole installation files are read by fog::runtime::load_site (one reader for every tool), which
+// calls parse_touch_section and resolves the paths.
 
 // Scanner frame -> S from the config: the calibration file if set (loaded now), else the placement.
 Result<ScanToScreen> touch_map_from_config(const TouchConfig& config);

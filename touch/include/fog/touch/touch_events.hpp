@@ -33,8 +33,9 @@ struct TouchEvent {
   double size_m = 0;                  // contact width along the scan
   Time scan_stamp{};                  // arrival of the scan the event comes from
   uint64_t scan_sequence = 0;
-  Time event_stamp{};        // when the pipeline made it (the scan stamp on replay)
-  Side side = Side::kFront;  // which face of the film the touch came from
+  Time event_stamp{};  // when the pipeline made it (the scan stamp on replay)
+  // No side: which face of the film a touch came from is the runtime's decision (the view plan's
+  // tracked side, else the scan plane's side), not the scanner's.
 };
 
 // Canonical bytes of an event list (every field, fixed width, little-endian): replays compare it.

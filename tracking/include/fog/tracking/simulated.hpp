@@ -19,8 +19,9 @@
 namespace fog::tracking {
 
 struct PathSourceOptions {
-  double rate_hz = 60;  // samples per second
-  bool loop = true;     // restart at the end (else stop delivering after the last key)
+  double rate_hz = 60;        // samples per second
+  bool loop = true;           // restart at the end (else stop delivering after the last key)
+  double absent_until_s = 0;  // no samples before this many seconds after start() (nobody there yet)
 };
 // Samples `path` (in S) at rate_hz from the moment start() is called.
 std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions options = {}, std::string name = "path");

@@ -84,9 +84,7 @@ inline const std::vector<std::string>& tracking_source_names() {
 // Reads the section into `out` (which keeps its defaults for absent keys). Problems go to the
 // section's Diagnostics with their JSON path ("tracking.filter.beta: ..."); unknown keys too.
 void parse_tracking_section(JsonObject& section, TrackingConfig& out);
-// Convenience for tools: reads an installation file and parses its "tracking" member only
-// (other members are not validated). Relative paths in it resolve against the file's folder.
-Result<TrackingConfig> load_tracking_config(const std::filesystem::path& installation_file);
+// Whole installation files are read by fog::runtime::load_site (one reader for every tool).
 
 // Tracker -> S: the calibration file when set (an unreadable one is an error), else the section's
 // tracker_to_screen, else identity.

@@ -8,6 +8,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fog/core/result.hpp"
 
@@ -55,17 +56,47 @@ struct WindowOptions {
   const GlContext* share = nullptr;       // another GLFW window whose objects this one shares
 };
 
+// Input from a window, independent of the window system: no GLFW type or code leaves the viewer.
+enum class Key : uint8_t {
+  kOther,  // a key this layer does not name
+  kEscape,
+  kEnter,
+  kTab,
+  kSpace,
+  kBackspace,
+  kLeft,
+  kRight,
+  kUp,
+  kDown,
+  kPlus,       // = / + and keypad +
+  kMinus,      // - and keypad -
+  kCharacter,  // a letter or digit: InputEvent::character
+};
+struct InputEvent {
+  enum class Type : uint8_t { kKey, kMousePress };
+  Type type = Type::kKey;
+  Key key = Key::kOther;  // kKey: pressed or auto-repeated
+  char character = 0;     // Key::kCharacter: 'a'..'z' or '0'..'9'
+  bool shift = false;
+  bool control = false;
+  std::array<double, 2> cursor_px{0, 0};  // kMousePress (left button): framebuffer pixels, top-left
+};
+
 // A GLFW window with its GL context. GLFW itself is initialised on the first window and
 // terminated with the last; create, poll and destroy windows from the main thread (GLFW's rule).
 class GlWindow : public GlContext {
  public:
   virtual bool should_close() const = 0;
   virtual void set_should_close(bool close) = 0;
-  // The GLFWwindow* (as void*) for callers that install input callbacks (the live runtime).
-  virtual void* glfw_handle() const = 0;
+  // Key presses/repeats and left-button presses gathered by poll_window_events() since the last
+  // call, oldest first (bounded: a window nobody reads keeps the newest 256).
+  virtual std::vector<InputEvent> take_input() = 0;
+  virtual std::array<double, 2> cursor_px() const = 0;  // framebuffer pixels from the top-left
+  virtual bool mouse_down() const = 0;                  // left button held
 };
 Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options = {});
 // Processes pending window events (glfwPollEvents); main thread only. No-op without GLFW windows.
-void poll_window_events();
+// wait_s > 0 waits up to that long for an event first.
+void poll_window_events(double wait_s = 0.0);
 
 }  // namespace fog::viewer

@@ -45,6 +45,7 @@ struct SceneModel {
   double point_size_px = 2.0;
   scenes::PointStyle point_style = scenes::PointStyle::kRound;
   std::filesystem::path source;  // the model file, for the LOD cache; empty = no cache
+  bool visible = true;           // false: uploaded but not drawn
 };
 
 struct SceneContent {
@@ -97,6 +98,8 @@ class Renderer {
   // Moves model `model` (index into the scene's models) for the following renders without
   // uploading anything (interaction); an index out of range is an error.
   Status set_model_transform(size_t model, const Eigen::Affine3d& model_to_screen);
+  // Shows or hides model `model` for the following renders; an index out of range is an error.
+  Status set_model_visible(size_t model, bool visible);
 
   // Renders `view` into target `slot` (0..7; one per view in flight per frame). Stereo modes:
   // side-by-side/top-bottom pack both eyes, anaglyph masks red/cyan, quad-buffer renders both eyes
@@ -108,18 +111,29 @@ class Renderer {
   // have been rendered at the output's size_px.
   Result<Image> render_output_image(ViewHandle view, const scenes::OutputConfig& output);
   // Draws the output into the current context's default framebuffer inside `viewport_px`
-  // (x, y from the bottom-left, width, height; the aspect is the caller's business). Windows only.
+  // (x, y from the bottom-left, width, height; the aspect is the caller's business): a window's, or
+  // the canvas of an off-screen context.
   Status compose_output(ViewHandle view, const scenes::OutputConfig& output, std::array<int, 4> viewport_px);
 
-  // Clears the whole window (colour and depth). Windows only.
+  // Off-screen contexts: a canvas of `size_px` that stands in for a window's default framebuffer,
+  // so clear_default_framebuffer, compose_output, draw_overlay and read_default_framebuffer work
+  // the same on both (one compositor for windows and images). A no-op on windows.
+  Status set_canvas_size(std::array<int, 2> size_px);
+  // The window's framebuffer size, else the canvas's ({0, 0} before set_canvas_size).
+  std::array<int, 2> canvas_size_px() const;
+  // Draws `image` (alpha-blended) into the rendered view's image at `rect_px` (x, y from the view
+  // image's top-left, width, height), before mirroring and warp: text on one side's view.
+  Status draw_view_overlay(ViewHandle view, const Image& image, std::array<int, 4> rect_px);
+
+  // Clears the whole window or canvas (colour and depth).
   Status clear_default_framebuffer(std::array<double, 3> color = {0, 0, 0});
   // Draws `image` (RGBA8, row 0 = top; alpha-blended, nearest sampling) into the window's default
   // framebuffer inside `viewport_px` (x, y from the bottom-left, width, height): HUD text and
-  // labels. The image is uploaded on every call, so keep it small. Windows only.
+  // labels (or the canvas). The image is uploaded on every call, so keep it small.
   Status draw_overlay(const Image& image, std::array<int, 4> viewport_px);
 
   // Reads back a rectangle (x, y from the bottom-left, width, height) of the window's back buffer
-  // (screenshots, window tests). Windows only.
+  // (screenshots, window tests), or of the canvas.
   Result<Image> read_default_framebuffer(std::array<int, 4> rect_px);
 
   // The frustum render_view used for `eye` (0 = left/mono, 1 = right) of the last view in `slot`.

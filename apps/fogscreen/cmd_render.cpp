@@ -1,0 +1,209 @@
+// `fogscreen render`: off-screen images of every output of an installation for a given eye (or a
+// timed eye path), as the projectors would show them; with --views also what a viewer on each
+// side sees. Used by CI, golden tests and for checking an installation without projectors.
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "fog/core/eye_path.hpp"
+#include "fog/core/log.hpp"
+#include "fog/runtime/scene_loader.hpp"
+#include "fog/runtime/site.hpp"
+#include "fog/scenes/installation.hpp"
+#include "fog/scenes/scene.hpp"
+#include "fog/viewer/gl_context.hpp"
+#include "fog/viewer/image.hpp"
+#include "fog/viewer/renderer.hpp"
+#include "fog/viewer/view_planner.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fog::app {
+namespace {
+
+struct RenderArgs {
+  std::string installation;
+  std::string scene;
+  std::vector<double> eye;
+  std::string out;
+  bool views = false;
+  std::string path;
+  double fps = 30.0;
+  size_t point_budget = viewer::RendererOptions{}.point_budget_per_view;
+};
+
+std::string frame_suffix(std::optional<size_t> frame) {
+  if (!frame) return "";
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "_%05zu", *frame);
+  return buf;
+}
+
+// Renders every output (and with --views both side views) for one plan.
+Status render_frame(viewer::Renderer& renderer, const scenes::Installation& inst, const viewer::ViewPlan& plan,
+                    const fs::path& out, bool views, std::optional<size_t> frame) {
+  int slot = 0;
+  for (const auto& output : inst.outputs) {
+    const auto spec = viewer::make_view_spec(inst, output, plan.view(output.view));
+    auto view = renderer.render_view(spec, slot);
+    if (!view) return view.error();
+    auto image = renderer.render_output_image(*view, output);
+    if (!image) return image.error();
+    const fs::path file = out / (output.name + frame_suffix(frame) + ".png");
+    if (Status s = viewer::write_png(file, *image); !s) return s;
+    log().info("wrote {} ({} view, eye {:.3f},{:.3f},{:.3f}{}{})", file.string(), to_string(output.view),
+               spec.eye_m.x(), spec.eye_m.y(), spec.eye_m.z(), output.mirror_x ? ", mirrored" : "",
+               output.warp_corners_px ? ", warped" : "");
+  }
+  if (!views) return {};
+  for (Side side : {Side::kFront, Side::kBack}) {
+    const scenes::OutputConfig* first = inst.first_output_for(side);
+    scenes::OutputConfig plain;
+    if (first) plain = *first;
+    plain.view = side;
+    plain.mirror_x = false;
+    plain.warp_corners_px.reset();
+    // What a viewer sees is one image: stereo packing belongs to the projector output.
+    plain.stereo = scenes::StereoMode::kMono;
+    auto view = renderer.render_view(viewer::make_view_spec(inst, plain, plan.view(side)), slot);
+    if (!view) return view.error();
+    auto image = renderer.read_view(*view);
+    if (!image) return image.error();
+    const fs::path file = out / (std::string(to_string(side)) + frame_suffix(frame) + ".png");
+    if (Status s = viewer::write_png(file, *image); !s) return s;
+    log().info("wrote {}", file.string());
+  }
+  return {};
+}
+
+int run_render(const RenderArgs& args) {
+  fs::path inst_path = args.installation.empty() ? runtime::default_installation() : fs::path(args.installation);
+  if (inst_path.empty()) {
+    log().error("render: no --installation given and no bundled default installation found");
+    return 1;
+  }
+  // The same reader and validation as `run`: a file render accepts, run accepts.
+  auto site = runtime::load_site(inst_path);
+  if (!site) {
+    log().error("{}", site.error().message);
+    return 1;
+  }
+  const scenes::Installation* inst = &site->installation;
+  if (inst->outputs.empty()) {
+    log().error("{}: outputs: the installation has no outputs to render", inst_path.string());
+    return 1;
+  }
+  const fs::path scene_path = args.scene.empty() ? inst->scene : fs::path(args.scene);
+  if (scene_path.empty()) {
+    log().error("{}: scene: no scene in the installation and no --scene given", inst_path.string());
+    return 1;
+  }
+  auto scene = scenes::load_scene(scene_path);
+  if (!scene) {
+    log().error("{}", scene.error().message);
+    return 1;
+  }
+  std::optional<EyePath> path;
+  if (!args.path.empty()) {
+    auto p = load_eye_path(args.path);
+    if (!p) {
+      log().error("{}", p.error().message);
+      return 1;
+    }
+    path = std::move(*p);
+  } else if (args.eye.size() != 3) {
+    log().error("render: give --eye X,Y,Z (metres in the screen frame) or --path FILE");
+    return 1;
+  }
+  if (args.fps <= 0) {
+    log().error("render: --fps must be positive");
+    return 1;
+  }
+
+  auto content = viewer::load_scene_content(*scene, runtime::load_model_entry);
+  if (!content) {
+    log().error("{}", content.error().message);
+    return 1;
+  }
+  auto context = viewer::create_offscreen_context();
+  if (!context) {
+    log().error("{}", context.error().message);
+    return 1;
+  }
+  log().debug("render: {}", (*context)->description());
+  viewer::RendererOptions options;
+  options.point_budget_per_view = args.point_budget;
+  auto renderer = viewer::Renderer::create(**context, options);
+  if (!renderer) {
+    log().error("{}", renderer.error().message);
+    return 1;
+  }
+  int last_percent = -1;
+  Status uploaded = (*renderer)->set_scene(*content, [&](double f) {
+    const int percent = static_cast<int>(f * 100);
+    if (percent / 10 != last_percent / 10) log().info("preparing the scene: {}%", percent);
+    last_percent = percent;
+  });
+  if (!uploaded) {
+    log().error("{}", uploaded.error().message);
+    return 1;
+  }
+  std::error_code ec;
+  fs::create_directories(args.out, ec);
+  if (ec) {
+    log().error("render: cannot create {}: {}", args.out, ec.message());
+    return 1;
+  }
+
+  viewer::ViewPlannerOptions planner_options;
+  planner_options.viewer = inst->viewer;
+  if (!path) {
+    const Vec3 eye(args.eye[0], args.eye[1], args.eye[2]);
+    const auto plan = viewer::ViewPlanner::plan_static(planner_options, eye);
+    if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, std::nullopt); !s) {
+      log().error("{}", s.error().message);
+      return 1;
+    }
+    return 0;
+  }
+  // A sequence: the planner sees the path as a tracker would, one sample per frame, so crossings
+  // ease exactly as they would live. Time stamps are synthetic, so the output is deterministic.
+  viewer::ViewPlanner planner(planner_options);
+  const size_t frames = static_cast<size_t>(std::floor(path->duration_s() * args.fps + 1e-9)) + 1;
+  const double t0 = path->keys().front().t_s;
+  for (size_t i = 0; i < frames; ++i) {
+    const double t = t0 + static_cast<double>(i) / args.fps;
+    const Time stamp = time_from_seconds(t);
+    const auto plan = planner.update(stamp, viewer::HeadSample{stamp, path->at(t - t0)});
+    if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, i); !s) {
+      log().error("{}", s.error().message);
+      return 1;
+    }
+  }
+  log().info("render: {} frames at {} fps", frames, args.fps);
+  return 0;
+}
+
+}  // namespace
+
+FOG_COMMAND(render, "render", "Render every output of an installation off-screen to PNG files", [](CLI::App& sub) {
+  auto args = std::make_shared<RenderArgs>();
+  sub.add_option("--installation", args->installation, "installation file (default: the bundled one)");
+  sub.add_option("--scene", args->scene, "scene file (default: the installation's scene)");
+  sub.add_option("--eye", args->eye, "tracked eye midpoint X,Y,Z in metres (screen frame)")
+      ->delimiter(',')
+      ->expected(3);
+  sub.add_option("--out", args->out, "output folder")->required();
+  sub.add_flag("--views", args->views, "also write front.png and back.png (what each side's viewer sees)");
+  sub.add_option("--path", args->path, "timed eye path file: render a sequence instead of one frame");
+  sub.add_option("--fps", args->fps, "frames per second of a --path sequence")->capture_default_str();
+  sub.add_option("--point-budget", args->point_budget, "points drawn per view for level-of-detail clouds")
+      ->capture_default_str();
+  return [args] { return run_render(*args); };
+});
+
+}  // namespace fog::app

@@ -1,0 +1,204 @@
+// fogscreen track [--installation FILE] [--source camera|camera-face|camera-marker|opentrack|vrpn|path|replay]
+//   [source options] [--json] [--record FILE] [--duration S]
+// Runs one head-tracking source through the same filter the runtime uses and prints the filtered
+// samples in the screen frame S: a text line per sample, or with --json one JSON object per line
+// ({"t", "position_m", "confidence", "side", ...}). --record writes them as a head recording that
+// `--source replay --replay FILE` (and the runtime) can replay.
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "command.hpp"
+#include "fog/core/config.hpp"
+#include "fog/core/log.hpp"
+#include "fog/runtime/site.hpp"
+#include "fog/tracking/head_tracker.hpp"
+#include "fog/tracking/simulated.hpp"
+#include "fog/tracking/tracking_config.hpp"
+
+namespace fog::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_stop(int) { g_stop = true; }
+
+constexpr std::chrono::milliseconds kPollInterval{20};
+constexpr double kStatusIntervalS = 5.0;
+
+struct TrackArgs {
+  std::string installation;
+  std::string source;
+  int device = -1;
+  std::string video;
+  std::string intrinsics;
+  std::string host;
+  int port = 0;
+  std::string vrpn_tracker;
+  std::string path;
+  std::string replay;
+  bool json = false;
+  std::string record;
+  double duration_s = 0;
+};
+
+// The installation's tracking section (or the defaults), with the command line on top.
+Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem::path& base_dir) {
+  tracking::TrackingConfig config;
+  base_dir = std::filesystem::current_path();
+  if (!a.installation.empty()) {
+    auto site = runtime::load_site(a.installation);
+    if (!site) return site.error();
+    if (site->tracking) config = *site->tracking;
+    base_dir = site->folder();
+  }
+  if (!a.source.empty()) config.source = a.source == "camera" ? "camera-face" : a.source;
+  const auto& names = tracking::tracking_source_names();
+  if (std::find(names.begin(), names.end(), config.source) == names.end()) {
+    return Error("unknown --source \"" + config.source +
+                 "\" (camera, camera-face, camera-marker, opentrack, vrpn, path, replay)");
+  }
+  // Command-line paths are relative to the working directory, not the installation.
+  auto from_cwd = [](const std::string& p) { return std::filesystem::absolute(p).string(); };
+  if (a.device >= 0) config.camera.device = a.device;
+  if (!a.video.empty()) config.camera.video_file = from_cwd(a.video);
+  if (!a.intrinsics.empty()) config.camera.intrinsics_file = from_cwd(a.intrinsics);
+  if (!a.host.empty()) {
+    config.opentrack.host = a.host;
+    config.vrpn.host = a.host;
+  }
+  if (a.port > 0) {
+    config.opentrack.port = a.port;
+    config.vrpn.port = a.port;
+  }
+  if (!a.vrpn_tracker.empty()) config.vrpn.tracker = a.vrpn_tracker;
+  if (!a.path.empty()) config.path_file = from_cwd(a.path);
+  if (!a.replay.empty()) config.replay_file = from_cwd(a.replay);
+  if (config.source == "none") {
+    return Error("no source: give --source, or an installation whose tracking.source is set");
+  }
+  return config;
+}
+
+std::string sample_json(const tracking::HeadSample& s, double t, bool tracking) {
+  Json j = {{"t", t},
+            {"position_m", {s.position_m.x(), s.position_m.y(), s.position_m.z()}},
+            {"confidence", s.confidence},
+            {"side", to_string(s.side)},
+            {"tracking", tracking}};
+  if (s.orientation) {
+    const auto& q = *s.orientation;
+    j["orientation_xyzw"] = {q.x(), q.y(), q.z(), q.w()};
+  }
+  return j.dump();
+}
+
+int run_track(const TrackArgs& a) {
+  std::filesystem::path base_dir;
+  auto config = make_config(a, base_dir);
+  if (!config) {
+    std::fprintf(stderr, "fogscreen track: %s\n", config.error().message.c_str());
+    return 1;
+  }
+  auto filter = tracking::resolve_filter_options(*config, base_dir);
+  if (!filter) {
+    std::fprintf(stderr, "fogscreen track: %s\n", filter.error().message.c_str());
+    return 1;
+  }
+  auto source = tracking::make_head_source(*config, base_dir);
+  if (!source) {
+    std::fprintf(stderr, "fogscreen track: %s\n", source.error().message.c_str());
+    return 1;
+  }
+  const std::string described = (*source)->describe();
+  std::unique_ptr<tracking::HeadRecorder> recorder;
+  if (!a.record.empty()) {
+    auto r = tracking::HeadRecorder::open(a.record, tracking::SampleFrame::kScreen, described);
+    if (!r) {
+      std::fprintf(stderr, "fogscreen track: %s\n", r.error().message.c_str());
+      return 1;
+    }
+    recorder = std::move(*r);
+  }
+  tracking::HeadTracker tracker(std::move(*source), *filter);
+  std::mutex out_mutex;
+  std::atomic<uint64_t> printed{0};
+  std::atomic<bool> record_failed{false};
+  const Time t0 = now();
+  auto on_filtered = [&](const tracking::HeadSample& s) {
+    std::lock_guard lock(out_mutex);
+    const double t = to_seconds(s.stamp - t0);
+    if (a.json) {
+      std::printf("%s\n", sample_json(s, t, true).c_str());
+    } else {
+      std::printf("t=%.3f x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s\n", t, s.position_m.x(), s.position_m.y(),
+                  s.position_m.z(), s.confidence, to_string(s.side));
+    }
+    std::fflush(stdout);
+    ++printed;
+    if (recorder && !record_failed) {
+      if (Status st = recorder->write(s); !st) {
+        record_failed = true;
+        log().error("track: {}", st.error().message);
+      }
+    }
+  };
+  if (Status s = tracker.start(on_filtered); !s) {
+    std::fprintf(stderr, "fogscreen track: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  log().info("track: {} (filtered into the screen frame; Ctrl-C stops)", described);
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  Time last_status = now();
+  bool was_tracking = false;
+  while (!g_stop.load() && (a.duration_s <= 0 || to_seconds(now() - t0) < a.duration_s)) {
+    std::this_thread::sleep_for(kPollInterval);
+    const bool tracking_now = tracker.tracking(now());
+    if (was_tracking && !tracking_now) log().warn("track: tracking lost (no sample within the filter's timeout)");
+    was_tracking = tracking_now;
+    if (to_seconds(now() - last_status) >= kStatusIntervalS) {
+      last_status = now();
+      const auto st = tracker.source_stats();
+      const auto fs = tracker.filter_stats();
+      log().info("track: {} samples ({:.1f} Hz), {} rejected by the source, {} jumps rejected by the filter, {}",
+                 st.received, st.rate_hz, st.rejected, fs.rejected_jumps, st.connected ? "connected" : "not connected");
+    }
+  }
+  tracker.stop();
+  if (recorder) {
+    if (Status st = recorder->close(); !st) {
+      std::fprintf(stderr, "fogscreen track: %s\n", st.error().message.c_str());
+      return 1;
+    }
+  }
+  const auto st = tracker.source_stats();
+  log().info("track: stopped after {} filtered samples ({} received, {} rejected)", printed.load(), st.received,
+             st.rejected);
+  return record_failed ? 1 : 0;
+}
+
+}  // namespace
+
+FOG_COMMAND(track, "track", "Print filtered head samples (screen frame) from a tracking source", [](CLI::App& sub) {
+  auto a = std::make_shared<TrackArgs>();
+  sub.add_option("--installation", a->installation, "installation file (its `tracking` section and calibration)");
+  sub.add_option("--source", a->source, "camera (face), camera-face, camera-marker, opentrack, vrpn, path, replay");
+  sub.add_option("--device", a->device, "camera: V4L2 device index");
+  sub.add_option("--video", a->video, "camera: a video file instead of a live camera");
+  sub.add_option("--intrinsics", a->intrinsics, "camera: OpenCV FileStorage intrinsics (fogscreen-calibrate camera)");
+  sub.add_option("--host", a->host, "opentrack: bind address; vrpn: server address");
+  sub.add_option("--port", a->port, "opentrack (default 4242) / vrpn (default 3883) port");
+  sub.add_option("--vrpn-tracker", a->vrpn_tracker, "vrpn: tracker device name (Tracker0)");
+  sub.add_option("--path", a->path, "path: timed eye path file (docs/files.md)");
+  sub.add_option("--replay", a->replay, "replay: head recording to replay");
+  sub.add_flag("--json", a->json, "one JSON object per sample and line");
+  sub.add_option("--record", a->record, "record the filtered samples to this file (a head recording)");
+  sub.add_option("--duration", a->duration_s, "seconds to run (0 = until Ctrl-C)");
+  return [a] { return run_track(*a); };
+});
+
+}  // namespace fog::app

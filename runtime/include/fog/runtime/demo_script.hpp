@@ -1,0 +1,85 @@
+// The bundled demo's script: a simulated visitor who walks up to the film, moves side to side,
+// walks through it and looks back, and a scripted finger that taps the fog, turns the model,
+// pinches it and turns it again from the back, in a booth the emulated LMS200 measures. The
+// script repeats every kCycleS. Used by `fogscreen demo`, the examples and the runtime's tests.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fog/core/result.hpp"
+
+#include "fog/core/eye_path.hpp"
+#include "fog/touch/lms200_emulator.hpp"
+#include "fog/touch/placement.hpp"
+
+namespace fog::runtime {
+
+inline constexpr double kDemoCycleS = 20.0;
+
+// The visitor's eye path in S (loops every kDemoCycleS).
+EyePath demo_visitor_path();
+
+// A stroke of one finger on the film: (t in seconds of a cycle, x, y in S).
+struct StrokeKey {
+  double t_s;
+  double x_m, y_m;
+};
+using Stroke = std::vector<StrokeKey>;
+// The demo's strokes: a tap on empty fog, a drag that turns the sculpture, a two-finger pinch and a
+// drag from the back side.
+std::vector<Stroke> demo_strokes();
+// Strokes as emulator fingers in the scanner's frame, shifted to script cycle `cycle`.
+std::vector<touch::Finger> fingers_for(const std::vector<Stroke>& strokes, const touch::ScanToScreen& map,
+                                       int cycle = 0, double radius_m = 0.012);
+// The booth around the film as the scan plane cuts it (the fog unit's pillars and top), with the
+// strokes' fingers of cycle 0.
+touch::EmulatorWorld demo_world(const touch::ScanToScreen& map, const std::vector<Stroke>& strokes);
+
+// A private folder (mkdtemp under $TMPDIR) removed with everything in it on destruction: where the
+// emulated scanner's stable link lives (what /dev/serial/by-id is on site; pty numbers are shared
+// by every process, so a driver must never be handed /dev/pts/N).
+class PrivateDir {
+ public:
+  explicit PrivateDir(const std::string& prefix = "fogscreen-demo");
+  ~PrivateDir();
+  PrivateDir(const PrivateDir&) = delete;
+  PrivateDir& operator=(const PrivateDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }  // empty when it could not be made
+  const std::string& error() const { return error_; }          // why not
+
+ private:
+  std::filesystem::path path_;
+  std::string error_;
+};
+
+struct Site;
+
+// An LMS200 emulator on a pseudo-terminal behind a stable link in a private folder, measuring the
+// demo booth with scripted fingers; create() points the site's touch section at it (and turns
+// uinput off). The strokes repeat every kDemoCycleS when tick() is called once per frame.
+class EmulatedScanner {
+ public:
+  // Needs the site's touch.placement (the fingers are placed through it).
+  static Result<std::unique_ptr<EmulatedScanner>> create(Site& site, std::vector<Stroke> strokes);
+  ~EmulatedScanner();
+  Status start();
+  void stop();
+  // Schedules the next cycle's fingers once this cycle's are done (call every frame).
+  void tick();
+  touch::Lms200Emulator& emulator() { return *emulator_; }
+  const std::filesystem::path& link() const { return link_; }
+
+ private:
+  EmulatedScanner() = default;
+  std::unique_ptr<PrivateDir> dir_;
+  std::filesystem::path link_;
+  std::unique_ptr<touch::Lms200Emulator> emulator_;
+  std::vector<Stroke> strokes_;
+  std::unique_ptr<touch::ScanToScreen> map_;
+  int scheduled_cycle_ = 0;
+};
+
+}  // namespace fog::runtime

@@ -1,0 +1,143 @@
+// The frame loop of a live exhibit: each frame() takes the newest head sample and the touches from
+// the Devices, plans both sides' views, assigns each touch its side from the plan, runs the
+// exhibits, keeps the scene (background loads on SIGHUP, file changes, exhibit requests; a broken
+// reload keeps the old scene), builds the HUD and draws through a viewer::Presenter. The clock is
+// the caller's: live loops pass now(), fixed-step and simulated runs (tests) their own times.
+// Main thread only; frame() never waits for a device or a scene load.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fog/core/result.hpp"
+#include "fog/core/time.hpp"
+#include "fog/runtime/devices.hpp"
+#include "fog/runtime/exhibit.hpp"
+#include "fog/runtime/scene_loader.hpp"
+#include "fog/runtime/site.hpp"
+#include "fog/viewer/presenter.hpp"
+
+namespace fog::runtime {
+
+struct RuntimeOptions {
+  bool hud = false;  // shown at start (H toggles)
+  bool watch_scene = true;
+  double watch_interval_s = 1.0;
+  double status_interval_s = 10.0;  // a status line in the log this often; 0 = never
+  double scene_load_timeout_s = 120.0;
+  viewer::ModelLoader load_model = load_model_entry;  // tests hand in their own
+};
+// The options an installation's `runtime` section gives.
+RuntimeOptions runtime_options(const RuntimeConfig& config);
+
+struct RuntimeStats {
+  uint64_t frames = 0;
+  std::vector<float> frame_ms;     // CPU time per frame (plan, exhibits, render, present)
+  std::vector<float> head_age_ms;  // head sample age per frame (frames with a sample)
+  uint64_t touch_events = 0;       // down/move/up events handed to the exhibits
+  uint64_t touches = 0;            // downs
+  uint64_t picks = 0;              // downs on a model
+  uint64_t scene_loads = 0, scene_load_failures = 0;
+  uint64_t reloads_coalesced = 0;  // SIGHUPs folded into another reload
+};
+
+// p in 0..100 over `values` (0 when empty).
+double percentile(std::vector<float> values, double p);
+// Resident set size of this process in kilobytes (Linux /proc/self/status), 0 if unknown.
+long rss_kb();
+
+class Runtime {
+ public:
+  // `site`, `devices` and `presenter` must outlive the runtime.
+  Runtime(const Site& site, Devices& devices, viewer::Presenter& presenter, RuntimeOptions options);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  // Exhibits run in the order added; add them before the first frame.
+  void add_exhibit(std::unique_ptr<Exhibit> exhibit);
+  // Loads the installation's first scene before frames start, giving up on SIGTERM or after the
+  // scene load timeout (then the error says so).
+  Status load_first_scene();
+  // One frame at time t. False when the runtime should stop (signal, Esc, a closed window, an
+  // exhibit's request_quit). Errors are GL failures.
+  Result<bool> frame(Time t);
+
+  const RuntimeStats& stats() const { return stats_; }
+  const viewer::ViewPlan& plan() const { return plan_; }
+  const std::string& scene_name() const { return scene_name_; }
+  size_t scene_index() const { return scene_index_; }
+  bool scene_loading() const { return loader_.busy(); }
+  // The HUD lines of the last frame (also when the HUD is hidden), for tests and logs.
+  const std::vector<std::string>& hud_lines() const { return hud_; }
+  // Log lines of the run's figures (fps over `wall_s`, frame time and head age p50/p99, touches).
+  std::vector<std::string> summary(double wall_s) const;
+
+ private:
+  class Context;
+  struct ModelState;
+  struct Overlay;
+  void request_scene(size_t index, const std::string& why);
+  Status apply_scene(LoadedScene loaded);
+  Status upload_scene();
+  void note(const std::string& message, Time t);
+  void handle_loader(Time t);
+  std::optional<size_t> pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const;
+  std::vector<viewer::ViewOverlay> overlays(Time t);
+
+  const Site& site_;
+  Devices& devices_;
+  viewer::Presenter& presenter_;
+  RuntimeOptions options_;
+  viewer::ViewPlanner planner_;
+  viewer::ViewPlan plan_;
+  SceneLoader loader_;
+  std::vector<std::unique_ptr<Exhibit>> exhibits_;
+  std::unique_ptr<Context> context_;
+  bool started_ = false;
+  Time first_frame_{};
+  Time frame_t_{};
+  bool hud_visible_ = false;
+  bool quit_ = false;
+
+  size_t scene_index_ = 0;
+  std::string scene_name_;
+  viewer::SceneContent content_;
+  std::vector<ModelState> models_;
+  bool poses_dirty_ = true;
+  FileStamps scene_files_;
+  FileStamps failed_files_;
+  std::optional<Time> last_watch_;
+  std::optional<Time> last_status_;
+  std::vector<std::pair<Time, std::string>> messages_;  // shown in the HUD for a while
+  std::vector<Overlay> overlays_;
+  std::vector<Time> recent_frames_;  // for the HUD's fps
+  std::vector<uint32_t> live_touches_;
+  std::vector<std::string> hud_;
+  double last_frame_ms_ = 0;
+  RuntimeStats stats_;
+};
+
+// Runs frames until the runtime stops or `duration_s` of exhibit time passed. Live (fixed_fps unset):
+// frame times are now(). Fixed-step (off-screen videos, tests, examples): frame i is at
+// start + i / fixed_fps and is drawn only once that time plus `device_margin_s` has passed, so
+// every sample and touch of that time has come through the devices (use DeviceSetup::frame_clock).
+struct LoopOptions {
+  double duration_s = 0;  // 0 = until stopped (live) ; required > 0 with fixed_fps
+  std::optional<double> fixed_fps;
+  double device_margin_s = 0.08;
+  std::function<void(Time t, double exhibit_s)> before_frame;  // e.g. EmulatedScanner::tick
+  std::function<void(Time t, double exhibit_s)> after_frame;   // e.g. statistics
+};
+struct LoopResult {
+  Time start{};
+  double wall_s = 0;
+  uint64_t frames = 0;
+};
+// `start`: exhibit time 0 (default now()). Errors are the runtime's frame errors.
+Result<LoopResult> run_loop(Runtime& runtime, const LoopOptions& options, std::optional<Time> start = std::nullopt);
+
+}  // namespace fog::runtime

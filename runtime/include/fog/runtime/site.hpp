@@ -1,0 +1,54 @@
+// The site: an installation file read once, with every section the live runtime needs (screen,
+// viewer, outputs, scenes, tracking, touch, runtime) validated in one pass and every relative path
+// resolved against the file's folder. `run`, `demo`, `render`, `touch` and the calibration check
+// all read an installation through load_site(), so a file one of them accepts the others accept.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fog/core/config.hpp"
+#include "fog/core/result.hpp"
+#include "fog/scenes/installation.hpp"
+#include "fog/touch/touch_config.hpp"
+#include "fog/tracking/tracking_config.hpp"
+
+namespace fog::runtime {
+
+// The installation's `runtime` section (docs/runtime.md).
+struct RuntimeConfig {
+  double idle_reset_s = 60;             // no touch or key for this long: models ease back; 0 = never
+  bool hud = false;                     // HUD shown at start (H toggles)
+  bool watch_scene = true;              // reload the scene when its file or a model file changes
+  double watch_interval_s = 1.0;        // how often those files are looked at
+  std::filesystem::path log_file;       // rotating log file (resolved against the installation's folder)
+  double status_interval_s = 10.0;      // a status line in the log this often; 0 = never
+  double device_retry_s = 2.0;          // a head tracker that cannot start is retried this often
+  double scene_load_timeout_s = 120.0;  // a scene load running longer is abandoned (logged)
+};
+void parse_runtime_section(JsonObject& section, RuntimeConfig& out);
+
+struct Site {
+  scenes::Installation installation;
+  std::optional<touch::TouchConfig> touch;           // absent section = no touch
+  std::optional<tracking::TrackingConfig> tracking;  // absent section = none; source "none" = no tracker
+  bool has_tracker() const { return tracking && tracking->source != "none"; }
+  RuntimeConfig runtime;
+  // The folder relative paths of the file are resolved against.
+  std::filesystem::path folder() const { return installation.file.parent_path(); }
+};
+
+// Reads and validates the whole installation (every problem of the file reported at once, each
+// naming the file and the field). Thread-safe (reads the file only).
+Result<Site> load_site(const std::filesystem::path& installation_file);
+
+// The bundled default installation of the build tree, else of the install prefix; empty if neither.
+std::filesystem::path default_installation();
+
+// Calibration files that no longer fit the site's devices (another scanner, film size, tracking
+// source, camera size): one line each, naming the file and what to re-run. Never fails.
+std::vector<std::string> calibration_warnings(const Site& site);
+
+}  // namespace fog::runtime

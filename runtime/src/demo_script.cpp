@@ -1,0 +1,120 @@
+#include "fog/runtime/demo_script.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
+#include "fog/runtime/site.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fog::runtime {
+
+EyePath demo_visitor_path() {
+  std::vector<EyeKey> keys{
+      {0.0, {0.35, 0.10, 3.2}},  {3.0, {0.10, 0.10, 1.4}},    {5.0, {0.0, 0.12, 1.1}},
+      {8.0, {-0.60, 0.10, 1.0}}, {10.5, {0.60, 0.10, 1.0}},   {12.0, {0.10, 0.10, 0.6}},
+      {13.5, {0.0, 0.10, -0.5}}, {15.0, {-0.10, 0.10, -1.3}}, {kDemoCycleS, {0.30, 0.10, -1.6}},
+  };
+  return EyePath(std::move(keys), EyePath::Interpolation::kSpline, true);
+}
+
+std::vector<Stroke> demo_strokes() {
+  return {
+      {{4.0, -0.75, 0.55}, {4.2, -0.75, 0.55}},
+      {{5.0, -0.12, 0.05}, {5.3, -0.12, 0.05}, {7.0, 0.22, 0.10}, {7.3, 0.22, 0.10}},
+      {{8.0, -0.12, 0.0}, {10.0, -0.12, 0.0}},
+      {{8.1, 0.12, 0.0}, {8.4, 0.12, 0.0}, {9.6, 0.32, 0.0}, {10.0, 0.32, 0.0}},
+      {{15.0, 0.15, 0.05}, {15.3, 0.15, 0.05}, {16.6, -0.20, 0.05}, {16.9, -0.20, 0.05}},
+  };
+}
+
+std::vector<touch::Finger> fingers_for(const std::vector<Stroke>& strokes, const touch::ScanToScreen& map, int cycle,
+                                       double radius_m) {
+  std::vector<touch::Finger> fingers;
+  for (const auto& stroke : strokes) {
+    touch::Finger f;
+    f.radius_m = radius_m;
+    for (const auto& k : stroke) {
+      const Vec2 p = map.to_scanner(Vec2(k.x_m, k.y_m));
+      f.keys.push_back({k.t_s + cycle * kDemoCycleS, {p.x(), p.y()}});
+    }
+    fingers.push_back(std::move(f));
+  }
+  return fingers;
+}
+
+touch::EmulatorWorld demo_world(const touch::ScanToScreen& map, const std::vector<Stroke>& strokes) {
+  touch::EmulatorWorld world;
+  std::vector<std::array<double, 2>> wall;
+  for (const Vec2& s : {Vec2(-1.6, -1.0), Vec2(-1.6, 1.4), Vec2(1.6, 1.4), Vec2(1.6, -1.0)}) {
+    const Vec2 p = map.to_scanner(s);
+    wall.push_back({p.x(), p.y()});
+  }
+  world.walls.push_back(wall);
+  world.fingers = fingers_for(strokes, map, 0);
+  world.noise_m = 0.004;
+  world.seed = 2006;
+  return world;
+}
+
+PrivateDir::PrivateDir(const std::string& prefix) {
+  std::error_code ec;
+  const fs::path base = fs::temp_directory_path(ec);  // $TMPDIR or /tmp
+  if (ec) {
+    error_ = "temporary folder ($TMPDIR): " + ec.message();
+    return;
+  }
+  std::string tmpl = (base / (prefix + "-XXXXXX")).string();
+  if (::mkdtemp(tmpl.data())) {
+    path_ = tmpl;
+  } else {
+    error_ = tmpl + ": " + std::strerror(errno);
+  }
+}
+
+PrivateDir::~PrivateDir() {
+  std::error_code ec;
+  if (!path_.empty()) fs::remove_all(path_, ec);
+}
+
+Result<std::unique_ptr<EmulatedScanner>> EmulatedScanner::create(Site& site, std::vector<Stroke> strokes) {
+  if (!site.touch || !site.touch->placement) {
+    return Error(site.installation.file.string() + ": touch.placement: the emulated scanner needs the placement");
+  }
+  std::unique_ptr<EmulatedScanner> e(new EmulatedScanner());
+  e->map_ = std::make_unique<touch::ScanToScreen>(touch::ScanToScreen::from_placement(*site.touch->placement));
+  e->strokes_ = std::move(strokes);
+  e->dir_ = std::make_unique<PrivateDir>();
+  if (e->dir_->path().empty())
+    return Error("cannot create a folder for the emulated scanner's link: " + e->dir_->error());
+  touch::EmulatorOptions options;
+  options.link_path = e->dir_->path() / "lms200";
+  auto emulator = touch::Lms200Emulator::create(demo_world(*e->map_, e->strokes_), options);
+  if (!emulator) return Error("LMS200 emulator: " + emulator.error().message);
+  e->emulator_ = std::move(*emulator);
+  e->link_ = e->emulator_->pty_path();
+  site.touch->scanner.port = e->link_.string();
+  site.touch->uinput.enabled = false;
+  return e;
+}
+
+EmulatedScanner::~EmulatedScanner() { stop(); }
+
+Status EmulatedScanner::start() {
+  if (Status s = emulator_->start(); !s) return Error("LMS200 emulator: " + s.error().message);
+  return {};
+}
+
+void EmulatedScanner::stop() {
+  if (emulator_) emulator_->stop();
+}
+
+void EmulatedScanner::tick() {
+  if (emulator_->world_time_s() > (scheduled_cycle_ + 1) * kDemoCycleS - 2.5) {
+    ++scheduled_cycle_;
+    emulator_->set_fingers(fingers_for(strokes_, *map_, scheduled_cycle_));
+  }
+}
+
+}  // namespace fog::runtime

@@ -1,0 +1,227 @@
+#include "fog/runtime/devices.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include <fmt/format.h>
+
+#include "fog/core/log.hpp"
+#include "fog/runtime/site.hpp"
+#include "fog/touch/lms200_source.hpp"
+#include "fog/touch/touch_runtime.hpp"
+#include "fog/tracking/head_tracker.hpp"
+#include "fog/tracking/tracking_config.hpp"
+
+namespace fog::runtime {
+
+Result<DeviceSetup> make_site_devices(const Site& site) {
+  DeviceSetup setup;
+  setup.touch = site.touch;
+  setup.device_retry_s = site.runtime.device_retry_s;
+  if (site.has_tracker()) {
+    const auto& file = site.installation.file.string();
+    auto source = tracking::make_head_source(*site.tracking, site.folder());
+    if (!source) return Error(file + ": tracking: " + source.error().message);
+    auto filter = tracking::resolve_filter_options(*site.tracking, site.folder());
+    if (!filter) return Error(file + ": tracking: " + filter.error().message);
+    setup.head_source = std::move(*source);
+    setup.head_filter = *filter;
+  }
+  return setup;
+}
+
+Result<std::unique_ptr<Devices>> Devices::create(DeviceSetup setup) {
+  std::unique_ptr<Devices> d(new Devices());
+  d->setup_ = std::move(setup);
+  if (d->setup_.head_source) {
+    d->tracker_ = std::make_unique<tracking::HeadTracker>(std::move(d->setup_.head_source), d->setup_.head_filter);
+  }
+  if (d->setup_.touch) {
+    touch::TouchConfig config = *d->setup_.touch;
+    d->default_touch_side_ = side_of_z(config.pipeline.plane_z_m);
+    Devices* self = d.get();
+    // Live: events are stamped when the pipeline makes them. Fixed-step frames use the scan
+    // stamps (arrival), which is what their frame clock compares against.
+    if (!d->setup_.frame_clock) config.pipeline.clock = [] { return now(); };
+    auto source = std::move(d->setup_.scan_source);
+    if (!source) source = touch::make_lms200_source(config.scanner);
+    auto runtime = touch::TouchRuntime::create(config, std::move(source), d->setup_.touch_options);
+    if (runtime) {
+      d->touch_ = std::move(*runtime);
+      d->touch_->set_frame_callback(
+          [self](const touch::Scan&, const touch::TouchFrame& frame) { self->touch_learning_ = frame.learning; });
+    } else {
+      // The exhibit still runs (without touch) on what is valid; the HUD and the log say why.
+      d->touch_error_ = runtime.error().message;
+      log().error("touch: {} (running without touch)", d->touch_error_);
+    }
+  }
+  return d;
+}
+
+Devices::~Devices() { stop(); }
+
+void Devices::on_head_sample(const tracking::HeadSample& s) {
+  std::lock_guard lock(head_mutex_);
+  newest_head_ = s;
+  // Bounded: a frame loop that lags by more than a minute of samples loses the oldest ones.
+  if (setup_.frame_clock) {
+    if (head_history_.size() >= 60 * 1000) head_history_.erase(head_history_.begin(), head_history_.begin() + 1000);
+    head_history_.push_back(s);
+  }
+}
+
+void Devices::start() {
+  stopping_ = false;
+  if (touch_) {
+    if (Status s = touch_->start(); !s) log().error("touch: {} (running without touch)", s.error().message);
+    for (const auto& e : touch_->output_errors()) log().warn("touch: {}", e);
+  }
+  if (tracker_) {
+    auto try_start = [this]() -> bool {
+      Status s = tracker_->start([this](const tracking::HeadSample& sample) { on_head_sample(sample); });
+      std::lock_guard lock(head_mutex_);
+      head_start_error_ = s.ok() ? "" : s.error().message;
+      return s.ok();
+    };
+    if (try_start()) {
+      head_started_ = true;
+      log().info("head: started {}", tracker_->source().describe());
+    } else {
+      log().warn("head: {} (retrying every {:.1f} s; default eyes meanwhile)", head_start_error_,
+                 setup_.device_retry_s);
+      head_retry_ = std::thread([this, try_start] {
+        while (!stopping_) {
+          for (double waited = 0; waited < setup_.device_retry_s && !stopping_; waited += 0.05) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          }
+          if (stopping_) return;
+          if (try_start()) {
+            head_started_ = true;
+            log().info("head: started {}", tracker_->source().describe());
+            return;
+          }
+        }
+      });
+    }
+  }
+}
+
+void Devices::stop() {
+  stopping_ = true;
+  if (head_retry_.joinable()) head_retry_.join();
+  if (tracker_) tracker_->stop();
+  if (touch_) touch_->stop();
+}
+
+Devices::Head Devices::head_at(Time t) {
+  Head out;
+  if (!tracker_) return out;
+  std::lock_guard lock(head_mutex_);
+  if (setup_.frame_clock) {
+    // The newest sample that had arrived by t; later ones wait for their frame.
+    size_t used = 0;
+    while (used < head_history_.size() && head_history_[used].stamp <= t) frame_head_ = head_history_[used++];
+    head_history_.erase(head_history_.begin(), head_history_.begin() + static_cast<std::ptrdiff_t>(used));
+    if (frame_head_) {
+      out.sample = viewer::HeadSample{frame_head_->stamp, frame_head_->position_m};
+      out.age_s = to_seconds(t - frame_head_->stamp);
+    }
+    return out;
+  }
+  if (!newest_head_) return out;
+  out.age_s = std::max(0.0, to_seconds(t - newest_head_->stamp));
+  // The filter's prediction for t while it tracks; else the last sample with its real stamp, so
+  // the view planner holds it and then times out to the default eyes.
+  const auto predicted = tracker_->at(t);
+  out.sample = viewer::HeadSample{newest_head_->stamp, predicted ? predicted->position_m : newest_head_->position_m};
+  return out;
+}
+
+std::vector<touch::TouchEvent> Devices::touches_until(Time t) {
+  std::vector<touch::TouchEvent> out;
+  if (!touch_) return out;
+  auto fresh = touch_->events().drain();
+  pending_touches_.insert(pending_touches_.end(), fresh.begin(), fresh.end());
+  size_t n = 0;
+  if (setup_.frame_clock) {
+    while (n < pending_touches_.size() && pending_touches_[n].event_stamp <= t) ++n;
+  } else {
+    n = pending_touches_.size();
+  }
+  out.assign(pending_touches_.begin(), pending_touches_.begin() + static_cast<std::ptrdiff_t>(n));
+  pending_touches_.erase(pending_touches_.begin(), pending_touches_.begin() + static_cast<std::ptrdiff_t>(n));
+  for (const auto& e : out) {
+    if (!newest_touch_scan_ || e.scan_stamp > *newest_touch_scan_) newest_touch_scan_ = e.scan_stamp;
+  }
+  return out;
+}
+
+std::optional<double> Devices::touch_age_s(Time t) const {
+  if (!newest_touch_scan_) return std::nullopt;
+  return std::max(0.0, to_seconds(t - *newest_touch_scan_));
+}
+
+std::vector<viewer::HudDevice> Devices::status(Time t, bool tracked) {
+  std::vector<viewer::HudDevice> out;
+  if (tracker_) {
+    viewer::HudDevice d{"head", false, ""};
+    const auto st = tracker_->source_stats();
+    std::string start_error;
+    {
+      std::lock_guard lock(head_mutex_);
+      start_error = head_start_error_;
+    }
+    if (!head_started_) {
+      d.status = "cannot start: " + start_error + " (retrying)";
+    } else if (!st.connected) {
+      d.status = tracker_->source().describe() + ": disconnected";
+    } else {
+      d.ok = true;
+      d.status = fmt::format("{}: {:.0f} Hz, {}", tracker_->source().describe(), st.rate_hz,
+                             tracked ? "tracking" : "nobody tracked");
+    }
+    out.push_back(d);
+  } else {
+    out.push_back({"head", true, "off (no tracking source): default eyes"});
+  }
+  if (touch_) {
+    const auto st = touch_->stats();
+    viewer::HudDevice d{"touch", st.source.connected, ""};
+    d.status =
+        fmt::format("{} {:.1f} Hz, {} scans{}", st.source.state.empty() ? "?" : st.source.state, st.source.scan_rate_hz,
+                    st.scans, st.source.connected && touch_learning_ ? ", learning background" : "");
+    out.push_back(d);
+  } else if (!touch_error_.empty()) {
+    out.push_back({"touch", false, "not running: " + touch_error_});
+  } else {
+    out.push_back({"touch", true, "off (no touch section)"});
+  }
+  if (last_ok_.size() != out.size()) {
+    // The first look is the baseline: a device still connecting is news, not a failure.
+    last_ok_.assign(out.size(), true);
+    last_logged_.assign(out.size(), t);
+    for (size_t i = 0; i < out.size(); ++i) {
+      if (!out[i].ok) log().info("{}: {}", out[i].name, out[i].status);
+      last_ok_[i] = out[i].ok;
+    }
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (out[i].ok != last_ok_[i]) {
+      if (out[i].ok) {
+        log().info("{}: back: {}", out[i].name, out[i].status);
+      } else {
+        log().warn("{}: down: {} (rendering goes on{})", out[i].name, out[i].status,
+                   out[i].name == "head" ? " with the default eyes" : " without touch");
+      }
+      last_ok_[i] = out[i].ok;
+      last_logged_[i] = t;
+    } else if (!out[i].ok && reminder_s > 0 && to_seconds(t - last_logged_[i]) >= reminder_s) {
+      log().warn("{}: still down: {}", out[i].name, out[i].status);
+      last_logged_[i] = t;
+    }
+  }
+  return out;
+}
+
+}  // namespace fog::runtime

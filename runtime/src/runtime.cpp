@@ -1,0 +1,614 @@
+#include "fog/runtime/runtime.hpp"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "fog/core/log.hpp"
+#include "fog/runtime/signals.hpp"
+#include "fog/viewer/hud.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fog::runtime {
+
+namespace {
+// Hands the heap's free pages back to the system. A scene swap frees hundreds of megabytes that
+// the loader thread's allocations had interleaved with long-lived ones; glibc keeps such holes
+// mapped, so over a day of swaps the resident size would creep up without any leak (measured:
+// +30 MB per 400 s of the demo without this, see docs/runtime.md).
+void release_free_memory() {
+#if defined(__GLIBC__)
+  ::malloc_trim(0);
+#endif
+}
+
+viewer::ViewPlannerOptions planner_options(const scenes::Installation& inst) {
+  viewer::ViewPlannerOptions o;
+  o.viewer = inst.viewer;
+  return o;
+}
+
+std::optional<viewer::KeyAction> key_action(const viewer::InputEvent& e) {
+  using viewer::Key;
+  using viewer::KeyAction;
+  if (e.type != viewer::InputEvent::Type::kKey) return std::nullopt;
+  switch (e.key) {
+    case Key::kLeft:
+      return KeyAction::kRotateLeft;
+    case Key::kRight:
+      return KeyAction::kRotateRight;
+    case Key::kUp:
+      return KeyAction::kRotateUp;
+    case Key::kDown:
+      return KeyAction::kRotateDown;
+    case Key::kPlus:
+      return KeyAction::kScaleUp;
+    case Key::kMinus:
+      return KeyAction::kScaleDown;
+    case Key::kTab:
+      return KeyAction::kNextScene;
+    case Key::kEscape:
+      return KeyAction::kQuit;
+    case Key::kCharacter:
+      if (e.character == 'r') return KeyAction::kReset;
+      if (e.character == 'h') return KeyAction::kToggleHud;
+      return std::nullopt;
+    default:
+      return std::nullopt;
+  }
+}
+
+// Light text on a dark translucent box, sized for a view image `view_height_px` tall.
+viewer::Image caption_image(const std::string& text, int view_height_px) {
+  const int scale = std::max(1, view_height_px / 300);
+  const auto size = viewer::text_size_px(text, scale);
+  const int pad = 4 * scale;
+  viewer::Image im{size[0] + 2 * pad, size[1] + 2 * pad, {}};
+  im.rgba.resize(static_cast<size_t>(im.width) * im.height * 4);
+  for (size_t i = 0; i < im.rgba.size(); i += 4) {
+    im.rgba[i] = im.rgba[i + 1] = im.rgba[i + 2] = 16;
+    im.rgba[i + 3] = 200;
+  }
+  viewer::draw_text(im, pad, pad, text, {250, 240, 200, 255}, scale);
+  return im;
+}
+
+// The ray eye + s * dir against an axis-aligned box: the entry parameter, if it enters ahead.
+std::optional<double> ray_box(const Vec3& eye, const Vec3& dir, const Vec3& lo, const Vec3& hi) {
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dir[a]) < 1e-12) {
+      if (eye[a] < lo[a] || eye[a] > hi[a]) return std::nullopt;
+      continue;
+    }
+    double n = (lo[a] - eye[a]) / dir[a], f = (hi[a] - eye[a]) / dir[a];
+    if (n > f) std::swap(n, f);
+    t0 = std::max(t0, n);
+    t1 = std::min(t1, f);
+    if (t0 > t1) return std::nullopt;
+  }
+  return t0;
+}
+
+constexpr double kMessageShowS = 15.0;
+constexpr size_t kMaxFrameSamples = 1 << 20;  // per-frame figures kept for percentiles
+constexpr size_t kMaxOverlays = 64;           // an exhibit that never clears cannot grow this
+}  // namespace
+
+double percentile(std::vector<float> values, double p) {
+  if (values.empty()) return 0;
+  const size_t k = std::min(values.size() - 1, static_cast<size_t>(std::floor(p / 100.0 * double(values.size()))));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+long rss_kb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+  }
+  return 0;
+}
+
+RuntimeOptions runtime_options(const RuntimeConfig& c) {
+  RuntimeOptions o;
+  o.hud = c.hud;
+  o.watch_scene = c.watch_scene;
+  o.watch_interval_s = c.watch_interval_s;
+  o.status_interval_s = c.status_interval_s;
+  o.scene_load_timeout_s = c.scene_load_timeout_s;
+  return o;
+}
+
+struct Runtime::ModelState {
+  std::string name;
+  Eigen::Affine3d scene_pose = Eigen::Affine3d::Identity();
+  Eigen::Affine3d pose = Eigen::Affine3d::Identity();
+  bool visible = true;
+  scenes::Bounds bounds;
+};
+
+struct Runtime::Overlay {
+  std::string tag;
+  std::optional<Side> side;  // nullopt: both
+  viewer::Image image;
+  std::string text;  // rendered per output height when the image is empty
+  ViewPosition position{0, 0};
+  std::optional<Vec3> anchor_m;
+  std::optional<Time> until;
+};
+
+// The ExhibitContext the exhibits get: a thin window onto the runtime's state.
+class Runtime::Context final : public ExhibitContext {
+ public:
+  explicit Context(Runtime& r) : r_(r) {}
+  size_t model_count() const override { return r_.models_.size(); }
+  const std::string& model_name(size_t i) const override { return at(i).name; }
+  std::optional<size_t> find_model(std::string_view name) const override {
+    for (size_t i = 0; i < r_.models_.size(); ++i) {
+      if (r_.models_[i].name == name) return i;
+    }
+    return std::nullopt;
+  }
+  scenes::Bounds model_bounds(size_t i) const override { return at(i).bounds; }
+  Eigen::Affine3d model_pose(size_t i) const override { return at(i).pose; }
+  Eigen::Affine3d model_scene_pose(size_t i) const override { return at(i).scene_pose; }
+  void set_model_pose(size_t i, const Eigen::Affine3d& pose) override {
+    if (i < r_.models_.size()) {
+      r_.models_[i].pose = pose;
+      r_.poses_dirty_ = true;
+    }
+  }
+  bool model_visible(size_t i) const override { return at(i).visible; }
+  void set_model_visible(size_t i, bool visible) override {
+    if (i < r_.models_.size()) {
+      r_.models_[i].visible = visible;
+      r_.poses_dirty_ = true;
+    }
+  }
+  Result<size_t> add_model(std::string name, std::shared_ptr<const scenes::Model> model,
+                           const Eigen::Affine3d& pose) override {
+    if (!model) return Error("add_model " + name + ": no model data");
+    viewer::SceneModel m;
+    m.name = name;
+    m.model = model;
+    m.model_to_screen = pose;
+    r_.content_.models.push_back(m);
+    r_.models_.push_back({std::move(name), pose, pose, true, model->bounds});
+    if (Status s = r_.upload_scene(); !s) {
+      r_.content_.models.pop_back();
+      r_.models_.pop_back();
+      return s.error();
+    }
+    return r_.models_.size() - 1;
+  }
+  Status replace_model(size_t i, std::shared_ptr<const scenes::Model> data) override {
+    if (i >= r_.models_.size() || !data) return Error("replace_model: no model " + std::to_string(i));
+    auto old = r_.content_.models[i].model;
+    r_.content_.models[i].model = data;
+    if (Status s = r_.upload_scene(); !s) {
+      r_.content_.models[i].model = old;
+      return s;
+    }
+    r_.models_[i].bounds = data->bounds;
+    return {};
+  }
+  size_t scene_count() const override { return r_.site_.installation.scenes.size(); }
+  size_t scene_index() const override { return r_.scene_index_; }
+  const std::string& scene_name() const override { return r_.scene_name_; }
+  void switch_scene(size_t index, std::string why) override { r_.request_scene(index, why); }
+  void show_text(Side side, std::string text, ViewPosition position, double seconds, std::string tag) override {
+    add({std::move(tag), side, {}, std::move(text), position, std::nullopt, until(seconds)});
+  }
+  void show_text_at(const Vec3& point_m, std::string text, std::optional<Side> side, double seconds,
+                    std::string tag) override {
+    add({std::move(tag), side, {}, std::move(text), {0, 0}, point_m, until(seconds)});
+  }
+  void show_image(Side side, viewer::Image image, ViewPosition position, double seconds, std::string tag) override {
+    add({std::move(tag), side, std::move(image), {}, position, std::nullopt, until(seconds)});
+  }
+  void clear_overlays(std::string_view tag) override {
+    auto& o = r_.overlays_;
+    o.erase(std::remove_if(o.begin(), o.end(), [&](const Overlay& x) { return tag.empty() || x.tag == tag; }), o.end());
+  }
+  bool hud_visible() const override { return r_.hud_visible_; }
+  void set_hud_visible(bool visible) override { r_.hud_visible_ = visible; }
+  void note(std::string message) override {
+    log().info("exhibit: {}", message);
+    r_.note(message, r_.frame_t_);
+  }
+  void request_quit() override { r_.quit_ = true; }
+  Time now() const override { return r_.frame_t_; }
+
+ private:
+  const ModelState& at(size_t i) const {
+    static const ModelState kNone;
+    return i < r_.models_.size() ? r_.models_[i] : kNone;
+  }
+  std::optional<Time> until(double seconds) const {
+    if (seconds <= 0) return std::nullopt;
+    return r_.frame_t_ + from_seconds(seconds);
+  }
+  void add(Overlay o) {
+    auto& list = r_.overlays_;
+    // A tagged overlay replaces the one with the same tag on the same side.
+    if (!o.tag.empty()) {
+      list.erase(std::remove_if(list.begin(), list.end(),
+                                [&](const Overlay& x) { return x.tag == o.tag && x.side == o.side; }),
+                 list.end());
+    }
+    if (list.size() >= kMaxOverlays) list.erase(list.begin());
+    list.push_back(std::move(o));
+  }
+  Runtime& r_;
+};
+
+Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presenter, RuntimeOptions options)
+    : site_(site),
+      devices_(devices),
+      presenter_(presenter),
+      options_(std::move(options)),
+      planner_(planner_options(site.installation)),
+      loader_(options_.scene_load_timeout_s, options_.load_model),
+      context_(std::make_unique<Context>(*this)) {
+  hud_visible_ = options_.hud;
+  plan_ = viewer::ViewPlanner::plan_static(planner_options(site.installation), std::nullopt);
+}
+
+Runtime::~Runtime() = default;
+
+void Runtime::add_exhibit(std::unique_ptr<Exhibit> exhibit) {
+  if (exhibit) exhibits_.push_back(std::move(exhibit));
+}
+
+Status Runtime::load_first_scene() {
+  const auto& list = site_.installation.scenes;
+  if (list.empty()) return Error(site_.installation.file.string() + ": scene: the installation has no scene");
+  if (!loader_.request(list.front(), 0, "start")) return Error("scene: the loader is busy");
+  auto done = loader_.wait([] { return !stop_requested(); });
+  if (!done) return Error("scene: stopped while loading " + list.front().string());
+  if (!done->result) return done->result.error();
+  return apply_scene(std::move(*done->result));
+}
+
+Status Runtime::upload_scene() {
+  if (Status s = presenter_.set_scene(content_); !s) return s;
+  poses_dirty_ = true;
+  return {};
+}
+
+Status Runtime::apply_scene(LoadedScene loaded) {
+  if (Status s = presenter_.set_scene(loaded.content); !s) return s;
+  content_ = std::move(loaded.content);
+  models_.clear();
+  for (const auto& m : content_.models) {
+    models_.push_back({m.name, m.model_to_screen, m.model_to_screen, m.visible, m.model->bounds});
+  }
+  poses_dirty_ = true;
+  overlays_.clear();
+  live_touches_.clear();
+  scene_index_ = loaded.index;
+  scene_name_ = loaded.scene.name;
+  scene_files_ = loaded.files;
+  failed_files_.clear();
+  ++stats_.scene_loads;
+  log().info("scene: showing \"{}\" ({}, {} models)", scene_name_, loaded.scene.file.string(), content_.models.size());
+  for (auto& e : exhibits_) e->on_scene(*context_);
+  return {};
+}
+
+void Runtime::request_scene(size_t index, const std::string& why) {
+  const auto& list = site_.installation.scenes;
+  if (list.empty()) return;
+  index %= list.size();
+  if (loader_.request(list[index], index, why)) {
+    log().info("scene: loading {} ({})", list[index].string(), why);
+  } else if (loader_.busy()) {
+    log().info("scene: {} asked for {} while a load is running: dropped (the running load goes on)", why,
+               list[index].string());
+  }
+}
+
+void Runtime::note(const std::string& message, Time t) {
+  messages_.emplace_back(t, message);
+  if (messages_.size() > 4) messages_.erase(messages_.begin());
+}
+
+void Runtime::handle_loader(Time t) {
+  auto done = loader_.poll();
+  if (!done) return;
+  if (done->result.ok()) {
+    auto files = done->result->files;
+    if (Status s = apply_scene(std::move(*done->result)); !s) {
+      ++stats_.scene_load_failures;
+      failed_files_ = files;
+      log().error("scene: cannot show the new scene ({}): {}; keeping \"{}\"", done->why, s.error().message,
+                  scene_name_);
+      note("scene not shown: " + s.error().message, t);
+    }
+  } else {
+    ++stats_.scene_load_failures;
+    // Remember the broken files so they are tried again only once they change again.
+    failed_files_ = restamp(scene_files_);
+    log().error("scene: reload failed ({}): {}; keeping \"{}\"", done->why, done->result.error().message, scene_name_);
+    note(done->abandoned ? "scene load hung, kept the old scene" : "reload failed, kept the old scene", t);
+  }
+  done.reset();
+  release_free_memory();
+}
+
+std::optional<size_t> Runtime::pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const {
+  const Vec3 target(film.x(), film.y(), 0.0);
+  std::optional<size_t> best;
+  double best_t = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < models_.size(); ++i) {
+    const auto& m = models_[i];
+    if (!m.visible || m.bounds.empty()) continue;
+    const Eigen::Affine3d inv = m.pose.inverse();
+    const Vec3 e = inv * eye;
+    const Vec3 d = inv.linear() * (target - eye);  // s = 1 at the film
+    const Vec3 lo(m.bounds.min[0], m.bounds.min[1], m.bounds.min[2]);
+    const Vec3 hi(m.bounds.max[0], m.bounds.max[1], m.bounds.max[2]);
+    const bool inside = (e.array() >= lo.array()).all() && (e.array() <= hi.array()).all();
+    if (inside) continue;  // a room around the viewer is never picked
+    const auto s = ray_box(e, d, lo, hi);
+    if (s && *s < best_t) {
+      best_t = *s;
+      best = i;
+      hit_model = e + d * *s;
+      hit_m = eye + (target - eye) * *s;
+    }
+  }
+  return best;
+}
+
+std::vector<viewer::ViewOverlay> Runtime::overlays(Time t) {
+  overlays_.erase(
+      std::remove_if(overlays_.begin(), overlays_.end(), [&](const Overlay& o) { return o.until && t >= *o.until; }),
+      overlays_.end());
+  std::vector<viewer::ViewOverlay> out;
+  int view_h = 0;
+  for (const auto& o : site_.installation.outputs) view_h = std::max(view_h, o.size_px[1]);
+  for (const auto& o : overlays_) {
+    for (Side side : {Side::kFront, Side::kBack}) {
+      if (o.side && *o.side != side) continue;
+      viewer::ViewOverlay v;
+      v.side = side;
+      v.image = o.image.width > 0 ? o.image : caption_image(o.text, view_h);
+      v.position = o.position;
+      if (o.anchor_m) v.anchor_m = *o.anchor_m;
+      out.push_back(std::move(v));
+    }
+  }
+  return out;
+}
+
+Result<bool> Runtime::frame(Time t) {
+  const Time work_start = now();
+  frame_t_ = t;
+  if (!started_) {
+    started_ = true;
+    first_frame_ = t;
+    for (auto& e : exhibits_) e->on_start(*context_);
+  }
+  if (stop_requested() || quit_ || presenter_.closed()) return false;
+
+  // Scenes: SIGHUP, changed files, exhibits ask; loads run in the background.
+  if (const uint32_t hups = take_reload_requests()) {
+    if (hups > 1) {
+      stats_.reloads_coalesced += hups - 1;
+      log().info("scene: {} SIGHUPs since the last frame: one reload", hups);
+    }
+    request_scene(scene_index_, "SIGHUP");
+  }
+  if (options_.watch_scene && !loader_.busy() &&
+      (!last_watch_ || to_seconds(t - *last_watch_) >= options_.watch_interval_s)) {
+    last_watch_ = t;
+    if (files_changed(scene_files_) && (failed_files_.empty() || files_changed(failed_files_))) {
+      request_scene(scene_index_, "scene files changed");
+    }
+  }
+  handle_loader(t);
+
+  // Eyes.
+  const auto head = devices_.head_at(t);
+  plan_ = planner_.update(t, head.sample);
+  const Side touch_side = plan_.tracked_side.value_or(devices_.default_touch_side());
+
+  // Touches: the side comes from the plan (the tracked viewer's side, else the scanner's).
+  for (const auto& e : devices_.touches_until(t)) {
+    ExhibitTouch touch;
+    switch (e.type) {
+      case touch::TouchEventType::kDown:
+        touch.phase = viewer::TouchPhase::kDown;
+        break;
+      case touch::TouchEventType::kMove:
+        touch.phase = viewer::TouchPhase::kMove;
+        break;
+      case touch::TouchEventType::kUp:
+        touch.phase = viewer::TouchPhase::kUp;
+        break;
+      default:
+        continue;  // bodies walking through never touch
+    }
+    ++stats_.touch_events;
+    touch.id = e.id;
+    touch.position_m = e.position_m;
+    touch.side = touch_side;
+    touch.eye_m = plan_.view(touch_side).eye_m;
+    touch.stamp = e.event_stamp;
+    touch.model = pick(touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
+    if (touch.phase == viewer::TouchPhase::kDown) {
+      ++stats_.touches;
+      if (touch.model) ++stats_.picks;
+      live_touches_.push_back(touch.id);
+      log().debug("touch {} down at ({:.3f}, {:.3f}) from the {}: {}", e.id, e.position_m.x(), e.position_m.y(),
+                  to_string(touch_side), touch.model ? "picked " + models_[*touch.model].name : "on fog");
+    } else if (touch.phase == viewer::TouchPhase::kUp) {
+      live_touches_.erase(std::remove(live_touches_.begin(), live_touches_.end(), touch.id), live_touches_.end());
+    }
+    for (auto& x : exhibits_) {
+      if (x->on_touch(*context_, touch)) break;
+    }
+  }
+
+  // Keys: H, Tab and Esc are the runtime's; the rest go to the exhibits.
+  const Side key_side = plan_.tracked_side.value_or(Side::kFront);
+  for (const auto& in : presenter_.take_input()) {
+    const auto k = key_action(in);
+    if (!k) continue;
+    if (*k == viewer::KeyAction::kQuit) return false;
+    if (*k == viewer::KeyAction::kToggleHud) {
+      hud_visible_ = !hud_visible_;
+      continue;
+    }
+    if (*k == viewer::KeyAction::kNextScene) {
+      request_scene(scene_index_ + 1, "next scene");
+      continue;
+    }
+    for (auto& x : exhibits_) {
+      if (x->on_key(*context_, *k, key_side)) break;
+    }
+  }
+
+  ExhibitFrame ef;
+  ef.t = t;
+  ef.exhibit_s = to_seconds(t - first_frame_);
+  ef.index = stats_.frames;
+  ef.plan = &plan_;
+  ef.tracked_side = plan_.tracked_side;
+  for (auto& x : exhibits_) x->on_frame(*context_, ef);
+  if (quit_) return false;
+
+  if (poses_dirty_) {
+    for (size_t i = 0; i < models_.size(); ++i) {
+      if (Status s = presenter_.set_model_transform(i, models_[i].pose); !s) return s.error();
+      if (Status s = presenter_.set_model_visible(i, models_[i].visible); !s) return s.error();
+    }
+    poses_dirty_ = false;
+  }
+
+  // HUD.
+  const auto devices = devices_.status(t, plan_.tracked_side.has_value());
+  // The rate frames are actually made at (wall clock), also when fixed-step frames lag or lead.
+  const Time wall = now();
+  recent_frames_.push_back(wall);
+  while (recent_frames_.size() > 2 && to_seconds(wall - recent_frames_.front()) > 1.0) {
+    recent_frames_.erase(recent_frames_.begin());
+  }
+  const double span = recent_frames_.size() > 1 ? to_seconds(recent_frames_.back() - recent_frames_.front()) : 0;
+  const double fps = span > 0 ? double(recent_frames_.size() - 1) / span : 0;
+  while (!messages_.empty() && to_seconds(t - messages_.front().first) > kMessageShowS) {
+    messages_.erase(messages_.begin());
+  }
+  {
+    viewer::HudInfo info;
+    info.title = site_.installation.name;
+    info.scene = scene_name_;
+    info.fps = fps;
+    info.frame_time_ms = last_frame_ms_;
+    if (head.age_s) info.head_age_ms = *head.age_s * 1e3;
+    if (auto a = devices_.touch_age_s(t)) info.touch_age_ms = *a * 1e3;
+    info.devices = devices;
+    for (Side s : {Side::kFront, Side::kBack}) {
+      info.eyes[static_cast<size_t>(s)] = plan_.view(s).eye_m;
+      info.eye_sources[static_cast<size_t>(s)] = viewer::to_string(plan_.view(s).source);
+    }
+    info.active_side = plan_.tracked_side;
+    info.live_touches = static_cast<int>(live_touches_.size());
+    for (const auto& [when, m] : messages_) info.messages.push_back(m);
+    hud_ = viewer::hud_lines(info);
+  }
+
+  const auto view_overlays = overlays(t);
+  viewer::PresentFrame pf;
+  pf.installation = &site_.installation;
+  pf.plan = &plan_;
+  pf.hud = hud_visible_ ? &hud_ : nullptr;
+  pf.overlays = &view_overlays;
+  pf.index = stats_.frames;
+  pf.t = t;
+  if (Status s = presenter_.present(pf); !s) return s.error();
+
+  last_frame_ms_ = to_seconds(now() - work_start) * 1e3;
+  ++stats_.frames;
+  if (stats_.frame_ms.size() < kMaxFrameSamples) {
+    stats_.frame_ms.push_back(static_cast<float>(last_frame_ms_));
+    if (head.age_s) stats_.head_age_ms.push_back(static_cast<float>(*head.age_s * 1e3));
+  }
+  if (options_.status_interval_s > 0 &&
+      (!last_status_ || to_seconds(t - *last_status_) >= options_.status_interval_s)) {
+    last_status_ = t;
+    std::string dev;
+    for (const auto& d : devices) dev += fmt::format("; {} {}", d.name, d.status);
+    log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, RSS {} MB{}", fps, last_frame_ms_,
+               head.age_s ? fmt::format("{:.0f} ms", *head.age_s * 1e3) : std::string("-"), rss_kb() / 1024, dev);
+  }
+  return true;
+}
+
+std::vector<std::string> Runtime::summary(double wall_s) const {
+  std::vector<std::string> lines;
+  lines.push_back(fmt::format("frames: {} in {:.1f} s of wall time: {:.1f} frames per second", stats_.frames, wall_s,
+                              wall_s > 0 ? double(stats_.frames) / wall_s : 0.0));
+  double busy = 0;
+  for (float ms : stats_.frame_ms) busy += ms;
+  lines.push_back(fmt::format("frame time: p50 {:.1f} ms, p99 {:.1f} ms (as fast as {:.1f} fps)",
+                              percentile(stats_.frame_ms, 50), percentile(stats_.frame_ms, 99),
+                              busy > 0 ? 1e3 * double(stats_.frame_ms.size()) / busy : 0.0));
+  if (stats_.head_age_ms.empty()) {
+    lines.push_back("head sample age: no head samples");
+  } else {
+    lines.push_back(fmt::format("head sample age per frame: p50 {:.1f} ms, p99 {:.1f} ms ({} frames)",
+                                percentile(stats_.head_age_ms, 50), percentile(stats_.head_age_ms, 99),
+                                stats_.head_age_ms.size()));
+  }
+  std::string touch =
+      fmt::format("touch: {} events, {} touches, {} on a model", stats_.touch_events, stats_.touches, stats_.picks);
+  for (const auto& e : exhibits_) {
+    const std::string s = e->summary();
+    if (!s.empty()) touch += ", " + s;
+  }
+  lines.push_back(touch);
+  return lines;
+}
+
+Result<LoopResult> run_loop(Runtime& rt, const LoopOptions& o, std::optional<Time> start_at) {
+  LoopResult out;
+  out.start = start_at.value_or(now());
+  const uint64_t frames = o.fixed_fps ? static_cast<uint64_t>(std::llround(o.duration_s * *o.fixed_fps))
+                                      : std::numeric_limits<uint64_t>::max();
+  for (uint64_t i = 0; i < frames; ++i) {
+    Time t;
+    if (o.fixed_fps) {
+      t = out.start + from_seconds(double(i) / *o.fixed_fps);
+      const Time ready = t + from_seconds(o.device_margin_s);
+      while (now() < ready && !stop_requested())
+        std::this_thread::sleep_until(std::min(ready, now() + from_seconds(0.05)));
+    } else {
+      t = now();
+      if (o.duration_s > 0 && to_seconds(t - out.start) >= o.duration_s) break;
+    }
+    const double exhibit_s = to_seconds(t - out.start);
+    if (o.before_frame) o.before_frame(t, exhibit_s);
+    auto r = rt.frame(t);
+    if (!r) return r.error();
+    if (!*r) break;
+    ++out.frames;
+    if (o.after_frame) o.after_frame(t, exhibit_s);
+  }
+  out.wall_s = to_seconds(now() - out.start);
+  return out;
+}
+
+}  // namespace fog::runtime

@@ -1,0 +1,30 @@
+#include "fog/runtime/signals.hpp"
+
+#include <atomic>
+#include <csignal>
+
+namespace fog::runtime {
+namespace {
+std::atomic<bool> g_stop{false};
+std::atomic<uint32_t> g_reloads{0};
+static_assert(std::atomic<uint32_t>::is_always_lock_free);
+void on_stop_signal(int) { g_stop = true; }
+void on_reload_signal(int) { g_reloads.fetch_add(1); }
+}  // namespace
+
+void install_runtime_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sa.sa_handler = on_reload_signal;
+  sigaction(SIGHUP, &sa, nullptr);
+}
+bool stop_requested() { return g_stop.load(); }
+void request_stop() { g_stop = true; }
+void clear_stop_request() { g_stop = false; }
+uint32_t take_reload_requests() { return g_reloads.exchange(0); }
+void request_reload() { g_reloads.fetch_add(1); }
+
+}  // namespace fog::runtime

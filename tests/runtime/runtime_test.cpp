@@ -1,0 +1,193 @@
+// The live runtime in-process: frames at simulated times with fake head and scan sources (the scan
+// source runs through the real touch pipeline) and the null presenter (no GL).
+#include <condition_variable>
+
+#include "fog/scenes/loaders.hpp"
+#include "runtime_harness.hpp"
+
+namespace fog::runtime {
+namespace {
+
+using test::at;
+using test::Harness;
+using test::rotation_angle;
+
+TEST(Runtime, TouchPicksAndDragsTheModelFromTheFront) {
+  // Nobody tracked: the touch comes from the scan plane's side (front); a drag turns the cube.
+  Harness h({}, {{3.0, 4.5, {0.0, 0.0}, {0.25, 0.0}}});
+  h.frames(0, 5.0);
+  ASSERT_FALSE(h.recorder->touches.empty());
+  const auto& down = h.recorder->touches.front();
+  EXPECT_EQ(down.phase, viewer::TouchPhase::kDown);
+  EXPECT_EQ(down.side, Side::kFront);
+  ASSERT_TRUE(down.model.has_value());
+  EXPECT_EQ(*down.model, 0u);
+  EXPECT_NEAR(down.hit_m.z(), 0.2, 0.02) << "the ray from the front eye enters the cube's front face";
+  EXPECT_NEAR(down.hit_model.z(), 0.2, 0.02);
+  EXPECT_EQ(h.runtime->stats().picks, 1u);
+  EXPECT_GT(rotation_angle(h.recorder->pose, h.recorder->scene_pose), 0.2) << "the drag turned the model";
+}
+
+TEST(Runtime, TouchFromTheBackUsesTheBackViewersEye) {
+  // A viewer tracked behind the film: the same touch comes from the back, picks through the back
+  // face and the drag turns the model the other way round.
+  Harness back({{0.0, 12.0, {0.0, 0.0, -1.5}}}, {{3.0, 4.5, {0.0, 0.0}, {0.25, 0.0}}});
+  back.frames(0, 5.0);
+  ASSERT_FALSE(back.recorder->touches.empty());
+  const auto& down = back.recorder->touches.front();
+  EXPECT_EQ(down.side, Side::kBack);
+  ASSERT_TRUE(down.model.has_value());
+  EXPECT_NEAR(down.hit_m.z(), -0.2, 0.02) << "the ray from the back eye enters the cube's back face";
+  EXPECT_EQ(back.recorder->tracked_side, Side::kBack);
+  const Eigen::Matrix3d r_back = back.recorder->scene_pose.linear().inverse() * back.recorder->pose.linear();
+
+  Harness front({}, {{3.0, 4.5, {0.0, 0.0}, {0.25, 0.0}}});
+  front.frames(0, 5.0);
+  const Eigen::Matrix3d r_front = front.recorder->scene_pose.linear().inverse() * front.recorder->pose.linear();
+  // The same finger motion turns the surface under it: about +y from the front, -y from the back.
+  const Eigen::AngleAxisd a_back(r_back), a_front(r_front);
+  EXPECT_LT((a_back.axis() * a_back.angle() + a_front.axis() * a_front.angle()).norm(), 0.3 * a_front.angle());
+}
+
+TEST(Runtime, TapOnFogShowsTheNextScene) {
+  Harness h({}, {{3.0, 3.15, {0.8, 0.6}, {0.8, 0.6}}});
+  h.frames(0, 3.6);
+  EXPECT_EQ(h.runtime->stats().picks, 0u);
+  ASSERT_TRUE(h.frames_until([&] { return h.runtime->scene_index() == 1; })) << "the tap asked for the next scene";
+  EXPECT_EQ(h.runtime->scene_name(), "second");
+  EXPECT_EQ(h.recorder->scenes, 2);
+}
+
+TEST(Runtime, ADeviceThatGoesDownAndComesBackShowsInTheHud) {
+  auto connected = std::make_shared<std::atomic<bool>>(true);
+  Harness h({{0.0, 12.0, {0.1, 0.0, 1.5}}}, {}, {}, connected);
+  auto head_line = [&] {
+    for (const auto& l : h.runtime->hud_lines()) {
+      if (l.find("head: ") != std::string::npos) return l;
+    }
+    return std::string();
+  };
+  h.frames(0, 1.0);
+  EXPECT_NE(head_line().find("tracking"), std::string::npos) << head_line();
+  *connected = false;
+  h.frames(1.04, 2.0);
+  EXPECT_NE(head_line().find("disconnected"), std::string::npos) << head_line();
+  *connected = true;
+  h.frames(2.04, 3.0);
+  EXPECT_NE(head_line().find("tracking"), std::string::npos) << head_line();
+}
+
+TEST(Runtime, ABrokenSceneOnReloadKeepsTheOldScene) {
+  Harness h;
+  h.frames(0, 0.5);
+  fog::test::write_text(h.dir.path() / "first.json", "{\"version\": 1, \"models\": [");  // cut off mid-write
+  request_reload();
+  ASSERT_TRUE(h.frames_until([&] { return h.runtime->stats().scene_load_failures == 1; }));
+  EXPECT_EQ(h.runtime->scene_name(), "first");
+  bool shown = false;
+  for (const auto& l : h.runtime->hud_lines()) shown = shown || l.find("reload failed") != std::string::npos;
+  EXPECT_TRUE(shown) << "the HUD says the reload failed";
+  h.frames(h.now_s + 0.04, h.now_s + 0.5);  // and frames go on
+}
+
+TEST(Runtime, SighupsReloadOnceAndAreCounted) {
+  Harness h;
+  h.frames(0, 0.5);
+  for (int i = 0; i < 3; ++i) request_reload();
+  ASSERT_TRUE(h.frames_until([&] { return h.runtime->stats().scene_loads == 2; }));
+  EXPECT_EQ(h.runtime->stats().reloads_coalesced, 2u);
+  EXPECT_EQ(h.recorder->scenes, 2);
+}
+
+TEST(Runtime, IdleResetEasesTheModelBack) {
+  Harness::idle_reset_s = 1.0;
+  Harness h({}, {{3.0, 4.5, {0.0, 0.0}, {0.25, 0.0}}});
+  Harness::idle_reset_s = 0;
+  h.frames(0, 5.0);
+  EXPECT_GT(rotation_angle(h.recorder->pose, h.recorder->scene_pose), 0.2);
+  h.frames(5.04, 8.0);  // idle from 4.5 s: reset at 5.5 s, eased over 1 s
+  EXPECT_LT(rotation_angle(h.recorder->pose, h.recorder->scene_pose), 1e-6);
+}
+
+TEST(Runtime, AHungSceneLoadIsAbandonedAndFramesGoOn) {
+  // A model loader that never returns until released (a dead share): the reload is abandoned
+  // after the timeout, the old scene stays, and shutdown does not wait for the stuck thread.
+  auto gate = std::make_shared<std::pair<std::mutex, std::condition_variable>>();
+  auto released = std::make_shared<bool>(false);
+  auto calls = std::make_shared<std::atomic<int>>(0);
+  RuntimeOptions o;
+  o.scene_load_timeout_s = 0.3;
+  o.load_model = [gate, released, calls](const scenes::ModelEntry& e) -> Result<scenes::Model> {
+    if ((*calls)++ > 0) {
+      std::unique_lock lock(gate->first);
+      gate->second.wait(lock, [&] { return *released; });
+    }
+    return load_model_entry(e);
+  };
+  {
+    Harness h({}, {}, o);
+    h.frames(0, 0.2);
+    request_reload();
+    ASSERT_TRUE(h.frames_until([&] { return h.runtime->stats().scene_load_failures == 1; }));
+    EXPECT_EQ(h.runtime->scene_name(), "first");
+    EXPECT_FALSE(h.runtime->scene_loading());
+    h.frames(h.now_s + 0.04, h.now_s + 0.2);
+  }
+  {
+    std::lock_guard lock(gate->first);
+    *released = true;
+  }
+  gate->second.notify_all();
+}
+
+TEST(Runtime, ExhibitsCanHideAndAddModels) {
+  Harness h;
+  std::optional<size_t> added;
+  h.recorder->script = [&](ExhibitContext& c, const ExhibitFrame& f) {
+    if (f.index == 0) c.set_model_visible(0, false);
+    if (f.index == 1) {
+      auto m = scenes::load_model(h.dir.path() / "cube.ply");
+      ASSERT_TRUE(m.ok());
+      auto r = c.add_model("second cube", std::make_shared<scenes::Model>(std::move(*m)),
+                           Eigen::Affine3d(Eigen::Translation3d(0.5, 0, 0)));
+      ASSERT_TRUE(r.ok());
+      added = *r;
+    }
+  };
+  h.frames(0, 0.2);
+  ASSERT_TRUE(added.has_value());
+  EXPECT_EQ(*added, 1u);
+}
+
+}  // namespace
+}  // namespace fog::runtime
+
+namespace fog::runtime {
+namespace {
+
+TEST(Site, OneReaderValidatesEverySectionAndResolvesPaths) {
+  fog::test::TempDir dir;
+  const auto file = test::write_test_site(dir.path());
+  auto site = load_site(file);
+  ASSERT_TRUE(site.ok()) << site.error().message;
+  EXPECT_EQ(site->installation.scenes.size(), 2u);
+  ASSERT_TRUE(site->touch.has_value());
+  EXPECT_DOUBLE_EQ(site->touch->pipeline.film_size_m[0], 2.0);
+  EXPECT_FALSE(site->has_tracker());
+  // A misspelt field in any section is an error naming the file and the JSON path.
+  fog::test::write_text(dir.path() / "bad.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front"}], "scene": "first.json",
+    "tracking": {"source": "vrpn", "vrpn": {"trackr": "Head"}}})");
+  auto bad = load_site(dir.path() / "bad.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("bad.json"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("tracking.vrpn"), std::string::npos) << bad.error().message;
+  fog::test::write_text(dir.path() / "bad_runtime.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front"}], "scene": "first.json", "runtime": {"idle_rest_s": 3}})");
+  auto typo = load_site(dir.path() / "bad_runtime.json");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find("idle_rest_s"), std::string::npos) << typo.error().message;
+}
+
+}  // namespace
+}  // namespace fog::runtime
