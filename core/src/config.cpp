@@ -21,25 +21,64 @@ std::string Diagnostics::to_string() const {
   return out;
 }
 
-Result<Json> parse_json(const std::string& text, const std::string& file_name) {
+namespace {
+
+// "line:column" of a byte offset, which is what an editor shows.
+std::string line_column(const std::string& text, size_t offset) {
+  offset = std::min(offset, text.size());
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(col);
+}
+
+// Byte offset of the first '[' or '{' that opens a level deeper than `max_depth`, or npos. Skips
+// strings and comments as nlohmann's lexer does ("//" to the end of the line, "/* */"); text the
+// lexer rejects does not matter, the parser fails on it anyway.
+size_t too_deep_at(const std::string& t, int max_depth) {
+  int depth = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '"') {
+      for (++i; i < t.size() && t[i] != '"'; ++i) {
+        if (t[i] == '\\') ++i;
+      }
+    } else if (c == '/' && i + 1 < t.size() && t[i + 1] == '/') {
+      i = t.find_first_of("\n\r", i);
+      if (i == std::string::npos) return std::string::npos;
+    } else if (c == '/' && i + 1 < t.size() && t[i + 1] == '*') {
+      i = t.find("*/", i + 2);
+      if (i == std::string::npos) return std::string::npos;
+      ++i;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
+Result<Json> parse_json(const std::string& text, const std::string& file_name, int max_depth) {
+  if (size_t at = too_deep_at(text, max_depth); at != std::string::npos) {
+    return Error(file_name + ":" + line_column(text, at) + ": JSON nested deeper than " + std::to_string(max_depth) +
+                 " levels (the limit for input files)");
+  }
   try {
     return Json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
   } catch (const Json::parse_error& e) {
-    // Convert the byte offset into line:column, which is what an editor shows.
-    size_t offset = std::min(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i < offset; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
     std::string what = e.what();
     auto pos = what.find("syntax error");
     if (pos != std::string::npos) what = what.substr(pos);
-    return Error(file_name + ":" + std::to_string(line) + ":" + std::to_string(col) + ": invalid JSON (" + what + ")");
+    return Error(file_name + ":" + line_column(text, e.byte > 0 ? e.byte - 1 : 0) + ": invalid JSON (" + what + ")");
   } catch (const Json::exception& e) {
     // Not a syntax error but a value the parser cannot hold (a number like 4e999 overflows).
     return Error(file_name + ": invalid JSON (" + std::string(e.what()) + ")");
@@ -57,8 +96,11 @@ std::string describe_json(const Json& v) {
     case Json::value_t::object:
       return "an object";
     case Json::value_t::array: {
-      std::string s = v.dump();
-      return s.size() > 40 ? "an array of " + std::to_string(v.size()) + " elements" : s;
+      // Only flat arrays are printed: dump() recurses, and a nested one would not fit anyway.
+      bool flat = v.size() <= 40;
+      for (const auto& e : v) flat = flat && !e.is_structured();
+      std::string s = flat ? v.dump() : std::string();
+      return !flat || s.size() > 40 ? "an array of " + std::to_string(v.size()) + " elements" : s;
     }
     case Json::value_t::null:
       return "null";

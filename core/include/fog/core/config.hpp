@@ -36,8 +36,14 @@ class Diagnostics {
   std::vector<std::string> messages_;
 };
 
-// Parses JSON text (comments allowed); a syntax error names the file, line and column.
-Result<Json> parse_json(const std::string& text, const std::string& file_name);
+// Deepest nesting of arrays/objects parse_json accepts. Configuration files need a handful of
+// levels; the limit keeps every later walk of the tree (copies, dump(), messages) off the end of
+// the stack whatever the file holds.
+inline constexpr int kJsonMaxDepth = 256;
+
+// Parses JSON text (comments allowed); a syntax error names the file, line and column, and so does
+// nesting deeper than `max_depth` (checked before any tree is built, in one pass over the text).
+Result<Json> parse_json(const std::string& text, const std::string& file_name, int max_depth = kJsonMaxDepth);
 Result<Json> read_json_file(const std::filesystem::path& path);
 
 // A view of one JSON object inside a file. Reading a key marks it known; finish() reports the
