@@ -82,4 +82,37 @@ std::optional<std::vector<double>> parse_number_list(std::string_view text, char
   return out;
 }
 
+Result<HostPort> parse_host_port(std::string_view text) {
+  const std::string quoted = "\"" + std::string(text) + "\"";
+  auto fail = [&](const std::string& why) -> Result<HostPort> {
+    return Error("expected HOST:PORT (an IPv6 address in brackets: [::1]:3333), got " + quoted + ": " + why);
+  };
+  HostPort out;
+  std::string_view port;
+  if (!text.empty() && text.front() == '[') {
+    const size_t close = text.find(']');
+    if (close == std::string_view::npos) return fail("no ']' after the IPv6 address");
+    out.host = std::string(text.substr(1, close - 1));
+    if (out.host.empty() || out.host.find(':') == std::string::npos) return fail("not an IPv6 address in brackets");
+    if (close + 1 >= text.size() || text[close + 1] != ':') return fail("no ':PORT' after ']'");
+    port = text.substr(close + 2);
+  } else {
+    const size_t colon = text.rfind(':');
+    if (colon == std::string_view::npos) return fail("no ':PORT'");
+    if (text.find(':') != colon) return fail("an IPv6 address needs brackets");
+    out.host = std::string(text.substr(0, colon));
+    if (out.host.empty()) return fail("empty host");
+    port = text.substr(colon + 1);
+  }
+  int value = 0;
+  auto [p, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+  if (port.empty() || ec != std::errc() || p != port.data() + port.size()) {
+    if (ec == std::errc::result_out_of_range) return fail("the port must be 1..65535");
+    return fail("the port is not a number");
+  }
+  if (value < 1 || value > 65535) return fail("the port must be 1..65535");
+  out.port = value;
+  return out;
+}
+
 }  // namespace fog
