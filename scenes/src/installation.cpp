@@ -49,7 +49,10 @@ const OutputConfig* Installation::first_output_for(Side side) const {
 namespace {
 
 constexpr double kMaxScreenM = 100.0;
-constexpr int kMaxOutputPx = 16384;
+constexpr int kMaxOutputPx = 16384;  // a side: the GL texture limit of current GPUs
+// An output's pixels: 8192 x 8192 (64 Mpx), so the documented maximum fits in memory: its colour
+// target, depth and read-back are about 256 MiB each (docs/files.md has the measured figures).
+constexpr int64_t kMaxOutputPixels = int64_t(8192) * 8192;
 
 bool read_eye(JsonObject& obj, const std::string& key, Vec3& eye) {
   std::array<double, 3> e{eye.x(), eye.y(), eye.z()};
@@ -85,7 +88,12 @@ void parse_output(JsonObject& o, OutputConfig& out) {
   o.get("name", out.name, true);
   std::string view = "front";
   if (o.get_enum("view", view, {"front", "back"}, true)) out.view = view == "front" ? Side::kFront : Side::kBack;
-  o.get("size_px", out.size_px, true, 1, kMaxOutputPx);
+  if (o.get("size_px", out.size_px, true, 1, kMaxOutputPx) &&
+      int64_t(out.size_px[0]) * out.size_px[1] > kMaxOutputPixels) {
+    o.error("size_px", std::to_string(out.size_px[0]) + " x " + std::to_string(out.size_px[1]) + " is " +
+                           std::to_string(int64_t(out.size_px[0]) * out.size_px[1]) + " pixels, over the limit of " +
+                           std::to_string(kMaxOutputPixels) + " (8192 x 8192) for one output");
+  }
   o.get("mirror_x", out.mirror_x);
   std::string stereo = "mono";
   if (o.get_enum("stereo", stereo, {"mono", "side-by-side", "top-bottom", "anaglyph", "quad-buffer"})) {
@@ -137,10 +145,11 @@ Result<Installation> parse_installation(const std::string& text, const std::file
   auto json = parse_json(text, path.string());
   if (!json) return json.error();
   Diagnostics diag(path.string());
-  JsonObject root(*json, "", diag);
   Installation inst;
+  // Moved, not copied: the tree is untrusted input and a copy walks it recursively.
+  inst.raw = std::move(*json);
+  JsonObject root(inst.raw, "", diag);
   inst.file = std::filesystem::absolute(path).lexically_normal();
-  inst.raw = *json;
   root.get("version", inst.version, true, 1, 1);
   root.get("name", inst.name);
 
@@ -180,6 +189,22 @@ Result<Installation> parse_installation(const std::string& text, const std::file
           continue;
         }
         inst.scenes.push_back(inst.resolve((*more)[i].get<std::string>()));
+      }
+    }
+  }
+
+  root.get("allow_paths_outside", inst.asset_paths.allow_outside);
+  if (const Json* roots = root.raw("asset_roots")) {
+    if (!roots->is_array()) {
+      root.error("asset_roots", "expected an array of folder paths, got " + describe_json(*roots));
+    } else {
+      for (size_t i = 0; i < roots->size(); ++i) {
+        if (!(*roots)[i].is_string() || (*roots)[i].get<std::string>().empty()) {
+          diag.error("asset_roots[" + std::to_string(i) + "]",
+                     "expected a folder path, got " + describe_json((*roots)[i]));
+          continue;
+        }
+        inst.asset_paths.extra_roots.push_back(inst.resolve((*roots)[i].get<std::string>()));
       }
     }
   }

@@ -11,13 +11,44 @@ Isometry3 ModelEntry::transform() const {
   return t;
 }
 
-Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& path) {
+bool path_is_within(const std::filesystem::path& candidate, const std::filesystem::path& root) {
+  const auto c = candidate.lexically_normal();
+  const auto r = root.lexically_normal();
+  auto ci = c.begin();
+  for (auto ri = r.begin(); ri != r.end(); ++ri) {
+    if (ri->empty()) continue;  // the trailing "" of a folder written with a final '/'
+    if (ci == c.end() || *ci != *ri) return false;
+    ++ci;
+  }
+  return true;
+}
+
+namespace {
+
+// Resolves a model's `path` / `dataset` against the scene folder and checks it against the policy.
+std::filesystem::path resolve_asset(JsonObject& m, const char* key, const std::string& value,
+                                    const std::filesystem::path& dir, const AssetPathPolicy& policy) {
+  auto resolved = (dir / value).lexically_normal();
+  if (policy.allow_outside || path_is_within(resolved, dir)) return resolved;
+  for (const auto& root : policy.extra_roots) {
+    if (path_is_within(resolved, root)) return resolved;
+  }
+  std::string allowed = "\"" + dir.string() + "\"";
+  for (const auto& root : policy.extra_roots) allowed += ", \"" + root.string() + "\"";
+  m.error(key, "\"" + value + "\" resolves to " + resolved.string() + ", outside the folders a scene may read (" +
+                   allowed + "); list its folder in the installation's \"asset_roots\" or set \"allow_paths_outside\"");
+  return {};
+}
+
+}  // namespace
+
+Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& path, const AssetPathPolicy& paths) {
   auto json = parse_json(text, path.string());
   if (!json) return json.error();
   Diagnostics diag(path.string());
   JsonObject root(*json, "", diag);
   Scene scene;
-  scene.file = std::filesystem::absolute(path);
+  scene.file = std::filesystem::absolute(path).lexically_normal();
   const auto dir = scene.file.parent_path();
   int version = 1;
   root.get("version", version, false, 1, 1);
@@ -42,13 +73,15 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
       m.error("", has_path ? "give either \"path\" or \"dataset\", not both"
                            : "needs \"path\" (a model file) or \"dataset\" (an acquisition data set)");
     }
-    if (has_path) e.path = (dir / p).lexically_normal();
+    if (has_path) e.path = resolve_asset(m, "path", p, dir, paths);
     if (has_ds) {
-      e.dataset = (dir / ds).lexically_normal();
+      e.dataset = resolve_asset(m, "dataset", ds, dir, paths);
       m.get_enum("flow", e.flow, {"laser", "stereo"});
       if (const Json* params = m.raw("params")) {
         if (params->is_object()) {
-          e.params = *params;
+          // Moved out of the parsed tree (ours, and mutable: only the view is const) rather than
+          // copied, since a copy walks untrusted input recursively.
+          e.params = std::move(const_cast<Json&>(*params));
         } else {
           m.error("params", "must be an object of the flow's parameters");
         }
@@ -83,10 +116,10 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
   return scene;
 }
 
-Result<Scene> load_scene(const std::filesystem::path& path) {
+Result<Scene> load_scene(const std::filesystem::path& path, const AssetPathPolicy& paths) {
   auto text = read_file(path);
   if (!text) return text.error();
-  return parse_scene(*text, path);
+  return parse_scene(*text, path, paths);
 }
 
 }  // namespace fog::scenes

@@ -10,7 +10,7 @@ TEST(Scene, ModelsPosesAndStyles) {
   auto r = parse_scene(R"({"background": [0.1, 0.2, 0.3], "models": [
       {"path": "m/a.ply", "position_m": [1, 0, 0], "rotation_deg": [0, 90, 0], "scale": 2, "point_size_px": 4, "point_style": "fixed"},
       {"dataset": "../acq/run1", "flow": "stereo", "params": {"frame_step": 4}}]})",
-                       "/x/scene.json");
+                       "/x/scene.json", {.extra_roots = {"/acq"}});  // the data set lies outside /x
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->models.size(), 2u);
   EXPECT_EQ(r->models[0].path, std::filesystem::path("/x/m/a.ply"));

@@ -14,6 +14,7 @@
 #include "fog/core/geometry.hpp"
 #include "fog/core/result.hpp"
 #include "fog/core/side.hpp"
+#include "fog/scenes/scene.hpp"
 
 namespace fog::scenes {
 
@@ -58,6 +59,9 @@ struct Installation {
   std::vector<OutputConfig> outputs;
   std::filesystem::path scene;                // resolved against the installation file's folder
   std::vector<std::filesystem::path> scenes;  // `scene` first, then the optional `scenes` list
+  // Where the scenes' model paths may point besides their own folders (`asset_roots`, resolved
+  // against this file's folder; `allow_paths_outside`). Pass it to load_scene().
+  AssetPathPolicy asset_paths;
   Json raw;  // the whole document, for sections other modules parse (tracking, touch, runtime)
 
   std::filesystem::path resolve(const std::filesystem::path& relative) const;  // against file's folder

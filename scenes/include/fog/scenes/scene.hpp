@@ -38,7 +38,21 @@ struct Scene {
   std::vector<ModelEntry> models;
 };
 
-Result<Scene> load_scene(const std::filesystem::path& path);
-Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& path);
+// Where a scene's `path` and `dataset` entries may point. By default only inside the scene file's
+// own folder (after resolving "..", on the path as written: links placed inside the folder are the
+// operator's and are followed when the file is opened). An installation widens this with
+// `asset_roots` or `allow_paths_outside` (docs/files.md).
+struct AssetPathPolicy {
+  bool allow_outside = false;                      // no check at all
+  std::vector<std::filesystem::path> extra_roots;  // absolute folders also allowed
+};
+
+// Reads a scene file. A model path outside the allowed folders is an error naming the scene file,
+// `models[i].path` (or `.dataset`) and the folders allowed.
+Result<Scene> load_scene(const std::filesystem::path& path, const AssetPathPolicy& paths = {});
+Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& path,
+                          const AssetPathPolicy& paths = {});
+// True when `candidate` (absolute, normalised) is `root` or inside it, compared lexically.
+bool path_is_within(const std::filesystem::path& candidate, const std::filesystem::path& root);
 
 }  // namespace fog::scenes
