@@ -36,7 +36,17 @@ enum class PlyFormat { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
 Status write_ply(const std::filesystem::path& path, const Model& model,
                  PlyFormat format = PlyFormat::kBinaryLittleEndian);
 
-// Decodes a PNG/JPEG file into an RGBA texture.
+// Texture limits, checked on the image header before anything is decoded: a side longer than
+// kMaxTextureSidePx (the GL_MAX_TEXTURE_SIZE of current desktop GPUs and Mesa's llvmpipe) or more
+// than kMaxTextureBytes of RGBA (8192 x 8192) is refused. A loader that meets such a texture keeps
+// the model and draws it with its base colour, with a warning in Model::warnings.
+inline constexpr int kMaxTextureSidePx = 16384;
+inline constexpr size_t kMaxTextureBytes = size_t(256) << 20;
+
+// Decodes a PNG/JPEG file into an RGBA texture; over-limit images fail with the file, the declared
+// size and the limit.
 Result<Texture> load_texture(const std::filesystem::path& path);
+// The same on bytes in memory (`name` for messages). Used by the loaders and the fuzzer.
+Result<Texture> decode_texture(std::string_view data, const std::string& name);
 
 }  // namespace fog::scenes
