@@ -4,7 +4,26 @@
 #include <sys/eventfd.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "fog/core/log.hpp"
+
+namespace fog::tracking {
+
+std::string describe_reason_counts(const std::map<std::string, uint64_t>& counts) {
+  std::vector<std::pair<std::string, uint64_t>> sorted(counts.begin(), counts.end());
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::string out;
+  for (const auto& [reason, n] : sorted) {
+    if (!out.empty()) out += ", ";
+    out += reason + " " + std::to_string(n);
+  }
+  return out;
+}
+
+}  // namespace fog::tracking
 
 namespace fog::tracking::detail {
 namespace {
@@ -18,10 +37,40 @@ void StatsCounter::delivered(Time stamp) {
   while (!recent_.empty() && to_seconds(stamp - recent_.front()) > kRateWindowS) recent_.pop_front();
 }
 
-void StatsCounter::reject(const std::string& reason) {
+void StatsCounter::set_label(std::string label) {
+  std::lock_guard lock(mutex_);
+  label_ = std::move(label);
+}
+
+void StatsCounter::reject(const std::string& reason, const std::string& detail) {
   std::lock_guard lock(mutex_);
   ++stats_.rejected;
-  ++stats_.rejected_by_reason[reason];
+  const uint64_t count = ++stats_.rejected_by_reason[reason];
+  log_rate_limited("reject/" + reason, "input rejected", reason, count, detail);
+}
+
+void StatsCounter::dropped(const std::string& reason, const std::string& detail) {
+  std::lock_guard lock(mutex_);
+  const uint64_t count = ++stats_.dropped_by_reason[reason];
+  log_rate_limited("drop/" + reason, "connection dropped", reason, count, detail);
+}
+
+void StatsCounter::log_rate_limited(const std::string& key, const char* what, const std::string& reason, uint64_t count,
+                                    const std::string& detail) {
+  const Time t = now();
+  auto [it, first] = reason_logs_.try_emplace(key);
+  ReasonLog& r = it->second;
+  if (first) {
+    log().warn("{}: {} ({}){}{}; more are counted and reported at most every {:.0f} s", label_, what, reason,
+               detail.empty() ? "" : ": ", detail, kRejectLogIntervalS);
+  } else if (to_seconds(t - r.last_logged) >= kRejectLogIntervalS) {
+    log().warn("{}: {} ({}) {} times in all, {} since the last report{}{}", label_, what, reason, count,
+               count - r.logged_count, detail.empty() ? "" : "; last: ", detail);
+  } else {
+    return;
+  }
+  r.last_logged = t;
+  r.logged_count = count;
 }
 
 SourceStats StatsCounter::snapshot() const {
@@ -51,6 +100,7 @@ Status SourceBase::launch(SampleCallback on_sample) {
   while (::read(wake_fd_, &drain, sizeof drain) > 0) {
   }
   stop_ = false;
+  counter_.set_label(describe());
   callback_ = std::move(on_sample);
   thread_ = std::thread([this] { run(); });
   return Status::Ok();

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -12,16 +13,31 @@
 
 namespace fog::tracking::detail {
 
+// Counts deliveries and rejections. Each rejection reason is logged (warn) the first time it
+// occurs, with `detail` when given, then at most once per kRejectLogIntervalS with its count, so a
+// flood of garbage costs a line every few seconds, not one per packet.
 class StatsCounter {
  public:
+  static constexpr double kRejectLogIntervalS = 10.0;
+  void set_label(std::string label);  // names the source in log lines
   void delivered(Time stamp);
-  void reject(const std::string& reason);
+  void reject(const std::string& reason, const std::string& detail = {});
+  // A connection given up (silent peer, peer closed, broken stream); logged the same way.
+  void dropped(const std::string& reason, const std::string& detail = {});
   void set_connected(bool connected) { connected_ = connected; }
   SourceStats snapshot() const;
 
  private:
+  struct ReasonLog {
+    Time last_logged{};
+    uint64_t logged_count = 0;  // count at the last log line
+  };
   mutable std::mutex mutex_;
+  std::string label_ = "tracking source";
   SourceStats stats_;
+  std::map<std::string, ReasonLog> reason_logs_;  // keyed "reject/<reason>", "drop/<reason>"
+  void log_rate_limited(const std::string& key, const char* what, const std::string& reason, uint64_t count,
+                        const std::string& detail);
   std::deque<Time> recent_;  // stamps of the last kRateWindow
   std::atomic<bool> connected_{false};
 };

@@ -60,6 +60,8 @@ void parse_tracking_section(JsonObject& s, TrackingConfig& out) {
     v->get("tracker", out.vrpn.tracker);
     if (out.vrpn.tracker.empty() || out.vrpn.tracker.size() > 99) v->error("tracker", "must be 1..99 characters");
     v->get("sensor", out.vrpn.sensor, false, -1, 1 << 20);
+    v->get("expected_rate_hz", out.vrpn.expected_rate_hz, false, 0.01, 10000);
+    v->get("idle_timeout_s", out.vrpn.idle_timeout_s, false, 0, 3600);
     v->finish();
   }
   if (auto p = s.object("path")) {
@@ -143,6 +145,8 @@ Result<std::unique_ptr<HeadSource>> make_head_source(const TrackingConfig& c, co
     o.port = c.vrpn.port;
     o.tracker = c.vrpn.tracker;
     o.sensor = c.vrpn.sensor;
+    o.expected_rate_hz = c.vrpn.expected_rate_hz;
+    o.idle_timeout_s = c.vrpn.idle_timeout_s;
     return make_vrpn_source(o);
   }
   if (c.source == "path") {

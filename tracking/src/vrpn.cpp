@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -13,6 +14,8 @@
 #include <cstring>
 #include <mutex>
 #include <thread>
+
+#include <fmt/format.h>
 
 #include "socket_util.hpp"
 #include "source_base.hpp"
@@ -84,7 +87,12 @@ Status VrpnStreamParser::feed(std::span<const uint8_t> bytes) {
   if (broken_) return *broken_;
   buf_.insert(buf_.end(), bytes.begin(), bytes.end());
   Status st = parse();
-  if (!st) broken_ = st.error();
+  if (!st) {
+    broken_ = st.error();
+    buf_.clear();
+    buf_.shrink_to_fit();
+    pos_ = 0;
+  }
   // Drop consumed bytes now and then, so the buffer does not grow without bound.
   if (pos_ > 4096 && pos_ * 2 > buf_.size()) {
     buf_.erase(buf_.begin(), buf_.begin() + std::ptrdiff_t(pos_));
@@ -98,11 +106,19 @@ Status VrpnStreamParser::parse() {
     if (buf_.size() - pos_ < kVrpnCookieBytes) return Status::Ok();
     if (std::memcmp(buf_.data() + pos_, kVrpnMagic, kMagicMajorBytes) != 0) {
       std::string got;
-      for (size_t i = 0; i < kMagicMajorBytes; ++i) {
+      for (size_t i = 0; i < kVrpnCookieBytes && buf_[pos_ + i] != 0; ++i) {
         char c = char(buf_[pos_ + i]);
         got += (c >= 32 && c < 127) ? c : '?';
       }
-      return Error("VRPN: bad cookie \"" + got + "\" at byte 0 (expected \"" + kVrpnMagic + "\")");
+      // "vrpn: ver. " then another major: a VRPN peer of an incompatible version, not garbage.
+      constexpr size_t kPrefixBytes = 11;  // "vrpn: ver. "
+      if (std::memcmp(buf_.data() + pos_, kVrpnMagic, kPrefixBytes) == 0) {
+        broken_reason_ = "version-mismatch";
+        return Error("VRPN: the server speaks \"" + got + "\", this client \"" + kVrpnMagic +
+                     "\" (the major versions must match)");
+      }
+      broken_reason_ = "bad-cookie";
+      return Error("VRPN: bad cookie \"" + got + "\" at byte 0 (expected \"" + kVrpnMagic + "\"; not a VRPN server?)");
     }
     pos_ += kVrpnCookieBytes;
     cookie_done_ = true;
@@ -111,6 +127,7 @@ Status VrpnStreamParser::parse() {
     const uint8_t* h = buf_.data() + pos_;
     uint32_t len = read_be32(h);
     if (len < kVrpnHeaderBytes || len > kVrpnMaxMessageBytes) {
+      broken_reason_ = "framing";
       return Error("VRPN: impossible message length " + std::to_string(len) + " at stream byte " +
                    std::to_string(pos_));
     }
@@ -126,8 +143,18 @@ Status VrpnStreamParser::parse() {
     pos_ += total;
     if (m.type == kSenderDescription || m.type == kTypeDescription) {
       auto name = decode_name(m);
-      if (!name) return Error("VRPN: malformed description message at stream byte " + std::to_string(pos_ - total));
-      (m.type == kSenderDescription ? senders_ : types_)[m.sender] = *name;
+      if (!name) {
+        broken_reason_ = "description";
+        return Error("VRPN: malformed description message at stream byte " + std::to_string(pos_ - total));
+      }
+      auto& table = m.type == kSenderDescription ? senders_ : types_;
+      if (table.size() >= kVrpnMaxDescriptions && !table.contains(m.sender)) {
+        broken_reason_ = "too-many-descriptions";
+        return Error("VRPN: more than " + std::to_string(kVrpnMaxDescriptions) + " " +
+                     (m.type == kSenderDescription ? "sender" : "type") + " descriptions at stream byte " +
+                     std::to_string(pos_ - total));
+      }
+      table[m.sender] = *name;
     }
     ready_.push_back(std::move(m));
   }
@@ -213,7 +240,18 @@ std::optional<VrpnPosQuat> decode_vrpn_pos_quat(std::span<const uint8_t> p, std:
 
 // ---- client source ----------------------------------------------------------------------------
 
+double vrpn_idle_timeout_s(const VrpnClientOptions& o) {
+  constexpr double kMinIdleTimeoutS = 2.0;
+  constexpr double kIdlePeriods = 20;
+  if (o.idle_timeout_s > 0) return o.idle_timeout_s;
+  const double periods = o.expected_rate_hz > 0 ? kIdlePeriods / o.expected_rate_hz : 0;
+  return std::max(kMinIdleTimeoutS, periods);
+}
+
 namespace {
+
+constexpr int kKeepaliveIntervalS = 1;
+constexpr int kKeepaliveProbes = 3;
 
 class VrpnSource final : public detail::SourceBase {
  public:
@@ -253,6 +291,14 @@ class VrpnSource final : public detail::SourceBase {
     }
     int one = 1;
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    // Keepalive notices a host that vanished without closing (half-open) even when the idle timer
+    // is set long; the kernel then fails recv() with ETIMEDOUT.
+    int idle_s = std::max(1, int(std::ceil(vrpn_idle_timeout_s(o_))));
+    int interval_s = kKeepaliveIntervalS, probes = kKeepaliveProbes;
+    setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof one);
+    setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle_s, sizeof idle_s);
+    setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &interval_s, sizeof interval_s);
+    setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &probes, sizeof probes);
     return fd;
   }
 
@@ -279,19 +325,39 @@ class VrpnSource final : public detail::SourceBase {
     if (!send_all(fd, hello)) return;
     VrpnStreamParser parser;
     uint8_t buf[4096];
+    const double idle_timeout_s = vrpn_idle_timeout_s(o_);
+    Time last_data = now();
     while (!stop_requested()) {
       int r = detail::wait_readable(fd, wake_fd(), kPollIntervalS);
       if (r < 0) return;
-      if (r == 0) continue;
+      if (r == 0) {
+        if (stop_requested()) return;
+        const double silent_s = to_seconds(now() - last_data);
+        if (silent_s >= idle_timeout_s) {
+          counter_.dropped("idle-timeout",
+                           fmt::format("no data from {}:{} for {:.1f} s (the idle timeout); reconnecting", o_.host,
+                                       o_.port, silent_s));
+          return;
+        }
+        continue;
+      }
       ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-      if (n == 0) return;  // peer closed
+      if (n == 0) {
+        counter_.dropped("closed", "the server closed the connection");
+        return;
+      }
       if (n < 0) {
         if (errno == EAGAIN || errno == EINTR) continue;
+        counter_.dropped("error", "recv: " + detail::errno_text());
         return;
       }
       Time stamp = now();
+      last_data = stamp;
       if (!parser.feed({buf, size_t(n)})) {
-        counter_.reject("framing");
+        // A broken stream is both a rejected input (counted by what broke it) and a dropped link.
+        const std::string why = parser.feed({}).error().message;
+        counter_.reject(parser.broken_reason(), why);
+        counter_.dropped(parser.broken_reason(), why);
         return;
       }
       if (parser.cookie_received()) counter_.set_connected(true);

@@ -17,9 +17,13 @@ struct SourceStats {
   uint64_t received = 0;                               // samples delivered to the callback
   uint64_t rejected = 0;                               // inputs dropped (sum of rejected_by_reason)
   std::map<std::string, uint64_t> rejected_by_reason;  // "size", "not-finite", "out-of-range", ...
+  std::map<std::string, uint64_t> dropped_by_reason;   // connections given up: "idle-timeout", "closed", ...
   double rate_hz = 0;                                  // delivered samples per second over the last ~2 s
   bool connected = false;                              // device open / peer connected / socket bound
 };
+
+// "size 3, not-finite 1" (most frequent first; empty for no counts), for `fogscreen track` and the HUD.
+std::string describe_reason_counts(const std::map<std::string, uint64_t>& counts);
 
 using SampleCallback = std::function<void(const HeadSample&)>;
 

@@ -55,6 +55,8 @@ struct VrpnConfig {
   int port = 3883;
   std::string tracker = "Tracker0";  // VRPN device name ("Tracker0" of "Tracker0@host")
   int sensor = 0;                    // sensor number of the head target
+  double expected_rate_hz = 60;      // the tracker's report rate; sets the idle timeout (VrpnClientOptions)
+  double idle_timeout_s = 0;         // silent this long: reconnect; 0 = from expected_rate_hz (>= 2 s)
 };
 
 struct TrackingConfig {

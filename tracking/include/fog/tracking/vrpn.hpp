@@ -28,6 +28,9 @@ inline constexpr size_t kVrpnMaxMessageBytes = 64000;  // VRPN's own TCP buffer 
 inline constexpr const char* kVrpnMagic = "vrpn: ver. 07.35";
 inline constexpr const char* kVrpnPosQuatType = "vrpn_Tracker Pos_Quat";
 inline constexpr double kVrpnMaxPositionM = 100;
+// Most distinct ids a peer may describe, per table (senders, types). A real server names a few
+// dozen; past this the stream is treated as hostile and dropped.
+inline constexpr size_t kVrpnMaxDescriptions = 256;
 
 struct VrpnMessage {
   int32_t sender = 0;
@@ -38,8 +41,10 @@ struct VrpnMessage {
 
 // Incremental parser of one direction of a VRPN TCP stream (cookie, then messages). Feed it
 // bytes as they arrive; it yields complete messages and keeps the remote sender/type names.
-// A framing error (bad cookie, impossible length) is fatal for the stream: the connection must be
-// dropped, since TCP framing cannot resynchronise. Safe on any bytes (fuzzed).
+// A framing error (bad cookie, other major version, impossible length, malformed or too many
+// descriptions) is fatal for the stream: the connection must be dropped, since TCP framing cannot
+// resynchronise. Memory is bounded: one message (kVrpnMaxMessageBytes) plus kVrpnMaxDescriptions
+// names per table. Safe on any bytes (fuzzed).
 class VrpnStreamParser {
  public:
   // Appends bytes; returns an error once the stream is broken (and for every later call).
@@ -47,6 +52,9 @@ class VrpnStreamParser {
   // Next complete message (descriptions included), or nullopt.
   std::optional<VrpnMessage> next();
   bool cookie_received() const { return cookie_done_; }
+  // Once broken: a short reason for counters ("version-mismatch", "bad-cookie", "framing" (impossible length),
+  // "description", "too-many-descriptions"); empty while the stream is fine.
+  const std::string& broken_reason() const { return broken_reason_; }
   // Names announced by the peer through description messages.
   const std::map<int32_t, std::string>& senders() const { return senders_; }
   const std::map<int32_t, std::string>& types() const { return types_; }
@@ -57,6 +65,7 @@ class VrpnStreamParser {
   size_t pos_ = 0;
   bool cookie_done_ = false;
   std::optional<Error> broken_;
+  std::string broken_reason_;
   std::vector<VrpnMessage> ready_;
   size_t ready_pos_ = 0;
   std::map<int32_t, std::string> senders_, types_;
@@ -85,10 +94,21 @@ struct VrpnClientOptions {
   int sensor = 0;                     // -1: any sensor
   double reconnect_interval_s = 1.0;  // between connection attempts after a failure or drop
   double connect_timeout_s = 2.0;
+  // A server that sends nothing for the idle timeout is taken as dead (silent, or half-open after
+  // a cable pull or a crash without FIN): the client drops the connection and reconnects. 0 derives
+  // it from the rate the tracker reports at: vrpn_idle_timeout_s(). TCP keepalive probes (first
+  // after the same time, then every second, 3 unanswered end the connection) catch a dead host too.
+  double expected_rate_hz = 60;
+  double idle_timeout_s = 0;
 };
 
+// The idle timeout in use: idle_timeout_s when > 0, else 20 report periods and at least 2 s.
+double vrpn_idle_timeout_s(const VrpnClientOptions& options);
+
 // Connects (and reconnects) to a VRPN server, delivers the chosen sensor's Pos_Quat reports.
-// start() succeeds even when the server is not up yet; stats().connected tells.
+// start() succeeds even when the server is not up yet; stats().connected tells. Rejected messages
+// are counted per reason in stats().rejected_by_reason, dropped connections per reason in
+// stats().dropped_by_reason ("idle-timeout", "closed", "version-mismatch", ...).
 std::unique_ptr<HeadSource> make_vrpn_source(VrpnClientOptions options);
 
 // Test/demo server: listens on 127.0.0.1:port (0 = ephemeral), accepts clients, exchanges
