@@ -6,7 +6,7 @@ fog_test(tracking_test
   LIBS fog::tracking opencv_core opencv_imgproc opencv_aruco opencv_imgcodecs opencv_videoio
   LABELS unit TIMEOUT 120)
 fog_test(tracking_network_test
-  SOURCES network_test.cpp
+  SOURCES network_test.cpp hostile_network_test.cpp
   LIBS fog::tracking
   LABELS integration TIMEOUT 120)
 
