@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "fog/core/log.hpp"
+#include "fog/core/strings.hpp"
 #include "fog/scenes/installation.hpp"
 #include "fog/touch/recording.hpp"
 #include "fog/touch/touch_config.hpp"
@@ -24,6 +25,7 @@ void on_relearn(int) { g_relearn = true; }
 
 constexpr std::chrono::milliseconds kPollInterval{20};
 constexpr double kStatusIntervalS = 10.0;
+constexpr int kExitNoScanner = 3;  // docs/touch.md: the scanner never delivered a scan
 
 struct Args {
   std::string installation;
@@ -59,19 +61,14 @@ int run(const Args& a) {
   resolve(config.debug_view.snapshot_dir);
   if (!a.port.empty()) config.scanner.port = a.port;
   if (!a.tuio.empty()) {
-    auto colon = a.tuio.rfind(':');
-    if (colon == std::string::npos) {
-      std::fprintf(stderr, "fogscreen touch: --tuio: expected HOST:PORT, got \"%s\"\n", a.tuio.c_str());
+    auto where = parse_host_port(a.tuio);
+    if (!where) {
+      std::fprintf(stderr, "fogscreen touch: --tuio: %s\n", where.error().message.c_str());
       return 1;
     }
     config.tuio.enabled = true;
-    config.tuio.host = a.tuio.substr(0, colon);
-    try {
-      config.tuio.port = std::stoi(a.tuio.substr(colon + 1));
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "fogscreen touch: --tuio: bad port in \"%s\"\n", a.tuio.c_str());
-      return 1;
-    }
+    config.tuio.host = where->host;
+    config.tuio.port = where->port;
   }
   if (a.tcp) config.tuio.tcp = true;
   if (a.uinput || a.mouse) config.uinput.enabled = true;
@@ -105,6 +102,12 @@ int run(const Args& a) {
     return 1;
   }
   auto& rt = **runtime;
+  // TUIO asked for but not opened is a failed start, not a daemon that runs and sends nothing. A
+  // missing uinput stays a warning (CI containers have no /dev/uinput; TUIO and events go on).
+  if (config.tuio.enabled && !rt.stats().tuio) {
+    std::fprintf(stderr, "fogscreen touch: TUIO could not be opened (see above); exit code 1\n");
+    return 1;
+  }
   std::ofstream events_out;
   if (!a.events_out.empty()) {
     events_out.open(a.events_out, std::ios::binary);
@@ -152,10 +155,15 @@ int run(const Args& a) {
                  st.scans_dropped, st.mean_process_s * 1e3, st.source.state, st.source.scan_rate_hz, st.tuio_packets);
     }
   }
+  const std::string last_state = rt.stats().source.state;  // stop() makes it "stopped"
   rt.stop();
   drain();
   auto st = rt.stats();
   log().info("touch: stopped after {} scans, {} events", st.scans, st.events);
+  if (!replaying && st.source.scans == 0) {
+    log().error("touch: no scan was ever received from the scanner ({}); exit code {}", last_state, kExitNoScanner);
+    return kExitNoScanner;
+  }
   return 0;
 }
 
