@@ -17,6 +17,7 @@ void on_signal(int) { g_interrupted = true; }
 
 constexpr std::chrono::seconds kStatsInterval{1};
 constexpr std::chrono::milliseconds kPollInterval{50};
+constexpr int kExitNoScanner = 3;  // docs/lms200.md: the scanner never delivered a scan
 
 }  // namespace
 
@@ -91,7 +92,13 @@ FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rat
           static_cast<unsigned long long>(st.reconnects), st.state.c_str());
       std::fflush(stdout);
     }
+    const auto st = source->stats();  // before stop(), which sets the state to "stopped"
     source->stop();
+    if (st.scans == 0) {
+      std::fprintf(stderr, "fogscreen scan: no scan was ever received (%s); exit code %d\n", st.state.c_str(),
+                   kExitNoScanner);
+      return kExitNoScanner;
+    }
     return 0;
   };
 });
