@@ -28,6 +28,17 @@ void on_stop(int) { g_stop = true; }
 constexpr std::chrono::milliseconds kPollInterval{20};
 constexpr double kStatusIntervalS = 5.0;
 
+// " (size 3, not-finite 1)" after a rejected count; empty when there is none.
+std::string reasons(const std::map<std::string, uint64_t>& counts) {
+  const std::string r = fog::tracking::describe_reason_counts(counts);
+  return r.empty() ? r : " (" + r + ")";
+}
+// ", connections dropped: idle-timeout 2" after the status; empty when none was.
+std::string dropped(const std::map<std::string, uint64_t>& counts) {
+  const std::string r = fog::tracking::describe_reason_counts(counts);
+  return r.empty() ? r : ", connections dropped: " + r;
+}
+
 struct TrackArgs {
   std::string installation;
   std::string source;
@@ -163,8 +174,9 @@ int run_track(const TrackArgs& a) {
       last_status = now();
       const auto st = tracker.source_stats();
       const auto fs = tracker.filter_stats();
-      log().info("track: {} samples ({:.1f} Hz), {} rejected by the source, {} jumps rejected by the filter, {}",
-                 st.received, st.rate_hz, st.rejected, fs.rejected_jumps, st.connected ? "connected" : "not connected");
+      log().info("track: {} samples ({:.1f} Hz), {} rejected by the source{}, {} jumps rejected by the filter, {}{}",
+                 st.received, st.rate_hz, st.rejected, reasons(st.rejected_by_reason), fs.rejected_jumps,
+                 st.connected ? "connected" : "not connected", dropped(st.dropped_by_reason));
     }
   }
   tracker.stop();
@@ -175,8 +187,8 @@ int run_track(const TrackArgs& a) {
     }
   }
   const auto st = tracker.source_stats();
-  log().info("track: stopped after {} filtered samples ({} received, {} rejected)", printed.load(), st.received,
-             st.rejected);
+  log().info("track: stopped after {} filtered samples ({} received, {} rejected{}){}", printed.load(), st.received,
+             st.rejected, reasons(st.rejected_by_reason), dropped(st.dropped_by_reason));
   return record_failed ? 1 : 0;
 }
 
