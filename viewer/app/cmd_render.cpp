@@ -100,7 +100,7 @@ int run_render(const RenderArgs& args) {
     log().error("{}: scene: no scene in the installation and no --scene given", inst_path.string());
     return 1;
   }
-  auto scene = scenes::load_scene(scene_path);
+  auto scene = scenes::load_scene(scene_path, inst->asset_paths);
   if (!scene) {
     log().error("{}", scene.error().message);
     return 1;
