@@ -306,26 +306,9 @@ struct Renderer::Impl {
       }
       g.buffers.push_back(
           upload_buffer(GL_ELEMENT_ARRAY_BUFFER, m.indices.data(), m.indices.size() * sizeof(uint32_t)));
-      for (const auto& t : m.textures) {
-        if (t.width <= 0 || t.height <= 0 || t.rgba.size() != size_t(t.width) * t.height * 4) {
-          return Error("model " + entry.name + ": texture " + t.source + " has inconsistent size");
-        }
-        // Model textures are stored top row first; GL's first row is v = 0 (the bottom).
-        std::vector<uint8_t> flipped(t.rgba.size());
-        const size_t row = size_t(t.width) * 4;
-        for (int y = 0; y < t.height; ++y) std::copy_n(&t.rgba[y * row], row, &flipped[(t.height - 1 - y) * row]);
-        GLuint tex = 0;
-        gl.GenTextures(1, &tex);
-        gl.BindTexture(GL_TEXTURE_2D, tex);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
-        gl.GenerateMipmap(GL_TEXTURE_2D);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-        g.textures.push_back(tex);
-      }
+      // Errors so far are the model's, not a texture's: report them before the textures' own check.
+      if (Status st = check("uploading model " + entry.name); !st) return st.error();
+      for (const auto& t : m.textures) g.textures.push_back(upload_texture(t, entry.name));
       if (m.submeshes.empty()) {
         g.submeshes.push_back({0, static_cast<uint32_t>(m.indices.size()), -1, {1, 1, 1, 1}});
       }
@@ -333,13 +316,54 @@ struct Renderer::Impl {
         if (uint64_t(s.first_index) + s.index_count > m.indices.size()) {
           return Error("model " + entry.name + ": submesh indices out of range");
         }
-        const bool texture_ok = s.texture >= 0 && s.texture < static_cast<int>(g.textures.size()) && !m.uvs.empty();
+        const bool texture_ok = s.texture >= 0 && s.texture < static_cast<int>(g.textures.size()) &&
+                                g.textures[s.texture] != 0 && !m.uvs.empty();
         g.submeshes.push_back({s.first_index, s.index_count, texture_ok ? s.texture : -1, s.base_color});
       }
     }
     gl.BindVertexArray(0);
     if (Status s = check("uploading model " + entry.name); !s) return s.error();
     return g;
+  }
+
+  // Uploads one texture with mipmaps. A texture GL cannot hold (over GL_MAX_TEXTURE_SIZE, out of
+  // memory, inconsistent) is not fatal: it returns 0 after a warning, and its submeshes are drawn
+  // in their base colour.
+  GLuint upload_texture(const scenes::Texture& t, const std::string& model_name) {
+    auto skip = [&](const std::string& why) -> GLuint {
+      log().warn("model {}: texture {} not used ({}); drawn in its base colour", model_name, t.source, why);
+      return 0;
+    };
+    if (t.width <= 0 || t.height <= 0 || t.rgba.size() != size_t(t.width) * t.height * 4) {
+      return skip("inconsistent size");
+    }
+    GLint max_side = 0;
+    gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_side);
+    if (max_side > 0 && (t.width > max_side || t.height > max_side)) {
+      return skip(std::to_string(t.width) + " x " + std::to_string(t.height) + " pixels is over this GL's limit of " +
+                  std::to_string(max_side));
+    }
+    // Model textures are stored top row first; GL's first row is v = 0 (the bottom).
+    std::vector<uint8_t> flipped(t.rgba.size());
+    const size_t row = size_t(t.width) * 4;
+    for (int y = 0; y < t.height; ++y) std::copy_n(&t.rgba[y * row], row, &flipped[(t.height - 1 - y) * row]);
+    GLuint tex = 0;
+    gl.GenTextures(1, &tex);
+    gl.BindTexture(GL_TEXTURE_2D, tex);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+    gl.GenerateMipmap(GL_TEXTURE_2D);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    if (Status st = check("texture " + t.source); !st) {
+      while (gl.GetError() != GL_NO_ERROR) {
+      }
+      gl.DeleteTextures(1, &tex);
+      return skip(st.error().message);
+    }
+    return tex;
   }
 
   PointLod build_lod(const SceneModel& entry, const std::function<void(double)>& progress) {
