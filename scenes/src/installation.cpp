@@ -50,8 +50,9 @@ namespace {
 
 constexpr double kMaxScreenM = 100.0;
 constexpr int kMaxOutputPx = 16384;  // a side: the GL texture limit of current GPUs
-// An output's pixels: 8192 x 8192 (64 Mpx), so the documented maximum fits in memory: its colour
-// target, depth and read-back are about 256 MiB each (docs/files.md has the measured figures).
+// An output's pixels: 8192 x 8192 (64 Mpx), so the documented maximum fits in memory: colour
+// target, depth and read-back are 256 MiB each; `fogscreen render` of one peaks at 1.5 GB
+// (docs/limits.md). 16384 x 16384 needed more than 4 GB.
 constexpr int64_t kMaxOutputPixels = int64_t(8192) * 8192;
 
 bool read_eye(JsonObject& obj, const std::string& key, Vec3& eye) {
