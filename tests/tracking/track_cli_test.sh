@@ -49,6 +49,9 @@ k=$(wc -l < ot.jsonl)
 tail -1 ot.jsonl | grep -qE '"position_m":\[0\.1[0-9]*,0\.05[0-9]*,1\.5[0-9]*\]|"position_m":\[0\.09999[0-9]*,0\.04999[0-9]*,1\.49999[0-9]*\]' \
   || fail "opentrack: last sample not at (0.1, 0.05, 1.5): $(tail -1 ot.jsonl)"
 grep -qE '[0-9]+ rejected' ot.err || fail "opentrack: no rejection count in the log"
-grep -qE 'stopped after [0-9]+ filtered samples \([0-9]+ received, ([1-9][0-9]*) rejected\)' ot.err \
+grep -qE 'stopped after [0-9]+ filtered samples \([0-9]+ received, ([1-9][0-9]*) rejected \([^)]*\)\)' ot.err \
   || fail "opentrack: malformed datagrams were not counted as rejected"
+# The count per reason: both kinds of bad datagram, each named.
+grep -E 'stopped after' ot.err | grep -qE 'size [1-9]' || fail "opentrack: no count of wrong-size datagrams"
+grep -E 'stopped after' ot.err | grep -qE 'not-finite [1-9]' || fail "opentrack: no count of NaN datagrams"
 echo "PASS: path $n samples, replay $m, opentrack $k"
