@@ -37,7 +37,8 @@ TEST(TrackingConfig, ParsesEveryField) {
     "face": {"face_width_m": 0.16, "full_detect_interval": 5},
     "marker": {"dictionary": "DICT_APRILTAG_36h11", "id": 7, "size_m": 0.1, "marker_to_eye_m": [0, -0.09, -0.08]},
     "opentrack": {"host": "0.0.0.0", "port": 5555},
-    "vrpn": {"host": "10.0.0.5", "port": 3884, "tracker": "Head", "sensor": 1},
+    "vrpn": {"host": "10.0.0.5", "port": 3884, "tracker": "Head", "sensor": 1, "expected_rate_hz": 120,
+             "idle_timeout_s": 5},
     "filter": {"min_cutoff_hz": 0.5, "beta": 3, "d_cutoff_hz": 2, "max_jump_m": 0.4, "prediction_s": 0.04},
     "timeout_s": 0.8,
     "tracker_to_screen": {"position_m": [0, 1.5, 0], "rotation_deg": [0, 0, 180]}
@@ -53,6 +54,8 @@ TEST(TrackingConfig, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(c.marker.marker_to_eye_m[1], -0.09);
   EXPECT_EQ(c.opentrack.port, 5555);
   EXPECT_EQ(c.vrpn.tracker, "Head");
+  EXPECT_DOUBLE_EQ(c.vrpn.expected_rate_hz, 120);
+  EXPECT_DOUBLE_EQ(c.vrpn.idle_timeout_s, 5);
   EXPECT_DOUBLE_EQ(c.filter.one_euro.beta, 3);
   EXPECT_DOUBLE_EQ(c.filter.prediction_s, 0.04);
   EXPECT_DOUBLE_EQ(c.filter.timeout_s, 0.8);
