@@ -181,6 +181,10 @@ std::vector<viewer::HudDevice> Devices::status(Time t, bool tracked) {
       d.status = fmt::format("{}: {:.0f} Hz, {}", tracker_->source().describe(), st.rate_hz,
                              tracked ? "tracking" : "nobody tracked");
     }
+    // Why inputs were refused or connections dropped, per reason (a version mismatch, garbage).
+    if (st.rejected > 0) d.status += " (rejected: " + tracking::describe_reason_counts(st.rejected_by_reason) + ")";
+    if (!st.dropped_by_reason.empty())
+      d.status += " (dropped: " + tracking::describe_reason_counts(st.dropped_by_reason) + ")";
     out.push_back(d);
   } else {
     out.push_back({"head", true, "off (no tracking source): default eyes"});

@@ -259,7 +259,7 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
       presenter_(presenter),
       options_(std::move(options)),
       planner_(planner_options(site.installation)),
-      loader_(options_.scene_load_timeout_s, options_.load_model),
+      loader_(options_.scene_load_timeout_s, options_.load_model, site.installation.asset_paths),
       context_(std::make_unique<Context>(*this)) {
   hud_visible_ = options_.hud;
   plan_ = viewer::ViewPlanner::plan_static(planner_options(site.installation), std::nullopt);

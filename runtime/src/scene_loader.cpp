@@ -42,15 +42,20 @@ Result<scenes::Model> load_model_entry(const scenes::ModelEntry& entry) {
     if (tenth != last_tenth) log().debug("loading {}: {}%", entry.path.string(), tenth * 10);
     last_tenth = tenth;
   };
-  return scenes::load_model(entry.path, options);
+  auto model = scenes::load_model(entry.path, options);
+  if (model) {
+    for (const auto& w : model->warnings) log().warn("{}: {}", entry.path.string(), w);
+  }
+  return model;
 }
 
-Result<LoadedScene> load_scene_files(const fs::path& scene_file, size_t index, const viewer::ModelLoader& load) {
+Result<LoadedScene> load_scene_files(const fs::path& scene_file, size_t index, const viewer::ModelLoader& load,
+                                     const scenes::AssetPathPolicy& paths) {
   LoadedScene out;
   out.index = index;
   // Time stamps first: a file changed while loading is loaded again on the next look.
   if (auto t = mtime(scene_file)) out.files.emplace_back(scene_file, *t);
-  auto scene = scenes::load_scene(scene_file);
+  auto scene = scenes::load_scene(scene_file, paths);
   if (!scene) return scene.error();
   for (const auto& m : scene->models) {
     if (m.path.empty()) continue;
@@ -96,7 +101,8 @@ struct SceneLoader::State {
   Time started{};
 };
 
-SceneLoader::SceneLoader(double timeout_s, viewer::ModelLoader load) : timeout_s_(timeout_s), load_(std::move(load)) {}
+SceneLoader::SceneLoader(double timeout_s, viewer::ModelLoader load, scenes::AssetPathPolicy paths)
+    : timeout_s_(timeout_s), load_(std::move(load)), paths_(std::move(paths)) {}
 
 SceneLoader::~SceneLoader() = default;
 
@@ -128,8 +134,8 @@ bool SceneLoader::request(const fs::path& file, size_t index, std::string why) {
   state->started = now();
   // Detached: the thread owns a reference to its state, so an abandoned load can finish (or hang)
   // without anyone waiting for it.
-  std::thread([state, file, index, load = load_] {
-    auto r = load_scene_files(file, index, load);
+  std::thread([state, file, index, load = load_, paths = paths_] {
+    auto r = load_scene_files(file, index, load, paths);
     std::lock_guard lock(state->mutex);
     state->result.emplace(std::move(r));
     state->done = true;

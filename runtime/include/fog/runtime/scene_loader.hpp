@@ -31,12 +31,15 @@ struct LoadedScene {
 };
 
 // Loads one scene entry: a model file (scenes::load_model), or an acquisition data set through the
-// reconstruction library's flow with its model cache.
+// reconstruction library's flow with its model cache. The model's warnings (a texture left out,
+// attributes dropped) are logged, naming the file.
 Result<scenes::Model> load_model_entry(const scenes::ModelEntry& entry);
 
-// Reads `scene_file` and loads its models with `load` (default: load_model_entry). Any thread.
+// Reads `scene_file` (model paths confined by `paths`, the installation's asset_roots) and loads
+// its models with `load` (default: load_model_entry). Any thread.
 Result<LoadedScene> load_scene_files(const std::filesystem::path& scene_file, size_t index,
-                                     const viewer::ModelLoader& load = load_model_entry);
+                                     const viewer::ModelLoader& load = load_model_entry,
+                                     const scenes::AssetPathPolicy& paths = {});
 // Whether any of the files changed (or vanished) since they were stamped.
 bool files_changed(const FileStamps& files);
 // Current stamps of `files` (a vanished file keeps its old stamp).
@@ -45,7 +48,8 @@ FileStamps restamp(const FileStamps& files);
 // One background load at a time. Main thread only (the load itself runs on its own thread).
 class SceneLoader {
  public:
-  explicit SceneLoader(double timeout_s = 120.0, viewer::ModelLoader load = load_model_entry);
+  explicit SceneLoader(double timeout_s = 120.0, viewer::ModelLoader load = load_model_entry,
+                       scenes::AssetPathPolicy paths = {});
   ~SceneLoader();  // never waits: a running load finishes (or hangs) on its own and is discarded
   SceneLoader(const SceneLoader&) = delete;
   SceneLoader& operator=(const SceneLoader&) = delete;
@@ -72,6 +76,7 @@ class SceneLoader {
   struct State;
   double timeout_s_;
   viewer::ModelLoader load_;
+  scenes::AssetPathPolicy paths_;
   std::shared_ptr<State> current_;
   std::vector<std::shared_ptr<State>> abandoned_;
 };
