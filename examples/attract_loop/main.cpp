@@ -24,8 +24,14 @@ class AttractLoop final : public runtime::Exhibit {
  public:
   AttractLoop(double scene_s, double leave_s) : scene_s_(scene_s), leave_s_(leave_s) {}
 
+  // A new scene clears overlays: put back what is still due (a load asked for by the loop may
+  // finish just after the visitor arrived).
   void on_scene(runtime::ExhibitContext& c) override {
-    if (attracting_) invite(c);
+    if (attracting_) {
+      invite(c);
+    } else if (welcome_until_ && c.now() < *welcome_until_) {
+      welcome(c, to_seconds(*welcome_until_ - c.now()));
+    }
   }
 
   void on_frame(runtime::ExhibitContext& c, const runtime::ExhibitFrame& f) override {
@@ -34,7 +40,9 @@ class AttractLoop final : public runtime::Exhibit {
       if (attracting_) {
         attracting_ = false;
         c.clear_overlays("invite");
-        c.show_text(*f.tracked_side, "Welcome! Touch the model to turn it", {0.05, 0.85}, 4.0, "welcome");
+        welcome_side_ = *f.tracked_side;
+        welcome_until_ = f.t + from_seconds(4.0);
+        welcome(c, 4.0);
         c.note("visitor arrived on the " + std::string(to_string(*f.tracked_side)) + ": attract loop paused");
       }
       return;
@@ -60,6 +68,9 @@ class AttractLoop final : public runtime::Exhibit {
   std::string summary() const override { return attracting_ ? "attract loop on" : "attract loop paused"; }
 
  private:
+  void welcome(runtime::ExhibitContext& c, double seconds) {
+    c.show_text(welcome_side_, "Welcome! Touch the model to turn it", {0.05, 0.85}, seconds, "welcome");
+  }
   void invite(runtime::ExhibitContext& c) {
     for (Side s : {Side::kFront, Side::kBack}) c.show_text(s, "Walk up to the screen", {0.05, 0.85}, 0, "invite");
   }
@@ -68,6 +79,8 @@ class AttractLoop final : public runtime::Exhibit {
   bool attracting_ = true;
   std::optional<Time> last_seen_;
   std::optional<Time> next_switch_;
+  std::optional<Time> welcome_until_;
+  Side welcome_side_ = Side::kFront;
 };
 
 }  // namespace

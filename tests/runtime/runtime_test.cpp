@@ -191,3 +191,39 @@ TEST(Site, OneReaderValidatesEverySectionAndResolvesPaths) {
 
 }  // namespace
 }  // namespace fog::runtime
+
+namespace fog::runtime {
+namespace {
+
+TEST(Runtime, SigtermEndsAFirstSceneLoadThatHangs) {
+  // The first scene's model hangs (a FIFO on a dead share would): a stop request still ends the
+  // start-up at once with a clear error, and nothing waits for the stuck thread.
+  fog::test::TempDir dir;
+  clear_stop_request();
+  auto site = load_site(test::write_test_site(dir.path()));
+  ASSERT_TRUE(site.ok());
+  auto released = std::make_shared<std::atomic<bool>>(false);
+  RuntimeOptions o;
+  o.load_model = [released](const scenes::ModelEntry& e) -> Result<scenes::Model> {
+    while (!*released) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return load_model_entry(e);
+  };
+  auto devices = Devices::create({});
+  ASSERT_TRUE(devices.ok());
+  auto presenter = viewer::create_null_presenter();
+  ASSERT_TRUE(presenter.ok());
+  Runtime rt(*site, **devices, **presenter, o);
+  std::thread stopper([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    request_stop();
+  });
+  Status s = rt.load_first_scene();
+  stopper.join();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("stopped while loading"), std::string::npos) << s.error().message;
+  clear_stop_request();
+  *released = true;
+}
+
+}  // namespace
+}  // namespace fog::runtime
