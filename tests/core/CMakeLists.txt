@@ -2,3 +2,4 @@ fog_test(core_test SOURCES config_test.cpp strings_test.cpp geometry_test.cpp fi
                  carmen_test.cpp
          LIBS fog::core ZLIB::ZLIB LABELS unit)
 fog_fuzzer(fuzz_carmen SOURCES fuzz_carmen.cpp LIBS fog::core CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/carmen)
+fog_test(core_file_read_test SOURCES file_read_test.cpp LIBS fog::core LABELS unit)

@@ -1,16 +1,59 @@
-// File helpers: whole-file reads with clear errors, atomic writes (write + rename) so a crash never
-// leaves a half-written calibration or recording, and gzip reading for recorded logs.
+// File helpers: bounded whole-file reads with clear errors, a read-only mapped view for big models,
+// atomic writes (write + rename) so a crash never leaves a half-written calibration or recording,
+// and gzip reading for recorded logs.
+//
+// Every input file goes through one gate (read_file, MappedFile::open): the path is followed through
+// links and must end at a regular file ("is a directory", "is a FIFO", "is a character device" are
+// refused before any byte is read), it is opened with O_NONBLOCK so a FIFO swapped in after the check
+// cannot block, and its size is capped; every error names the file (and the limit).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fog/core/result.hpp"
 
 namespace fog {
 
+// Size caps per kind of input, in bytes. A caller passes its own to read more.
+inline constexpr uint64_t kMaxConfigFileBytes = uint64_t{64} << 20;  // JSON installations, scenes, calibrations
+inline constexpr uint64_t kMaxModelFileBytes = uint64_t{16} << 30;   // models, textures, recordings, LOD caches
+// The cap read_file(path) applies: kMaxModelFileBytes, lowered to the machine's physical memory
+// when that is smaller (a file that cannot fit is refused at once instead of swapping).
+uint64_t default_max_file_bytes();
+
+// Reads a whole regular file with one read() loop into the returned string. Errors: cannot open
+// (errno text), not a regular file, over `max_bytes` ("<file>: is N bytes, over the limit of M
+// bytes"), read error. Thread-safe.
 Result<std::string> read_file(const std::filesystem::path& path);
+Result<std::string> read_file(const std::filesystem::path& path, uint64_t max_bytes);
+
+// A read-only view of a whole regular file, mapped (MAP_POPULATE: the pages are in place before
+// parsing starts, no copy into a heap buffer). Same checks and errors as read_file. Move-only;
+// unmaps on destruction. The file should be replaced by rename (write_file_atomic) and not
+// rewritten in place while a view is alive: a mapped file truncated underneath raises SIGBUS.
+class MappedFile {
+ public:
+  static Result<MappedFile> open(const std::filesystem::path& path, uint64_t max_bytes = default_max_file_bytes());
+  MappedFile() = default;
+  MappedFile(MappedFile&& o) noexcept;
+  MappedFile& operator=(MappedFile&& o) noexcept;
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  ~MappedFile();
+
+  std::string_view view() const { return {data_, size_}; }
+  size_t size() const { return size_; }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  void* map_ = nullptr;  // nullptr for an empty file
+};
+
 // Reads a file, gunzipping it when it starts with the gzip magic.
 Result<std::string> read_file_maybe_gzip(const std::filesystem::path& path);
 // Writes to "<path>.tmp" then renames over `path`.
