@@ -1,7 +1,11 @@
 // Private helpers shared by the model loaders.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "fog/scenes/model.hpp"
 
@@ -9,5 +13,44 @@ namespace fog::scenes {
 
 // Decodes PNG/JPEG bytes (stb_image) into RGBA8; false with `error` set when undecodable.
 bool decode_image(const unsigned char* data, size_t size, Texture& out, std::string& error);
+
+// Asks for transparent huge pages over [p, p + bytes) (whole 2 MiB pages inside it). Big vertex
+// arrays fault in 512 times fewer pages; on a VM a 4 KiB page fault costs microseconds.
+void advise_huge_pages(void* p, size_t bytes);
+
+// Resizes `v` to `n` elements, the new storage advised for huge pages before it is first touched.
+template <class T>
+void resize_big(std::vector<T>& v, size_t n) {
+  if (n > v.capacity()) {
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.resize(n);
+}
+
+// How many threads a loader splits `items` of work over: 1 below `min_per_thread` items per
+// thread, else up to the hardware's cores (at most 8).
+inline unsigned loader_threads(size_t items, size_t min_per_thread = 65536) {
+  const unsigned hw = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  return static_cast<unsigned>(std::clamp<size_t>(items / std::max<size_t>(1, min_per_thread), 1, hw));
+}
+
+// Calls fn(chunk, begin, end) for `threads` contiguous chunks of [0, n), chunk 0 on the calling
+// thread. fn must not throw.
+template <class Fn>
+void parallel_chunks(size_t n, unsigned threads, Fn&& fn) {
+  threads = std::max(1u, threads);
+  if (threads == 1 || n < threads) {
+    fn(0u, size_t{0}, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (unsigned c = 1; c < threads; ++c) {
+    pool.emplace_back([&fn, c, n, threads] { fn(c, n * c / threads, n * (c + 1) / threads); });
+  }
+  fn(0u, size_t{0}, n / threads);
+  for (auto& t : pool) t.join();
+}
 
 }  // namespace fog::scenes

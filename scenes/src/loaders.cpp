@@ -43,13 +43,14 @@ Result<Model> load_model(const std::filesystem::path& path, const LoadOptions& o
   if (ext != ".ply" && ext != ".pcd" && ext != ".obj" && ext != ".gltf" && ext != ".glb") {
     return Error(path.string() + ": unknown model format \"" + ext + "\" (expected .ply, .pcd, .obj, .gltf or .glb)");
   }
-  auto data = read_file(path);
-  if (!data) return data.error();
+  auto file = MappedFile::open(path, options.max_file_bytes);
+  if (!file) return file.error();
+  const std::string_view data = file->view();
   const std::string name = path.string();
-  if (ext == ".ply") return parse_ply(*data, name, options);
-  if (ext == ".pcd") return parse_pcd(*data, name, options);
-  if (ext == ".obj") return parse_obj(*data, name, path.parent_path(), options);
-  return parse_gltf(*data, name, path.parent_path(), ext == ".glb", options);
+  if (ext == ".ply") return parse_ply(data, name, options);
+  if (ext == ".pcd") return parse_pcd(data, name, options);
+  if (ext == ".obj") return parse_obj(data, name, path.parent_path(), options);
+  return parse_gltf(data, name, path.parent_path(), ext == ".glb", options);
 }
 
 }  // namespace fog::scenes

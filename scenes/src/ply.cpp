@@ -6,7 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <unordered_map>
 
 #include "fog/core/file.hpp"
 #include "fog/core/strings.hpp"
@@ -200,6 +200,58 @@ void assign(VertexRow& row, Target t, double v, ScalarType type) {
   }
 }
 
+// One ASCII row's cursor: numbers separated by blanks, with "nan"/"inf" spellings accepted.
+struct AsciiCursor {
+  const char* p;
+  const char* end;
+
+  bool next(double& out) {
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    if (p >= end) return false;
+    auto [q, ec] = std::from_chars(p, end, out);
+    if (ec == std::errc() && q != p) {
+      p = q;
+      return true;
+    }
+    if (ec == std::errc::result_out_of_range && q != p) {
+      // Beyond double range: an overflowing coordinate is non-finite (dropped and counted).
+      out = *p == '-' ? -INFINITY : INFINITY;
+      p = q;
+      return true;
+    }
+    // from_chars rejects "nan"/"inf" spellings some writers use; accept them explicitly.
+    const char* w = p;
+    while (w < end && *w != ' ' && *w != '\t' && *w != '\r') ++w;
+    const std::string word = to_lower(std::string_view(p, static_cast<size_t>(w - p)));
+    if (word == "nan" || word == "-nan" || word == "inf" || word == "-inf") {
+      out = word == "inf" ? INFINITY : word == "-inf" ? -INFINITY : NAN;
+      p = w;
+      return true;
+    }
+    return false;
+  }
+};
+
+bool is_finite3(const float* xyz) {
+  // Branch-free: a float is finite when its exponent bits are not all ones.
+  uint32_t bits[3];
+  std::memcpy(bits, xyz, 12);
+  return ((bits[0] & 0x7f800000u) != 0x7f800000u) & ((bits[1] & 0x7f800000u) != 0x7f800000u) &
+         ((bits[2] & 0x7f800000u) != 0x7f800000u);
+}
+
+// Sentinel for a face index that is no vertex index at all (negative, fractional, > 2^32 - 2).
+constexpr uint32_t kBadIndex = 0xFFFFFFFFu;
+
+// Triangles (fan-split polygons) and optional per-triangle colours gathered by one thread.
+struct FaceOut {
+  std::vector<uint32_t> indices;
+  std::vector<uint8_t> colors;  // rgba per triangle when the face element has colours
+  std::vector<uint32_t> poly;
+  uint64_t first_bad_face = UINT64_MAX;  // row of the first index that is no index
+  int64_t first_bad_value = 0;
+};
+
 class PlyParser {
  public:
   PlyParser(std::string_view data, const std::string& name, const LoadOptions& options)
@@ -207,7 +259,7 @@ class PlyParser {
 
   Result<Model> run() {
     if (auto s = parse_header(); !s) return s.error();
-    setup_vertex_layout();
+    setup_layout();
     Status st = format_ == PlyFormat::kAscii ? read_ascii() : read_binary_body();
     if (!st) return st.error();
     return finish();
@@ -305,12 +357,25 @@ class PlyParser {
     return Status::Ok();
   }
 
-  void setup_vertex_layout() {
+  static Target face_target(std::string_view n) {
+    if (n == "red" || n == "diffuse_red" || n == "r") return Target::kR;
+    if (n == "green" || n == "diffuse_green" || n == "g") return Target::kG;
+    if (n == "blue" || n == "diffuse_blue" || n == "b") return Target::kB;
+    if (n == "alpha" || n == "diffuse_alpha" || n == "a") return Target::kA;
+    return Target::kNone;
+  }
+
+  void setup_layout() {
     for (auto& e : elements_) {
       if (e.name == "vertex") {
         for (auto& p : e.props) {
           if (!p.is_list) p.target = vertex_target(p.name);
           has_[static_cast<int>(p.target)] = true;
+        }
+      } else if (e.name == "face") {
+        for (auto& p : e.props) {
+          if (!p.is_list) p.target = face_target(p.name);
+          if (p.target == Target::kR || p.target == Target::kG || p.target == Target::kB) face_colors_ = true;
         }
       }
     }
@@ -325,185 +390,374 @@ class PlyParser {
     return e.name == "face" && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
   }
 
-  void commit_vertex(const VertexRow& row) {
-    // Map every declared vertex index to its kept index (or -1) so faces stay right after drops.
-    if (!std::isfinite(row.xyz[0]) || !std::isfinite(row.xyz[1]) || !std::isfinite(row.xyz[2])) {
-      ++model_.dropped_non_finite;
-      remap_.push_back(-1);
-      return;
-    }
-    remap_.push_back(static_cast<int64_t>(model_.point_count()));
-    model_.positions.insert(model_.positions.end(), row.xyz, row.xyz + 3);
-    if (has_color_) model_.colors.insert(model_.colors.end(), row.rgba, row.rgba + 4);
-    if (has_normal_) model_.normals.insert(model_.normals.end(), row.n, row.n + 3);
-    if (has_uv_) model_.uvs.insert(model_.uvs.end(), row.uv, row.uv + 2);
+  // ---- vertices: written in place at their row, dropped rows compacted afterwards ----
+
+  // Makes room for `n` more vertex rows; returns the first point index they occupy.
+  size_t grow_vertices(size_t n) {
+    const size_t base = model_.point_count();
+    resize_big(model_.positions, (base + n) * 3);
+    if (has_color_) resize_big(model_.colors, (base + n) * 4);
+    if (has_normal_) resize_big(model_.normals, (base + n) * 3);
+    if (has_uv_) resize_big(model_.uvs, (base + n) * 2);
+    return base;
   }
 
-  void add_polygon(const std::vector<int64_t>& poly) {
-    if (poly.size() < 3) return;
-    for (size_t i = 1; i + 1 < poly.size(); ++i) {
-      face_indices_.push_back(poly[0]);
-      face_indices_.push_back(poly[i]);
-      face_indices_.push_back(poly[i + 1]);
-    }
+  // Stores row `row` of the current vertex block at point `at`; false when it is non-finite.
+  bool put_vertex(size_t at, const VertexRow& r) {
+    std::memcpy(&model_.positions[at * 3], r.xyz, 12);
+    if (has_color_) std::memcpy(&model_.colors[at * 4], r.rgba, 4);
+    if (has_normal_) std::memcpy(&model_.normals[at * 3], r.n, 12);
+    if (has_uv_) std::memcpy(&model_.uvs[at * 2], r.uv, 8);
+    return is_finite3(r.xyz);
   }
 
-  void reserve_for(const Element& e, size_t bytes_left, size_t min_row_bytes) {
-    // Reserve only what the remaining bytes can possibly hold.
-    uint64_t n = std::min<uint64_t>(e.count, bytes_left / std::max<size_t>(1, min_row_bytes));
-    if (e.name == "vertex") {
-      model_.positions.reserve(n * 3);
-      remap_.reserve(n);
-      if (has_color_) model_.colors.reserve(n * 4);
-      if (has_normal_) model_.normals.reserve(n * 3);
-      if (has_uv_) model_.uvs.reserve(n * 2);
+  // After a block of `n` rows stored from point `base`: records the dropped rows (per-chunk lists,
+  // in order, as offsets within the block) and closes the gaps they left.
+  void settle_vertices(size_t base, size_t n, std::vector<std::vector<uint64_t>>& dropped) {
+    size_t total = 0;
+    for (auto& d : dropped) total += d.size();
+    if (total > 0) {
+      size_t write = base + dropped_first(dropped);
+      size_t next_drop_chunk = 0, next_drop = 0;
+      auto is_dropped = [&](size_t row) {
+        while (next_drop_chunk < dropped.size() && next_drop >= dropped[next_drop_chunk].size()) {
+          ++next_drop_chunk;
+          next_drop = 0;
+        }
+        if (next_drop_chunk < dropped.size() && dropped[next_drop_chunk][next_drop] == row) {
+          ++next_drop;
+          return true;
+        }
+        return false;
+      };
+      for (size_t row = write - base; row < n; ++row) {
+        if (is_dropped(row)) continue;
+        const size_t from = base + row;
+        if (from != write) {
+          std::memmove(&model_.positions[write * 3], &model_.positions[from * 3], 12);
+          if (has_color_) std::memmove(&model_.colors[write * 4], &model_.colors[from * 4], 4);
+          if (has_normal_) std::memmove(&model_.normals[write * 3], &model_.normals[from * 3], 12);
+          if (has_uv_) std::memmove(&model_.uvs[write * 2], &model_.uvs[from * 2], 8);
+        }
+        ++write;
+      }
+      model_.positions.resize(write * 3);
+      if (has_color_) model_.colors.resize(write * 4);
+      if (has_normal_) model_.normals.resize(write * 3);
+      if (has_uv_) model_.uvs.resize(write * 2);
+      for (auto& d : dropped)
+        for (uint64_t r : d) dropped_rows_.push_back(vertex_rows_ + r);
+      model_.dropped_non_finite += total;
     }
+    vertex_rows_ += n;
+  }
+
+  static size_t dropped_first(const std::vector<std::vector<uint64_t>>& dropped) {
+    for (const auto& d : dropped)
+      if (!d.empty()) return d.front();
+    return 0;
   }
 
   void report_progress(size_t pos) {
     if (options_.progress && data_.size() > 0)
-      options_.progress(static_cast<double>(pos) / static_cast<double>(data_.size()));
+      options_.progress(std::min(1.0, static_cast<double>(pos) / static_cast<double>(data_.size())));
+  }
+
+  // ---- faces ----
+
+  static void add_polygon(FaceOut& out, const uint8_t* rgba) {
+    const auto& poly = out.poly;
+    if (poly.size() < 3) return;
+    for (size_t i = 1; i + 1 < poly.size(); ++i) {
+      out.indices.push_back(poly[0]);
+      out.indices.push_back(poly[i]);
+      out.indices.push_back(poly[i + 1]);
+      if (rgba) out.colors.insert(out.colors.end(), rgba, rgba + 4);
+    }
+  }
+
+  static uint32_t index_of(double v, FaceOut& out, uint64_t row) {
+    const int64_t i = to_index(v);
+    if (i < 0 || i >= static_cast<int64_t>(kBadIndex)) {
+      if (row < out.first_bad_face) {
+        out.first_bad_face = row;
+        out.first_bad_value = i;
+      }
+      return kBadIndex;
+    }
+    return static_cast<uint32_t>(i);
+  }
+
+  void merge_faces(std::vector<FaceOut>& parts) {
+    for (auto& part : parts) {
+      if (part.first_bad_face != UINT64_MAX && bad_face_ == UINT64_MAX) {
+        bad_face_ = part.first_bad_face;
+        bad_face_value_ = part.first_bad_value;
+      }
+      if (model_.indices.empty() && part.indices.size() > 1024) {
+        model_.indices = std::move(part.indices);
+      } else {
+        model_.indices.insert(model_.indices.end(), part.indices.begin(), part.indices.end());
+      }
+      if (face_colors_) face_rgba_.insert(face_rgba_.end(), part.colors.begin(), part.colors.end());
+      part = FaceOut{};
+    }
+  }
+
+  // ---- ASCII ----
+
+  struct LineSpan {
+    size_t offset = 0;   // first byte of the row's line
+    size_t line_no = 0;  // its 1-based line number
+  };
+
+  // Finds the lines of `count` non-blank rows from `pos`, recording where each of `chunks` equal
+  // parts starts; `pos`/`line_no` move past the element. Fails when the file ends first.
+  Status scan_rows(const Element& e, size_t& pos, size_t& line_no, unsigned chunks, std::vector<LineSpan>& starts) {
+    starts.assign(chunks + 1, {});
+    unsigned next_chunk = 0;
+    const char* d = data_.data();
+    const size_t size = data_.size();
+    for (uint64_t i = 0; i < e.count; ++i) {
+      // Next non-blank line.
+      while (true) {
+        if (pos >= size) {
+          return fail_line(line_no, "file ends after " + std::to_string(i) + " of " + std::to_string(e.count) + " " +
+                                        e.name + " rows (declared on header line " + std::to_string(e.header_line) +
+                                        ")");
+        }
+        const char* nl = static_cast<const char*>(std::memchr(d + pos, '\n', size - pos));
+        const size_t end = nl ? static_cast<size_t>(nl - d) : size;
+        ++line_no;
+        size_t k = pos;
+        while (k < end && (d[k] == ' ' || d[k] == '\t' || d[k] == '\r')) ++k;
+        if (k < end) {
+          while (next_chunk < chunks && i >= e.count * next_chunk / chunks) starts[next_chunk++] = {pos, line_no};
+          pos = end + 1;
+          break;
+        }
+        pos = end + 1;
+      }
+    }
+    while (next_chunk <= chunks) starts[next_chunk++] = {pos, line_no + 1};
+    return Status::Ok();
+  }
+
+  // Parses rows [first, last) of `e` starting at `at`; the first error (with its line) goes to `err`.
+  bool parse_ascii_rows(const Element& e, LineSpan at, uint64_t first, uint64_t last, size_t vbase,
+                        std::vector<uint64_t>* dropped, FaceOut* faces, std::string& err, size_t& err_line,
+                        unsigned progress_scale) {
+    const char* d = data_.data();
+    const size_t size = data_.size();
+    size_t pos = at.offset;
+    size_t line_no = at.line_no - 1;
+    const bool vertex = e.name == "vertex";
+    for (uint64_t i = first; i < last; ++i) {
+      size_t end;
+      while (true) {  // the next non-blank line (scan_rows proved it exists)
+        const char* nl = static_cast<const char*>(std::memchr(d + pos, '\n', size - pos));
+        end = nl ? static_cast<size_t>(nl - d) : size;
+        ++line_no;
+        size_t k = pos;
+        while (k < end && (d[k] == ' ' || d[k] == '\t' || d[k] == '\r')) ++k;
+        if (k < end) break;
+        pos = end + 1;
+      }
+      AsciiCursor cur{d + pos, d + end};
+      pos = end + 1;
+      VertexRow row;
+      uint8_t face_rgba[4] = {255, 255, 255, 255};
+      bool had_face = false;
+      for (const auto& prop : e.props) {
+        double v = 0;
+        if (prop.is_list) {
+          if (!cur.next(v) || v < 0 || !is_exact_integer(v)) {
+            err = "bad list count for property \"" + prop.name + "\"";
+            err_line = line_no;
+            return false;
+          }
+          auto n = static_cast<uint64_t>(v);
+          const bool face = faces && is_face_list(e, prop);
+          if (face) faces->poly.clear();
+          for (uint64_t k = 0; k < n; ++k) {
+            if (!cur.next(v)) {
+              err = "list \"" + prop.name + "\" declares " + std::to_string(n) + " items but has " + std::to_string(k);
+              err_line = line_no;
+              return false;
+            }
+            if (face) faces->poly.push_back(index_of(v, *faces, i));
+          }
+          had_face = had_face || face;
+        } else {
+          if (!cur.next(v)) {
+            err = "expected a number for property \"" + prop.name + "\" of " + e.name + " " + std::to_string(i);
+            err_line = line_no;
+            return false;
+          }
+          if (vertex) {
+            assign(row, prop.target, v, prop.type);
+          } else if (faces && prop.target != Target::kNone) {
+            face_rgba[static_cast<int>(prop.target) - static_cast<int>(Target::kR)] = to_color_byte(v, prop.type);
+          }
+        }
+      }
+      if (vertex && !put_vertex(vbase + (i - first), row)) dropped->push_back(i);
+      if (had_face) add_polygon(*faces, face_colors_ ? face_rgba : nullptr);
+      // Only the calling thread's chunk reports, scaled to the whole element (progress contract).
+      if (progress_scale && ((i - first) & 0xFFFF) == 0xFFFF)
+        report_progress(at.offset + (pos - at.offset) * progress_scale);
+    }
+    return true;
   }
 
   Status read_ascii() {
     size_t pos = body_;
     size_t line_no = body_line_ - 1;
-    std::vector<int64_t> poly;
-    std::string_view line;
-    auto next_line = [&]() -> bool {
-      while (pos < data_.size()) {
-        size_t end = data_.find('\n', pos);
-        if (end == std::string_view::npos) end = data_.size();
-        line = data_.substr(pos, end - pos);
-        pos = end + 1;
-        ++line_no;
-        if (!trim(line).empty()) return true;
-      }
-      return false;
-    };
     for (const auto& e : elements_) {
-      reserve_for(e, data_.size() - std::min(pos, data_.size()), 2);
       const bool vertex = e.name == "vertex";
-      for (uint64_t i = 0; i < e.count; ++i) {
-        if (!next_line()) {
-          return fail_line(line_no, "file ends after " + std::to_string(i) + " of " + std::to_string(e.count) + " " +
-                                        e.name + " rows (declared on header line " + std::to_string(e.header_line) +
-                                        ")");
-        }
-        const char* p = line.data();
-        const char* end = line.data() + line.size();
-        VertexRow row;
-        auto next_number = [&](double& out) -> bool {
-          while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
-          if (p >= end) return false;
-          auto [q, ec] = std::from_chars(p, end, out);
-          if (ec != std::errc() || q == p) {
-            // from_chars rejects "nan"/"inf" spellings some writers use; accept them explicitly.
-            std::string_view rest(p, static_cast<size_t>(end - p));
-            auto word_end = rest.find_first_of(" \t\r");
-            std::string w = to_lower(rest.substr(0, word_end));
-            if (w == "nan" || w == "-nan" || w == "inf" || w == "-inf") {
-              out = w == "inf" ? INFINITY : w == "-inf" ? -INFINITY : NAN;
-              p += w.size();
-              return true;
-            }
-            return false;
-          }
-          p = q;
-          return true;
-        };
-        for (const auto& prop : e.props) {
-          double v = 0;
-          if (prop.is_list) {
-            if (!next_number(v) || v < 0 || !is_exact_integer(v)) {
-              return fail_line(line_no, "bad list count for property \"" + prop.name + "\"");
-            }
-            auto n = static_cast<uint64_t>(v);
-            const bool face = is_face_list(e, prop);
-            if (face) poly.clear();
-            for (uint64_t k = 0; k < n; ++k) {
-              if (!next_number(v)) {
-                return fail_line(line_no, "list \"" + prop.name + "\" declares " + std::to_string(n) +
-                                              " items but has " + std::to_string(k));
-              }
-              if (face) poly.push_back(to_index(v));
-            }
-            if (face) add_polygon(poly);
-          } else {
-            if (!next_number(v)) {
-              return fail_line(line_no, "expected a number for property \"" + prop.name + "\" of " + e.name + " " +
-                                            std::to_string(i));
-            }
-            if (vertex) assign(row, prop.target, v, prop.type);
-          }
-        }
-        if (vertex) commit_vertex(row);
-        if ((i & 0xFFFF) == 0) report_progress(pos);
-      }
+      const bool face = e.name == "face";
+      // Rows are split between threads at line boundaries found by one memchr pass.
+      // A count beyond the bytes left cannot be met (scan_rows says where the file ends).
+      const size_t left = data_.size() - std::min(pos, data_.size());
+      const unsigned threads = e.count > left ? 1u : loader_threads(left / 64, 1 << 16);
+      std::vector<LineSpan> starts;
+      if (auto s = scan_rows(e, pos, line_no, threads, starts); !s) return s;
+      const size_t vbase = vertex ? grow_vertices(e.count) : 0;
+      std::vector<std::vector<uint64_t>> dropped(threads);
+      std::vector<FaceOut> faces(face ? threads : 0);
+      std::vector<std::string> errs(threads);
+      std::vector<size_t> err_lines(threads, 0);
+      std::vector<char> ok(threads, 1);
+      parallel_chunks(e.count, threads, [&](unsigned c, size_t b, size_t end) {
+        ok[c] = parse_ascii_rows(e, starts[c], b, end, vbase + b, &dropped[c], face ? &faces[c] : nullptr, errs[c],
+                                 err_lines[c], c == 0 ? threads : 0);
+      });
+      for (unsigned c = 0; c < threads; ++c)
+        if (!ok[c]) return fail_line(err_lines[c], errs[c]);
+      if (vertex) settle_vertices(vbase, e.count, dropped);
+      if (face) merge_faces(faces);
+      report_progress(pos);
     }
     return Status::Ok();
   }
 
-  // Fast path: little-endian float x, y, z then optional uchar r, g, b(, a) and nothing else.
-  bool try_fast_vertices(const Element& e, size_t& pos) {
-    if (format_ != PlyFormat::kBinaryLittleEndian || e.name != "vertex") return false;
-    const auto& p = e.props;
-    auto is = [&](size_t i, Target t, ScalarType ty) {
-      return i < p.size() && !p[i].is_list && p[i].target == t && p[i].type == ty;
-    };
-    if (!(is(0, Target::kX, ScalarType::kFloat32) && is(1, Target::kY, ScalarType::kFloat32) &&
-          is(2, Target::kZ, ScalarType::kFloat32))) {
-      return false;
-    }
-    size_t n_color = 0;
-    if (p.size() == 3) {
-      n_color = 0;
-    } else if (p.size() == 6 && is(3, Target::kR, ScalarType::kUint8) && is(4, Target::kG, ScalarType::kUint8) &&
-               is(5, Target::kB, ScalarType::kUint8)) {
-      n_color = 3;
-    } else if (p.size() == 7 && is(3, Target::kR, ScalarType::kUint8) && is(4, Target::kG, ScalarType::kUint8) &&
-               is(5, Target::kB, ScalarType::kUint8) && is(6, Target::kA, ScalarType::kUint8)) {
-      n_color = 4;
-    } else {
-      return false;
-    }
-    const size_t stride = 12 + n_color;
+  // ---- binary ----
+
+  // Vertex rows of fixed size (no list properties): decoded in parallel, in place.
+  void read_fixed_vertices(const Element& e, size_t pos, size_t stride, bool swap) {
     const size_t n = e.count;  // already checked against the bytes left
-    model_.positions.resize(n * 3);
-    if (n_color) model_.colors.resize(n * 4);
-    remap_.resize(n);
-    float* out_p = model_.positions.data();
-    uint8_t* out_c = model_.colors.data();
-    const char* src = data_.data() + pos;
-    size_t kept = 0;
-    for (size_t i = 0; i < n; ++i, src += stride) {
-      float xyz[3];
-      std::memcpy(xyz, src, 12);
-      std::memcpy(out_p + kept * 3, xyz, 12);
-      if (n_color) {
-        uint8_t c[4] = {255, 255, 255, 255};
-        std::memcpy(c, src + 12, n_color);
-        std::memcpy(out_c + kept * 4, c, 4);
-      }
-      // Branch-free finiteness: a float is finite when its exponent bits are not all ones.
-      uint32_t bits[3];
-      std::memcpy(bits, xyz, 12);
-      const bool finite = ((bits[0] & 0x7f800000u) != 0x7f800000u) & ((bits[1] & 0x7f800000u) != 0x7f800000u) &
-                          ((bits[2] & 0x7f800000u) != 0x7f800000u);
-      remap_[i] = finite ? static_cast<int64_t>(kept) : -1;
-      kept += finite;
+    const size_t base = grow_vertices(n);
+    struct Op {
+      size_t offset;
+      ScalarType type;
+      Target target;
+    };
+    std::vector<Op> ops;
+    size_t off = 0;
+    for (const auto& p : e.props) {
+      if (p.target != Target::kNone) ops.push_back({off, p.type, p.target});
+      off += type_size(p.type);
     }
-    model_.dropped_non_finite += n - kept;
-    model_.positions.resize(kept * 3);
-    if (n_color) model_.colors.resize(kept * 4);
-    pos += n * stride;
+    auto is = [&](size_t i, Target t, ScalarType ty) {
+      return i < e.props.size() && e.props[i].target == t && e.props[i].type == ty;
+    };
+    // The common layout (float x, y, z then optional uchar r, g, b(, a), little-endian) is copied
+    // without per-property dispatch.
+    size_t fast_color = SIZE_MAX;
+    if (!swap && is(0, Target::kX, ScalarType::kFloat32) && is(1, Target::kY, ScalarType::kFloat32) &&
+        is(2, Target::kZ, ScalarType::kFloat32)) {
+      if (e.props.size() == 3) {
+        fast_color = 0;
+      } else if (is(3, Target::kR, ScalarType::kUint8) && is(4, Target::kG, ScalarType::kUint8) &&
+                 is(5, Target::kB, ScalarType::kUint8)) {
+        if (e.props.size() == 6) fast_color = 3;
+        if (e.props.size() == 7 && is(6, Target::kA, ScalarType::kUint8)) fast_color = 4;
+      }
+    }
+    const char* src0 = data_.data() + pos;
+    const unsigned threads = loader_threads(n);
+    std::vector<std::vector<uint64_t>> dropped(threads);
+    parallel_chunks(n, threads, [&](unsigned c, size_t b, size_t end) {
+      auto& drop = dropped[c];
+      if (fast_color != SIZE_MAX) {
+        float* out_p = model_.positions.data() + (base + b) * 3;
+        uint8_t* out_c = fast_color ? model_.colors.data() + (base + b) * 4 : nullptr;
+        const char* src = src0 + b * stride;
+        for (size_t i = b; i < end; ++i, src += stride, out_p += 3) {
+          std::memcpy(out_p, src, 12);
+          if (out_c) {
+            uint8_t rgba[4] = {255, 255, 255, 255};
+            std::memcpy(rgba, src + 12, fast_color);
+            std::memcpy(out_c, rgba, 4);
+            out_c += 4;
+          }
+          if (!is_finite3(out_p)) [[unlikely]]
+            drop.push_back(i);
+        }
+        return;
+      }
+      const char* src = src0 + b * stride;
+      for (size_t i = b; i < end; ++i, src += stride) {
+        VertexRow row;
+        for (const Op& op : ops) assign(row, op.target, read_binary(src + op.offset, op.type, swap), op.type);
+        if (!put_vertex(base + i, row)) drop.push_back(i);
+      }
+    });
+    settle_vertices(base, n, dropped);
+  }
+
+  // Faces as the common layout: uchar count, int/uint indices, then optional colour bytes.
+  bool try_fast_faces(const Element& e, size_t& pos) {
+    if (format_ != PlyFormat::kBinaryLittleEndian || std::endian::native != std::endian::little) return false;
+    if (e.props.empty() || !is_face_list(e, e.props[0]) || e.props[0].count_type != ScalarType::kUint8) return false;
+    if (e.props[0].type != ScalarType::kInt32 && e.props[0].type != ScalarType::kUint32) return false;
+    size_t n_color = 0;
+    for (size_t i = 1; i < e.props.size(); ++i) {
+      const auto& p = e.props[i];
+      if (p.is_list || p.type != ScalarType::kUint8 || p.target == Target::kNone) return false;
+      if (static_cast<size_t>(p.target) - static_cast<size_t>(Target::kR) != i - 1) return false;  // r, g, b, a order
+      ++n_color;
+    }
+    FaceOut out;
+    const bool colors = face_colors_ && n_color >= 3;
+    out.indices.reserve(std::min<uint64_t>(e.count, (data_.size() - pos) / 13) * 3);
+    const char* d = data_.data();
+    const size_t size = data_.size();
+    for (uint64_t i = 0; i < e.count; ++i) {
+      if (pos >= size) return false;  // the general path names the offset
+      const auto n = static_cast<uint8_t>(d[pos]);
+      if (pos + 1 + size_t{n} * 4 + n_color > size) return false;
+      const char* src = d + pos + 1;
+      uint8_t rgba[4] = {255, 255, 255, 255};
+      if (n_color) std::memcpy(rgba, src + size_t{n} * 4, n_color);
+      if (n == 3 && e.props[0].type == ScalarType::kUint32) {
+        uint32_t tri[3];
+        std::memcpy(tri, src, 12);
+        if (tri[0] == kBadIndex || tri[1] == kBadIndex || tri[2] == kBadIndex) {
+          if (i < out.first_bad_face) out.first_bad_face = i, out.first_bad_value = kBadIndex;
+        }
+        out.indices.insert(out.indices.end(), tri, tri + 3);
+        if (colors) out.colors.insert(out.colors.end(), rgba, rgba + 4);
+      } else {
+        out.poly.clear();
+        for (size_t k = 0; k < n; ++k) {
+          double v = e.props[0].type == ScalarType::kUint32 ? load_raw<uint32_t>(src + 4 * k, false)
+                                                            : load_raw<int32_t>(src + 4 * k, false);
+          out.poly.push_back(index_of(v, out, i));
+        }
+        add_polygon(out, colors ? rgba : nullptr);
+      }
+      pos += 1 + size_t{n} * 4 + n_color;
+    }
+    std::vector<FaceOut> parts;
+    parts.push_back(std::move(out));
+    merge_faces(parts);
     return true;
   }
 
   Status read_binary_body() {
     const bool swap = (format_ == PlyFormat::kBinaryBigEndian) != (std::endian::native == std::endian::big);
     size_t pos = body_;
-    std::vector<int64_t> poly;
     for (const auto& e : elements_) {
       if (e.props.empty()) {
         // Rows of nothing: no data can prove such a count (a fuzzer's 4-billion-row element spun
@@ -512,18 +766,43 @@ class PlyParser {
         continue;
       }
       size_t min_row = 0;
-      for (const auto& p : e.props) min_row += p.is_list ? type_size(p.count_type) : type_size(p.type);
+      bool fixed = true;
+      for (const auto& p : e.props) {
+        min_row += p.is_list ? type_size(p.count_type) : type_size(p.type);
+        fixed = fixed && !p.is_list;
+      }
       const size_t left = data_.size() - std::min(pos, data_.size());
       if (min_row > 0 && e.count > left / min_row) {
         return fail_offset(pos, "element \"" + e.name + "\" declares " + std::to_string(e.count) + " rows (at least " +
                                     std::to_string(min_row) + " bytes each) but only " + std::to_string(left) +
                                     " bytes follow (truncated file or wrong count)");
       }
-      if (try_fast_vertices(e, pos)) continue;
-      reserve_for(e, left, min_row);
       const bool vertex = e.name == "vertex";
+      if (fixed) {
+        if (vertex) read_fixed_vertices(e, pos, min_row, swap);
+        if (e.name == "face" && face_colors_) {
+          // A face element without an index list carries nothing to draw.
+        }
+        pos += e.count * min_row;
+        report_progress(pos);
+        continue;
+      }
+      if (e.name == "face") {
+        size_t fast_pos = pos;
+        if (try_fast_faces(e, fast_pos)) {
+          pos = fast_pos;
+          report_progress(pos);
+          continue;
+        }
+      }
+      const size_t vbase = vertex ? grow_vertices(e.count) : 0;
+      std::vector<std::vector<uint64_t>> dropped(1);
+      std::vector<FaceOut> faces(1);
+      FaceOut& fo = faces[0];
       for (uint64_t i = 0; i < e.count; ++i) {
         VertexRow row;
+        uint8_t face_rgba[4] = {255, 255, 255, 255};
+        bool had_face = false;
         for (const auto& prop : e.props) {
           if (prop.is_list) {
             size_t cs = type_size(prop.count_type);
@@ -542,10 +821,10 @@ class PlyParser {
                                           " declares " + std::to_string(n) + " items but the file ends first");
             }
             if (is_face_list(e, prop)) {
-              poly.clear();
+              fo.poly.clear();
               for (uint64_t k = 0; k < n; ++k)
-                poly.push_back(to_index(read_binary(data_.data() + pos + k * is, prop.type, swap)));
-              add_polygon(poly);
+                fo.poly.push_back(index_of(read_binary(data_.data() + pos + k * is, prop.type, swap), fo, i));
+              had_face = true;
             }
             pos += n * is;
           } else {
@@ -554,45 +833,118 @@ class PlyParser {
               return fail_offset(
                   pos, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count));
             }
-            if (vertex && prop.target != Target::kNone)
+            if (vertex && prop.target != Target::kNone) {
               assign(row, prop.target, read_binary(data_.data() + pos, prop.type, swap), prop.type);
+            } else if (e.name == "face" && prop.target != Target::kNone) {
+              face_rgba[static_cast<int>(prop.target) - static_cast<int>(Target::kR)] =
+                  to_color_byte(read_binary(data_.data() + pos, prop.type, swap), prop.type);
+            }
             pos += s;
           }
         }
-        if (vertex) commit_vertex(row);
+        if (vertex && !put_vertex(vbase + i, row)) dropped[0].push_back(i);
+        if (had_face) add_polygon(fo, face_colors_ ? face_rgba : nullptr);
         if ((i & 0xFFFF) == 0) report_progress(pos);
       }
+      if (vertex) settle_vertices(vbase, e.count, dropped);
+      if (e.name == "face") merge_faces(faces);
     }
     return Status::Ok();
   }
 
+  // ---- resolving ----
+
+  // The kept point a declared vertex row became, or -1 when it was dropped.
+  int64_t kept_index(uint32_t row) const {
+    auto it = std::lower_bound(dropped_rows_.begin(), dropped_rows_.end(), uint64_t{row});
+    if (it != dropped_rows_.end() && *it == row) return -1;
+    return static_cast<int64_t>(row) - (it - dropped_rows_.begin());
+  }
+
   Result<Model> finish() {
-    // Faces may come before vertices in the file; resolve indices now that all vertices are known.
-    const auto n_declared = static_cast<int64_t>(remap_.size());
-    size_t skipped = 0;
-    model_.indices.reserve(face_indices_.size());
-    for (size_t i = 0; i + 2 < face_indices_.size(); i += 3) {
-      int64_t a = face_indices_[i], b = face_indices_[i + 1], c = face_indices_[i + 2];
-      if (a < 0 || b < 0 || c < 0 || a >= n_declared || b >= n_declared || c >= n_declared) {
-        return Error(name_ + ": face " + std::to_string(i / 3) + " refers to vertex " +
-                     std::to_string(std::max({a, b, c}) >= n_declared ? std::max({a, b, c}) : std::min({a, b, c})) +
+    // Faces may come before vertices in the file; indices are checked now that all are known.
+    const uint64_t n_declared = vertex_rows_;
+    auto& idx = model_.indices;
+    for (size_t i = 0; i < idx.size(); ++i) {
+      if (idx[i] >= n_declared) [[unlikely]] {
+        const size_t tri = i / 3;
+        int64_t shown = idx[i];
+        if (idx[i] == kBadIndex && bad_face_ != UINT64_MAX) shown = bad_face_value_;
+        // Report the largest offender of the triangle when it is too big, else the bad one.
+        for (size_t k = tri * 3; k < tri * 3 + 3; ++k)
+          if (idx[k] != kBadIndex && idx[k] >= n_declared && static_cast<int64_t>(idx[k]) > shown) shown = idx[k];
+        return Error(name_ + ": face " + std::to_string(tri) + " refers to vertex " + std::to_string(shown) +
                      " but the file has " + std::to_string(n_declared) + " vertices");
       }
-      int64_t ra = remap_[a], rb = remap_[b], rc = remap_[c];
-      if (ra < 0 || rb < 0 || rc < 0) {
-        ++skipped;  // a triangle touching a dropped (non-finite) vertex
-        continue;
-      }
-      model_.indices.push_back(static_cast<uint32_t>(ra));
-      model_.indices.push_back(static_cast<uint32_t>(rb));
-      model_.indices.push_back(static_cast<uint32_t>(rc));
     }
-    if (skipped)
-      model_.warnings.push_back(std::to_string(skipped) + " triangles dropped with their non-finite vertices");
+    if (!dropped_rows_.empty() && !idx.empty()) {
+      size_t skipped = 0, write = 0;
+      for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const int64_t a = kept_index(idx[t]), b = kept_index(idx[t + 1]), c = kept_index(idx[t + 2]);
+        if (a < 0 || b < 0 || c < 0) {
+          ++skipped;  // a triangle touching a dropped (non-finite) vertex
+          continue;
+        }
+        idx[write] = static_cast<uint32_t>(a);
+        idx[write + 1] = static_cast<uint32_t>(b);
+        idx[write + 2] = static_cast<uint32_t>(c);
+        if (!face_rgba_.empty()) std::memmove(&face_rgba_[write / 3 * 4], &face_rgba_[t / 3 * 4], 4);
+        write += 3;
+      }
+      idx.resize(write);
+      if (!face_rgba_.empty()) face_rgba_.resize(write / 3 * 4);
+      if (skipped)
+        model_.warnings.push_back(std::to_string(skipped) + " triangles dropped with their non-finite vertices");
+    }
+    if (!face_rgba_.empty()) apply_face_colors();
     model_.format = "ply " + format_name_;
     model_.recompute_bounds();
     if (options_.progress) options_.progress(1.0);
     return std::move(model_);
+  }
+
+  // Per-face colours become vertex colours: a vertex shared by faces of different colours is split
+  // (one copy per colour), so each face draws flat in its colour. With vertex colours present they
+  // win and the face colours are reported unused.
+  void apply_face_colors() {
+    if (has_color_) {
+      model_.warnings.push_back("face colours ignored: the vertices have their own colours");
+      return;
+    }
+    auto& idx = model_.indices;
+    const size_t n = model_.point_count();
+    model_.colors.assign(n * 4, 255);
+    std::vector<uint8_t> claimed(n, 0);
+    std::unordered_map<uint64_t, uint32_t> copies;  // (vertex << 32 | rgba) -> split vertex
+    auto rgba_key = [](const uint8_t* c) {
+      uint32_t k;
+      std::memcpy(&k, c, 4);
+      return k;
+    };
+    size_t split = 0;
+    for (size_t i = 0; i < idx.size(); ++i) {
+      const uint8_t* c = &face_rgba_[i / 3 * 4];
+      const uint32_t v = idx[i];
+      if (!claimed[v]) {
+        claimed[v] = 1;
+        std::memcpy(&model_.colors[size_t{v} * 4], c, 4);
+        continue;
+      }
+      if (std::memcmp(&model_.colors[size_t{v} * 4], c, 4) == 0) continue;
+      const uint64_t key = (uint64_t{v} << 32) | rgba_key(c);
+      auto [it, fresh] = copies.try_emplace(key, static_cast<uint32_t>(model_.point_count()));
+      if (fresh) {
+        ++split;
+        for (int k = 0; k < 3; ++k) model_.positions.push_back(model_.positions[size_t{v} * 3 + k]);
+        if (!model_.normals.empty())
+          for (int k = 0; k < 3; ++k) model_.normals.push_back(model_.normals[size_t{v} * 3 + k]);
+        if (!model_.uvs.empty())
+          for (int k = 0; k < 2; ++k) model_.uvs.push_back(model_.uvs[size_t{v} * 2 + k]);
+        model_.colors.insert(model_.colors.end(), c, c + 4);
+      }
+      idx[i] = it->second;
+    }
+    if (split) model_.metadata.push_back("face colours: " + std::to_string(split) + " vertices split between colours");
   }
 
   std::string_view data_;
@@ -605,8 +957,12 @@ class PlyParser {
   size_t body_line_ = 0;
   bool has_[13] = {};
   bool has_color_ = false, has_normal_ = false, has_uv_ = false;
-  std::vector<int64_t> remap_;
-  std::vector<int64_t> face_indices_;
+  bool face_colors_ = false;
+  uint64_t vertex_rows_ = 0;            // declared vertex rows read so far
+  std::vector<uint64_t> dropped_rows_;  // declared rows dropped as non-finite, ascending
+  std::vector<uint8_t> face_rgba_;      // rgba per triangle when the faces have colours
+  uint64_t bad_face_ = UINT64_MAX;      // first face row holding something that is no index
+  int64_t bad_face_value_ = 0;
   Model model_;
 };
 
@@ -620,6 +976,9 @@ Status write_ply(const std::filesystem::path& path, const Model& model, PlyForma
   std::string out;
   const size_t n = model.point_count();
   const bool colors = model.has_colors() && model.colors.size() == n * 4;
+  // Alpha is written only when some vertex is not opaque (x/y/z + rgb is the common layout).
+  bool alpha = false;
+  for (size_t i = 3; colors && !alpha && i < model.colors.size(); i += 4) alpha = model.colors[i] != 255;
   const bool normals = model.has_normals() && model.normals.size() == n * 3;
   out += "ply\nformat ";
   out += format == PlyFormat::kAscii                ? "ascii"
@@ -628,7 +987,8 @@ Status write_ply(const std::filesystem::path& path, const Model& model, PlyForma
   out += " 1.0\ncomment written by fogscreen\n";
   out += "element vertex " + std::to_string(n) + "\nproperty float x\nproperty float y\nproperty float z\n";
   if (normals) out += "property float nx\nproperty float ny\nproperty float nz\n";
-  if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n";
+  if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (alpha) out += "property uchar alpha\n";
   const size_t faces = model.triangle_count();
   if (faces) out += "element face " + std::to_string(faces) + "\nproperty list uchar uint vertex_indices\n";
   out += "end_header\n";
@@ -655,7 +1015,7 @@ Status write_ply(const std::filesystem::path& path, const Model& model, PlyForma
         }
       }
       if (colors) {
-        for (int k = 0; k < 4; ++k) out += std::to_string(model.colors[i * 4 + k]) + ' ';
+        for (int k = 0; k < (alpha ? 4 : 3); ++k) out += std::to_string(model.colors[i * 4 + k]) + ' ';
       }
       out.back() = '\n';
     }
@@ -670,7 +1030,7 @@ Status write_ply(const std::filesystem::path& path, const Model& model, PlyForma
       if (normals) {
         for (int k = 0; k < 3; ++k) put(model.normals[i * 3 + k]);
       }
-      if (colors) out.append(reinterpret_cast<const char*>(&model.colors[i * 4]), 4);
+      if (colors) out.append(reinterpret_cast<const char*>(&model.colors[i * 4]), alpha ? 4 : 3);
     }
     for (size_t f = 0; f < faces; ++f) {
       out += static_cast<char>(3);

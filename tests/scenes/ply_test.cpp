@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -211,6 +212,102 @@ TEST(Ply, FaceIndexOutOfRangeIsAnError) {
       "f.ply");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("refers to vertex 7"), std::string::npos) << r.error().message;
+}
+
+TEST(Ply, FaceColoursBecomeVertexColoursSplitWhereFacesDiffer) {
+  // Two triangles sharing the edge 0-2, one red, one blue (face red/green/blue after the list).
+  const std::string header =
+      "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nend_header\n";
+  auto ascii = parse_ply(
+      "ply\nformat ascii 1.0\n" + header + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 255 0 0\n3 0 2 3 0 0 255\n", "fc.ply");
+  Writer bin{false, "ply\nformat binary_little_endian 1.0\n" + header};
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 0.f, 0.f, 1.f, 0.f}) bin.put<float>(v);
+  for (int f = 0; f < 2; ++f) {
+    bin.put<uint8_t>(3);
+    for (int i : {0, f + 1, f + 2}) bin.put<int32_t>(i);
+    for (uint8_t c : {f ? uint8_t{0} : uint8_t{255}, uint8_t{0}, f ? uint8_t{255} : uint8_t{0}}) bin.put<uint8_t>(c);
+  }
+  auto binary = parse_ply(bin.out, "fc_bin.ply");
+  for (auto* r : {&ascii, &binary}) {
+    ASSERT_TRUE(r->ok()) << r->error().message;
+    const Model& m = **r;
+    ASSERT_EQ(m.triangle_count(), 2u);
+    ASSERT_EQ(m.point_count(), 6u);  // 0 and 2 are shared by faces of two colours
+    ASSERT_EQ(m.colors.size(), m.point_count() * 4);
+    for (size_t t = 0; t < 2; ++t) {
+      for (size_t k = 0; k < 3; ++k) {
+        const uint32_t v = m.indices[t * 3 + k];
+        EXPECT_EQ(m.colors[v * 4 + 0], t == 0 ? 255 : 0) << "triangle " << t;
+        EXPECT_EQ(m.colors[v * 4 + 2], t == 0 ? 0 : 255) << "triangle " << t;
+      }
+    }
+    // Corners keep their positions.
+    EXPECT_EQ(m.positions[m.indices[5] * 3 + 1], 1.f);
+  }
+}
+
+TEST(Ply, BigAsciiSplitAcrossThreadsMatchesBinary) {
+  // Over 8 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
+  // rows and the faces that refer across the split must match the binary file's.
+  const size_t n = 400000;
+  std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+                     "element face 2\nproperty list uchar uint vertex_indices\nend_header\n";
+  Writer bin{false, "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
+                        "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+                        "element face 2\nproperty list uchar uint vertex_indices\nend_header\n"};
+  char line[128];
+  for (size_t i = 0; i < n; ++i) {
+    const bool bad = i == 10 || i == n / 2 + 3;
+    const float x = bad ? NAN : static_cast<float>(i) * 0.25f;
+    const int len = std::snprintf(line, sizeof line, "%s %.6f -1.5e-3 %zu\n", bad ? "nan" : std::to_string(x).c_str(),
+                                  static_cast<double>(i) * 1e-4, i % 256);
+    text.append(line, static_cast<size_t>(len));
+    if (i == n / 3) text += "\n";  // a blank line is skipped
+    bin.put<float>(x),
+        bin.put<float>(static_cast<float>(std::strtod(std::to_string(static_cast<double>(i) * 1e-4).c_str(), nullptr)));
+    bin.put<float>(static_cast<float>(-1.5e-3));
+    bin.put<uint8_t>(static_cast<uint8_t>(i % 256));
+  }
+  text +=
+      "3 1 " + std::to_string(n - 1) + " " + std::to_string(n / 2 + 10) + "\n3 " + std::to_string(n / 2 + 3) + " 0 1\n";
+  bin.put<uint8_t>(3), bin.put<uint32_t>(1), bin.put<uint32_t>(static_cast<uint32_t>(n - 1)),
+      bin.put<uint32_t>(static_cast<uint32_t>(n / 2 + 10));
+  bin.put<uint8_t>(3), bin.put<uint32_t>(static_cast<uint32_t>(n / 2 + 3)), bin.put<uint32_t>(0), bin.put<uint32_t>(1);
+  ASSERT_GT(text.size(), size_t{8} << 20);
+  auto a = parse_ply(text, "big.ply");
+  auto b = parse_ply(bin.out, "big_bin.ply");
+  ASSERT_TRUE(a.ok()) << a.error().message;
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  EXPECT_EQ(a->point_count(), n - 2);
+  EXPECT_EQ(a->dropped_non_finite, 2u);
+  EXPECT_EQ(a->positions, b->positions);
+  EXPECT_EQ(a->colors, b->colors);
+  // The second face touched a dropped vertex; the first is remapped past both drops.
+  ASSERT_EQ(a->indices, b->indices);
+  ASSERT_EQ(a->indices.size(), 3u);
+  EXPECT_EQ(a->indices[1], n - 3);
+  EXPECT_EQ(a->indices[2], n / 2 + 8);
+  // A bad row in the second half names its own line.
+  std::string broken = text;
+  const size_t at = broken.find("\n", broken.size() * 3 / 4);
+  broken.insert(at + 1, "1 2\n");
+  auto c = parse_ply(broken, "broken.ply");
+  ASSERT_FALSE(c.ok());
+  const size_t line_no =
+      static_cast<size_t>(std::count(broken.begin(), broken.begin() + static_cast<long>(at) + 1, '\n')) + 1;
+  EXPECT_NE(c.error().message.find("broken.ply:" + std::to_string(line_no) + ": expected a number"), std::string::npos)
+      << c.error().message;
+}
+
+TEST(Ply, DirectoryGivenAsModelSaysSo) {
+  test::TempDir dir;
+  std::filesystem::create_directory(dir / "model.ply");
+  auto r = load_model(dir / "model.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("model.ply: is a directory"), std::string::npos) << r.error().message;
 }
 
 }  // namespace

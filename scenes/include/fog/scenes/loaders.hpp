@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "fog/core/file.hpp"
 #include "fog/core/result.hpp"
 #include "fog/scenes/model.hpp"
 
@@ -17,6 +18,12 @@ namespace fog::scenes {
 struct LoadOptions {
   bool load_textures = true;             // false: skip decoding images (fogscreen info)
   std::function<void(double)> progress;  // 0..1, called from the loading thread; may be empty
+  // Largest model file load_model opens, bytes (default: 16 GiB or physical memory if smaller).
+  uint64_t max_file_bytes = default_max_file_bytes();
+  // Files a model names (glTF buffers and images, OBJ mtllib and textures) must lie inside the
+  // model's own folder: a path that leaves it ("../../etc/passwd", an absolute path) is refused
+  // with an error naming the model and the path. true allows such paths (trusted content only).
+  bool allow_outside_paths = false;
 };
 
 // Picks the loader by extension (.ply, .pcd, .obj, .gltf, .glb); case-insensitive.
@@ -32,7 +39,8 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
                          bool binary, const LoadOptions& options = {});
 
 enum class PlyFormat { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
-// Writes x/y/z (float), red/green/blue/alpha (uchar) when present, nx/ny/nz when present, and faces.
+// Writes x/y/z (float), nx/ny/nz when present, red/green/blue (uchar) when present (alpha too when
+// some vertex is not opaque), and faces.
 Status write_ply(const std::filesystem::path& path, const Model& model,
                  PlyFormat format = PlyFormat::kBinaryLittleEndian);
 
