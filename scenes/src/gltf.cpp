@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "fog/core/file.hpp"
 #include "fog/scenes/loaders.hpp"
 #include "loader_util.hpp"
 
@@ -40,6 +41,55 @@ bool load_image(tinygltf::Image* image, const int index, std::string* /*err*/, s
   image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
   image->image = std::move(t.rgba);
   return true;
+}
+
+// File callbacks: every buffer or image URI goes through the bounded reader and must stay inside
+// the model's folder (tinygltf's own callbacks would shell-expand the path and read anything).
+struct FsContext {
+  std::string base_dir;  // as handed to tinygltf, which joins it with each URI
+  std::string name;
+  bool allow_outside = false;
+  uint64_t max_bytes = 0;
+};
+
+// The URI as written: tinygltf hands over base_dir + "/" + uri.
+std::string_view uri_of(const FsContext& ctx, std::string_view path) {
+  if (!ctx.base_dir.empty() && path.size() > ctx.base_dir.size() &&
+      path.substr(0, ctx.base_dir.size()) == ctx.base_dir && path[ctx.base_dir.size()] == '/') {
+    path.remove_prefix(ctx.base_dir.size() + 1);
+  }
+  return path;
+}
+
+bool fs_exists(const std::string& path, void* user) {
+  // Only the model's own folder is searched (tinygltf would also try the working directory); the
+  // read then says why a path is refused or cannot be opened.
+  const auto* ctx = static_cast<const FsContext*>(user);
+  return ctx->base_dir.empty() || uri_of(*ctx, path).size() != path.size();
+}
+
+std::string fs_expand(const std::string& path, void* /*user*/) { return path; }
+
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  const auto* ctx = static_cast<const FsContext*>(user);
+  const std::string_view uri = uri_of(*ctx, path);
+  auto resolved = resolve_inside(ctx->base_dir, uri, ctx->name, ctx->allow_outside);
+  if (!resolved) {
+    if (err) *err += resolved.error().message;
+    return false;
+  }
+  auto bytes = read_file(*resolved, ctx->max_bytes);
+  if (!bytes) {
+    if (err) *err += bytes.error().message;
+    return false;
+  }
+  out->assign(bytes->begin(), bytes->end());
+  return true;
+}
+
+bool fs_write(std::string* err, const std::string& /*path*/, const std::vector<unsigned char>& /*data*/, void*) {
+  if (err) *err += "writing is not supported";
+  return false;
 }
 
 struct AccessorView {
@@ -334,6 +384,8 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
   tinygltf::TinyGLTF loader;
   ImageContext ctx{options.load_textures, &model.warnings};
   loader.SetImageLoader(load_image, &ctx);
+  FsContext fs_ctx{base_dir.string(), name, options.allow_outside_paths, options.max_file_bytes};
+  loader.SetFsCallbacks({fs_exists, fs_expand, fs_read, fs_write, &fs_ctx});
   tinygltf::Model g;
   std::string err, warn;
   if (data.size() > UINT32_MAX) return Error(name + ": file too large for glTF");

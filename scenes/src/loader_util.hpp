@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <filesystem>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
+#include "fog/core/result.hpp"
 #include "fog/scenes/model.hpp"
 
 namespace fog::scenes {
@@ -52,5 +55,12 @@ void parallel_chunks(size_t n, unsigned threads, Fn&& fn) {
   fn(0u, size_t{0}, n / threads);
   for (auto& t : pool) t.join();
 }
+
+// Where a file named inside a model (glTF buffer/image URI, OBJ mtllib or map_Kd) lies: `rel`
+// resolved against `base_dir`, the folder of `naming_file`. Unless `allow_outside` is set, an
+// absolute path or one whose normal form leaves `base_dir` ("../../etc/passwd") is refused with an
+// error naming `naming_file` and `rel`. The check is lexical: links inside the folder are followed.
+Result<std::filesystem::path> resolve_inside(const std::filesystem::path& base_dir, std::string_view rel,
+                                             const std::string& naming_file, bool allow_outside);
 
 }  // namespace fog::scenes

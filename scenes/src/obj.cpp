@@ -9,6 +9,7 @@
 #include "fog/core/file.hpp"
 #include "fog/core/strings.hpp"
 #include "fog/scenes/loaders.hpp"
+#include "loader_util.hpp"
 
 namespace fog::scenes {
 
@@ -21,15 +22,24 @@ struct Material {
 
 bool parse_float(std::string_view s, float& out) {
   auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  if (ec == std::errc::result_out_of_range && p == s.data() + s.size()) {
+    // Beyond float range: an infinity (a vertex with it is dropped and counted, as PLY does); a
+    // value too small to represent is zero.
+    double d = 0;
+    std::from_chars(s.data(), s.data() + s.size(), d);
+    out = std::fabs(d) < 1 ? 0.f : (s[0] == '-' ? -INFINITY : INFINITY);
+    return true;
+  }
   return ec == std::errc() && p == s.data() + s.size();
 }
 
-void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>& materials, Model& model,
-              const LoadOptions& options) {
-  auto text = read_file(file);
+// Loads a material library; false (with `why`) when it cannot be read.
+bool load_mtl(const std::filesystem::path& file, std::map<std::string, Material>& materials, Model& model,
+              const LoadOptions& options, std::string& why) {
+  auto text = read_file(file, kMaxConfigFileBytes);
   if (!text) {
-    model.warnings.push_back("material library " + file.string() + " not found; using white");
-    return;
+    why = text.error().message;
+    return false;
   }
   std::string_view data = *text;
   Material* cur = nullptr;
@@ -59,7 +69,13 @@ void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
       for (auto& c : rel) {
         if (c == '\\') c = '/';
       }
-      auto tex_path = file.parent_path() / rel;
+      auto resolved = resolve_inside(file.parent_path(), rel, file.string(), options.allow_outside_paths);
+      if (!resolved) {
+        model.warnings.push_back("texture not loaded: " + resolved.error().message + " (line " +
+                                 std::to_string(line_no) + ")");
+        continue;
+      }
+      const auto& tex_path = *resolved;
       if (auto it = texture_cache.find(tex_path.string()); it != texture_cache.end()) {
         cur->texture = it->second;
         continue;
@@ -86,6 +102,7 @@ void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
       texture_cache[tex_path.string()] = cur->texture;
     }
   }
+  return true;
 }
 
 struct Key {
@@ -113,6 +130,10 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   size_t dropped_faces = 0;
   // Submesh bookkeeping: a new one starts at each usemtl.
   std::string current_mtl;
+  // Problems that repeat per line are counted and reported once each after the parse.
+  std::map<std::string, size_t> undefined_materials;               // usemtl name -> uses
+  std::map<std::string, std::pair<size_t, std::string>> bad_libs;  // mtllib -> (lines, why)
+  std::map<std::string, bool> loaded_libs;
   auto start_submesh = [&](const std::string& mtl) {
     if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
     Submesh s;
@@ -121,7 +142,7 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
       s.texture = it->second.texture;
       s.base_color = it->second.kd;
     } else if (!mtl.empty()) {
-      model.warnings.push_back("material \"" + mtl + "\" is not defined; using white");
+      ++undefined_materials[mtl];
     }
     model.submeshes.push_back(s);
   };
@@ -232,7 +253,19 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
           static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
     } else if (k == "mtllib" && tok.size() >= 2) {
       std::string rest(trim(line.substr(6)));
-      load_mtl(base_dir / rest, materials, model, options);
+      if (auto it = bad_libs.find(rest); it != bad_libs.end()) {
+        ++it->second.first;
+      } else if (!loaded_libs.count(rest)) {
+        auto lib = resolve_inside(base_dir, rest, name, options.allow_outside_paths);
+        std::string why;
+        if (!lib) {
+          bad_libs[rest] = {1, lib.error().message};
+        } else if (!load_mtl(*lib, materials, model, options, why)) {
+          bad_libs[rest] = {1, why};
+        } else {
+          loaded_libs[rest] = true;
+        }
+      }
     } else if (k == "usemtl") {
       current_mtl = tok.size() >= 2 ? std::string(tok[1]) : "";
       start_submesh(current_mtl);
@@ -240,6 +273,15 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
     // o, g, s, l, p and other statements do not affect the mesh we draw.
   }
   if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
+  for (const auto& [lib, what] : bad_libs) {
+    model.warnings.push_back("material library \"" + lib + "\" not loaded (" + std::to_string(what.first) +
+                             (what.first == 1 ? " mtllib line" : " mtllib lines") + "): " + what.second +
+                             "; using white");
+  }
+  for (const auto& [mtl, uses] : undefined_materials) {
+    model.warnings.push_back("material \"" + mtl + "\" is not defined (" + std::to_string(uses) +
+                             (uses == 1 ? " use" : " uses") + "); using white");
+  }
   // Drop per-vertex arrays that carry no information, and vertices that no face used.
   if (!any_vcol) model.colors.clear();
   if (tex.empty()) model.uvs.clear();

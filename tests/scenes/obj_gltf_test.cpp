@@ -122,5 +122,99 @@ TEST(Gltf, OutOfBoundsAccessorIsAnError) {
   EXPECT_NE(r.error().message.find("oob.gltf"), std::string::npos) << r.error().message;
 }
 
+TEST(Obj, PathsOutsideTheModelsFolderAreRefusedUnlessAllowed) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "models");
+  test::write_text(dir / "shared.mtl", "newmtl red\nKd 1 0 0\n");
+  const std::string obj = "mtllib ../shared.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+  test::write_text(dir / "models" / "m.obj", obj);
+  auto r = load_model(dir / "models" / "m.obj");
+  ASSERT_TRUE(r.ok()) << r.error().message;  // the mesh still draws, in white
+  ASSERT_FALSE(r->warnings.empty());
+  EXPECT_NE(r->warnings[0].find("m.obj: path \"../shared.mtl\" leaves the model's folder"), std::string::npos)
+      << r->warnings[0];
+  EXPECT_FLOAT_EQ(r->submeshes[0].base_color[1], 1.f);
+  auto passwd = parse_obj("mtllib ../../../../etc/passwd\nv 0 0 0\n", "p.obj", dir / "models");
+  ASSERT_TRUE(passwd.ok());
+  ASSERT_FALSE(passwd->warnings.empty());
+  EXPECT_NE(passwd->warnings[0].find("../../../../etc/passwd\" leaves"), std::string::npos) << passwd->warnings[0];
+  // A texture path in an MTL is confined to the MTL's folder.
+  test::write_text(dir / "models" / "t.mtl", "newmtl a\nmap_Kd /etc/passwd\n");
+  test::write_text(dir / "models" / "t.obj", "mtllib t.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  auto t = load_model(dir / "models" / "t.obj");
+  ASSERT_TRUE(t.ok());
+  ASSERT_FALSE(t->warnings.empty());
+  EXPECT_NE(t->warnings[0].find("t.mtl: path \"/etc/passwd\" leaves"), std::string::npos) << t->warnings[0];
+
+  LoadOptions trusted;
+  trusted.allow_outside_paths = true;
+  auto ok = load_model(dir / "models" / "m.obj", trusted);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_TRUE(ok->warnings.empty());
+  EXPECT_FLOAT_EQ(ok->submeshes[0].base_color[1], 0.f);
+}
+
+TEST(Obj, ValueBeyondFloatRangeIsDroppedAndCountedNotFatal) {
+  auto r = parse_obj("v 0 0 0\nv 1e39 0 0\nv 1 1 1\nv 1e-50 2 2\n", "big.obj", "/");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->point_count(), 3u);
+  EXPECT_EQ(r->dropped_non_finite, 1u);
+  EXPECT_FLOAT_EQ(r->positions[6], 0.f);  // too small to represent reads as zero
+  auto mesh = parse_obj("v 0 0 0\nv -1e39 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 3 4\n", "bigmesh.obj", "/");
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  EXPECT_EQ(mesh->triangle_count(), 1u);
+}
+
+TEST(Obj, MissingMaterialLibraryWarnsOnceWithACount) {
+  test::TempDir dir;
+  std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (int i = 0; i < 500; ++i) obj += "mtllib gone.mtl\nusemtl nowhere\nf 1 2 3\n";
+  test::write_text(dir / "m.obj", obj);
+  auto r = load_model(dir / "m.obj");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->warnings.size(), 2u);
+  EXPECT_NE(r->warnings[0].find("\"gone.mtl\" not loaded (500 mtllib lines)"), std::string::npos) << r->warnings[0];
+  EXPECT_NE(r->warnings[1].find("\"nowhere\" is not defined (500 uses)"), std::string::npos) << r->warnings[1];
+}
+
+TEST(Gltf, BufferUriOutsideTheModelsFolderIsRefusedUnlessAllowed) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "models");
+  std::string bin;
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  bin.append(reinterpret_cast<const char*>(pos), 36);
+  const uint16_t idx[4] = {0, 1, 2, 0};
+  bin.append(reinterpret_cast<const char*>(idx), 8);
+  test::write_text(dir / "tri.bin", bin);
+  auto gltf = [](const std::string& uri) {
+    return R"({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+      "buffers": [{"byteLength": 44, "uri": ")" +
+           uri + R"("}],
+      "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]})";
+  };
+  test::write_text(dir / "models" / "up.gltf", gltf("../tri.bin"));
+  test::write_text(dir / "models" / "passwd.gltf", gltf("../../../../etc/passwd"));
+  auto r = load_model(dir / "models" / "passwd.gltf");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("passwd.gltf"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("\"../../../../etc/passwd\" leaves the model's folder"), std::string::npos)
+      << r.error().message;
+  auto up = load_model(dir / "models" / "up.gltf");
+  ASSERT_FALSE(up.ok());
+  EXPECT_NE(up.error().message.find("\"../tri.bin\" leaves"), std::string::npos) << up.error().message;
+  LoadOptions trusted;
+  trusted.allow_outside_paths = true;
+  auto ok = load_model(dir / "models" / "up.gltf", trusted);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_EQ(ok->triangle_count(), 1u);
+  // Inside the folder needs no permission.
+  std::filesystem::copy_file(dir / "tri.bin", dir / "models" / "tri.bin");
+  test::write_text(dir / "models" / "in.gltf", gltf("tri.bin"));
+  auto in = load_model(dir / "models" / "in.gltf");
+  ASSERT_TRUE(in.ok()) << in.error().message;
+}
+
 }  // namespace
 }  // namespace fog::scenes
