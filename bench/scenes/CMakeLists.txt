@@ -4,3 +4,8 @@
 add_executable(bench_load_one load_one.cpp)
 target_link_libraries(bench_load_one PRIVATE fog::scenes fog::core)
 fog_project_warnings(bench_load_one)
+
+# LOD preparation of a big cloud (viewer/src/lod.cpp): bench_lod_build FILE [repeats].
+add_executable(bench_lod_build lod_build.cpp)
+target_link_libraries(bench_lod_build PRIVATE fog::viewer fog::scenes)
+fog_project_warnings(bench_lod_build)

@@ -129,6 +129,27 @@ TEST(PointLod, NearDetailComesFirst) {
   EXPECT_GT(selected_z, -10.05 + 2.0);  // the cloud's mean z is -10.05
 }
 
+TEST(PointLod, BigCloudBuiltInParallelIsAPermutationAndRepeatable) {
+  // Over 200 k points the keys, the sort and the root's subtrees are built on several threads.
+  const auto cloud = random_cloud(300000, Vec3(-5, -1, -2), Vec3(5, 1, 2), 9);
+  const auto a = PointLod::build(cloud, small_nodes()), b = PointLod::build(cloud, small_nodes());
+  EXPECT_EQ(a.order(), b.order());
+  ASSERT_EQ(a.nodes().size(), b.nodes().size());
+  std::vector<uint8_t> seen(300000, 0), covered(300000, 0);
+  for (uint32_t i : a.order()) seen[i]++;
+  for (uint8_t s : seen) ASSERT_EQ(s, 1);
+  for (size_t i = 0; i < a.nodes().size(); ++i) {
+    const auto& node = a.nodes()[i];
+    EXPECT_EQ(node.first, b.nodes()[i].first);
+    for (uint32_t v = node.first; v < node.first + node.count; ++v) covered[v]++;
+    for (int c = 0; c < node.child_count; ++c) {
+      ASSERT_GT(node.first_child, static_cast<int32_t>(i));
+      EXPECT_EQ(a.nodes()[node.first_child + c].depth, node.depth + 1);
+    }
+  }
+  for (uint8_t c : covered) ASSERT_EQ(c, 1);
+}
+
 TEST(PointLod, CacheRoundTripAndCorruptFiles) {
   test::TempDir dir;
   const auto cloud = random_cloud(10000, Vec3(-1, -1, -1), Vec3(1, 1, 1), 6);
@@ -140,6 +161,16 @@ TEST(PointLod, CacheRoundTripAndCorruptFiles) {
   EXPECT_EQ(loaded->order(), lod.order());
   EXPECT_EQ(loaded->nodes().size(), lod.nodes().size());
 
+  // The cache is checked against the points it was built over, not only the file's size and time:
+  // another cloud behind the same size and time stamp (a copy that kept the time) is refused.
+  EXPECT_EQ(lod.source_fingerprint(), PointLod::fingerprint(cloud));
+  ASSERT_TRUE(PointLod::load(path, 1234, 5678, 10000, PointLod::fingerprint(cloud)).ok());
+  auto other = cloud;
+  other[17] += 0.5f;
+  auto changed = PointLod::load(path, 1234, 5678, 10000, PointLod::fingerprint(other));
+  ASSERT_FALSE(changed.ok());
+  EXPECT_NE(changed.error().message.find("stale"), std::string::npos) << changed.error().message;
+  EXPECT_NE(changed.error().message.find("fingerprint"), std::string::npos) << changed.error().message;
   auto stale = PointLod::load(path, 1234, 9999, 10000);
   ASSERT_FALSE(stale.ok());
   EXPECT_NE(stale.error().message.find("stale"), std::string::npos);
@@ -151,13 +182,18 @@ TEST(PointLod, CacheRoundTripAndCorruptFiles) {
   auto t = PointLod::parse(truncated, "t.foglod", 1234, 5678, 10000);
   ASSERT_FALSE(t.ok());
   EXPECT_NE(t.error().message.find("t.foglod"), std::string::npos);
+  std::string old_version = *bytes;
+  old_version[7] = '1';  // FOGLOD01: no fingerprint, rebuilt
+  auto old = PointLod::parse(old_version, "o.foglod", 1234, 5678, 10000);
+  ASSERT_FALSE(old.ok());
+  EXPECT_NE(old.error().message.find("older LOD cache version"), std::string::npos) << old.error().message;
   std::string bad_magic = *bytes;
   bad_magic[0] = 'X';
   EXPECT_FALSE(PointLod::parse(bad_magic, "m.foglod", 1234, 5678, 10000).ok());
-  // A node range pointing past the buffer: node 0's count field (after magic 8 + header 32 + 16 + 4).
+  // A node range pointing past the buffer: node 0's count field (after magic 8 + header 40 + 16 + 4).
   std::string bad_range = *bytes;
   const uint32_t huge = 0xfffffff0u;
-  std::memcpy(&bad_range[8 + 32 + 16 + 4], &huge, 4);
+  std::memcpy(&bad_range[8 + 40 + 16 + 4], &huge, 4);
   auto r = PointLod::parse(bad_range, "r.foglod", 1234, 5678, 10000);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("node 0"), std::string::npos);

@@ -1,10 +1,14 @@
 #include "fog/viewer/lod.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <atomic>
 #include <limits>
 #include <queue>
+#include <thread>
 
 #include "fog/core/file.hpp"
 
@@ -32,13 +36,19 @@ uint64_t spread_bits(uint64_t v) {
 
 int child_digit(uint64_t key, int level) { return static_cast<int>((key >> (3 * (kMortonBits - 1 - level))) & 7); }
 
+// Builds the subtree of one node into `nodes`. Several builders run at once over disjoint item
+// ranges (sharing `scratch`, sized like `items`); only the one given `progress` reports, counting
+// the points all of them placed.
 class Builder {
  public:
-  Builder(std::vector<Item>& items, std::vector<LodNode>& nodes, const LodOptions& options,
-          const std::function<void(double)>& progress)
-      : items_(items), scratch_(items.size()), nodes_(nodes), options_(options), progress_(progress) {}
+  Builder(std::vector<Item>& items, std::vector<Item>& scratch, std::vector<LodNode>& nodes, const LodOptions& options,
+          std::atomic<size_t>& placed, const std::function<void(double)>* progress)
+      : items_(items), scratch_(scratch), nodes_(nodes), options_(options), placed_(placed), progress_(progress) {}
 
-  void build(size_t node, uint32_t begin, uint32_t end, int level) {
+  // Places the node's own sample and creates its children (appended to `nodes`); returns the
+  // children's item ranges as (node index, begin, end) without descending into them.
+  std::vector<std::array<uint32_t, 3>> split(size_t node, uint32_t begin, uint32_t end, int level) {
+    std::vector<std::array<uint32_t, 3>> out;
     const uint32_t count = end - begin;
     const uint32_t sample = std::max<uint32_t>(1, options_.points_per_node);
     LodNode& n = nodes_[node];
@@ -47,17 +57,18 @@ class Builder {
     if (count <= 2 * sample || level >= std::min(options_.max_depth, kMortonBits - 1)) {
       n.count = count;
       report(count);
-      return;
+      return out;
     }
     // Every stride-th point in Morton order: an evenly spread sample of the cell.
     const uint32_t stride = count / sample;
-    uint32_t taken = 0, rest = begin + sample;
+    uint32_t taken = 0, rest = begin + sample, phase = 0;
     for (uint32_t i = 0; i < count; ++i) {
-      if (i % stride == 0 && taken < sample) {
+      if (phase == 0 && taken < sample) {
         scratch_[begin + taken++] = items_[begin + i];
       } else {
         scratch_[rest++] = items_[begin + i];
       }
+      if (++phase == stride) phase = 0;
     }
     std::copy(scratch_.begin() + begin, scratch_.begin() + end, items_.begin() + begin);
     n.count = sample;
@@ -74,7 +85,6 @@ class Builder {
     const std::array<float, 3> center = n.center;
     const float half = n.half_size;
     const int32_t first_child = static_cast<int32_t>(nodes_.size());
-    std::vector<std::pair<int, size_t>> children;
     for (int digit = 0; digit < 8; ++digit) {
       if (bounds[digit + 1] == bounds[digit]) continue;
       LodNode child;
@@ -82,33 +92,64 @@ class Builder {
       child.center = {center[0] + ((digit >> 2) & 1 ? half / 2 : -half / 2),
                       center[1] + ((digit >> 1) & 1 ? half / 2 : -half / 2),
                       center[2] + (digit & 1 ? half / 2 : -half / 2)};
-      children.emplace_back(digit, nodes_.size());
+      out.push_back({static_cast<uint32_t>(nodes_.size()), bounds[digit], bounds[digit + 1]});
       nodes_.push_back(child);
     }
     nodes_[node].first_child = first_child;
-    nodes_[node].child_count = static_cast<uint8_t>(children.size());
-    for (auto [digit, index] : children) build(index, bounds[digit], bounds[digit + 1], level + 1);
+    nodes_[node].child_count = static_cast<uint8_t>(out.size());
+    return out;
+  }
+
+  void build(size_t node, uint32_t begin, uint32_t end, int level) {
+    for (const auto& c : split(node, begin, end, level)) build(c[0], c[1], c[2], level + 1);
   }
 
  private:
   void report(uint32_t placed) {
-    placed_ += placed;
-    if (!progress_ || items_.empty()) return;
-    const int step = static_cast<int>(placed_ * kProgressSteps / items_.size());
+    const size_t total = placed_ += placed;
+    if (!progress_ || !*progress_ || items_.empty()) return;
+    const int step = static_cast<int>(total * kProgressSteps / items_.size());
     if (step != last_step_) {
       last_step_ = step;
-      progress_(0.5 + 0.5 * double(placed_) / double(items_.size()));
+      (*progress_)(0.5 + 0.5 * double(total) / double(items_.size()));
     }
   }
 
   std::vector<Item>& items_;
-  std::vector<Item> scratch_;
+  std::vector<Item>& scratch_;
   std::vector<LodNode>& nodes_;
   const LodOptions& options_;
-  const std::function<void(double)>& progress_;
-  size_t placed_ = 0;
+  std::atomic<size_t>& placed_;
+  const std::function<void(double)>* progress_;
   int last_step_ = -1;
 };
+
+// Sizes a big work array with transparent huge pages advised before its first touch: on a VM each
+// 4 KiB page fault costs microseconds, and a 20 M-point build touches 700 MB of them.
+template <class T>
+void resize_huge(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const auto p = reinterpret_cast<uintptr_t>(v.data());
+  const uintptr_t begin = (p + kHuge - 1) & ~(kHuge - 1), end = (p + n * sizeof(T)) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
+  v.resize(n);
+}
+
+unsigned build_threads(size_t n) {
+  const unsigned hw = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  return n < 200000 ? 1u : hw;
+}
+
+// Calls fn(part, begin, end) over `threads` contiguous parts of [0, n), part 0 on this thread.
+template <class Fn>
+void parallel_parts(size_t n, unsigned threads, Fn&& fn) {
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t)
+    pool.emplace_back([&fn, n, t, threads] { fn(t, n * t / threads, n * (t + 1) / threads); });
+  fn(0u, size_t{0}, n / threads);
+  for (auto& t : pool) t.join();
+}
 
 template <class T>
 void put(std::string& out, const T& v) {
@@ -121,7 +162,8 @@ bool get(std::string_view in, size_t& pos, T& v) {
   pos += sizeof(T);
   return true;
 }
-constexpr char kCacheMagic[8] = {'F', 'O', 'G', 'L', 'O', 'D', '0', '1'};
+constexpr char kCacheMagic[8] = {'F', 'O', 'G', 'L', 'O', 'D', '0', '2'};
+constexpr char kOldCacheMagic[8] = {'F', 'O', 'G', 'L', 'O', 'D', '0', '1'};
 
 }  // namespace
 
@@ -153,32 +195,140 @@ PointLod PointLod::build(std::span<const float> positions, const LodOptions& opt
   }
   half = std::max(half * 1.0001f, 1e-6f);
 
-  std::vector<Item> items(n);
+  const unsigned threads = build_threads(n);
+  std::vector<Item> items;
+  resize_huge(items, n);
   const double cells = double(1u << kMortonBits);
-  for (size_t i = 0; i < n; ++i) {
-    uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      double v = (positions[i * 3 + a] - (center[a] - half)) / (2.0 * half) * cells;
-      if (!std::isfinite(v)) v = 0;
-      const uint64_t q = static_cast<uint64_t>(std::clamp(v, 0.0, cells - 1));
-      key |= spread_bits(q) << (2 - a);
+  const double to_cells = cells / (2.0 * half);
+  const std::array<double, 3> origin{center[0] - half, center[1] - half, center[2] - half};
+  parallel_parts(n, threads, [&](unsigned, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      uint64_t key = 0;
+      for (int a = 0; a < 3; ++a) {
+        double v = (positions[i * 3 + a] - origin[a]) * to_cells;
+        if (!std::isfinite(v)) v = 0;
+        const uint64_t q = static_cast<uint64_t>(std::clamp(v, 0.0, cells - 1));
+        key |= spread_bits(q) << (2 - a);
+      }
+      items[i] = {key, static_cast<uint32_t>(i)};
     }
-    items[i] = {key, static_cast<uint32_t>(i)};
-  }
+  });
   if (progress) progress(0.1);
-  std::sort(items.begin(), items.end(),
-            [](const Item& a, const Item& b) { return a.key != b.key ? a.key < b.key : a.index < b.index; });
+  // Sorted by (key, index): one stable scatter into 4096 buckets by the key's top 12 bits (each
+  // thread scatters its own index range, so equal keys keep index order), then each bucket is
+  // sorted on its own (small, cache-friendly, spread over the threads). The result does not depend
+  // on the number of threads.
+  std::vector<Item> scratch;
+  resize_huge(scratch, n);
+  {
+    constexpr int kBucketBits = 12;
+    constexpr size_t kBuckets = size_t{1} << kBucketBits;
+    constexpr int kShift = 3 * kMortonBits - kBucketBits;
+    std::vector<std::vector<size_t>> offsets(threads, std::vector<size_t>(kBuckets, 0));
+    parallel_parts(n, threads, [&](unsigned part, size_t begin, size_t end) {
+      auto& h = offsets[part];
+      for (size_t i = begin; i < end; ++i) ++h[items[i].key >> kShift];
+    });
+    std::vector<size_t> bucket_begin(kBuckets + 1, 0);
+    size_t at = 0;
+    for (size_t bkt = 0; bkt < kBuckets; ++bkt) {
+      bucket_begin[bkt] = at;
+      for (unsigned t = 0; t < threads; ++t) {
+        const size_t c = offsets[t][bkt];
+        offsets[t][bkt] = at;
+        at += c;
+      }
+    }
+    bucket_begin[kBuckets] = n;
+    parallel_parts(n, threads, [&](unsigned part, size_t begin, size_t end) {
+      auto& o = offsets[part];
+      for (size_t i = begin; i < end; ++i) scratch[o[items[i].key >> kShift]++] = items[i];
+    });
+    std::atomic<size_t> next_bucket{0};
+    auto sort_buckets = [&] {
+      for (size_t bkt; (bkt = next_bucket++) < kBuckets;) {
+        std::sort(scratch.begin() + bucket_begin[bkt], scratch.begin() + bucket_begin[bkt + 1],
+                  [](const Item& x, const Item& y) { return x.key != y.key ? x.key < y.key : x.index < y.index; });
+      }
+    };
+    std::vector<std::thread> sorters;
+    for (unsigned t = 1; t < threads; ++t) sorters.emplace_back(sort_buckets);
+    sort_buckets();
+    for (auto& t : sorters) t.join();
+    items.swap(scratch);
+  }
   if (progress) progress(0.5);
 
   LodNode root;
   root.center = center;
   root.half_size = half;
   lod.nodes_.push_back(root);
-  Builder(items, lod.nodes_, options, progress).build(0, 0, static_cast<uint32_t>(n), 0);
-  lod.order_.resize(n);
-  for (size_t i = 0; i < n; ++i) lod.order_[i] = items[i].index;
+  std::atomic<size_t> placed{0};
+  // The root's children are built as independent subtrees, spread over the threads, each into a
+  // node list of its own that is then appended (indices shifted) in child order.
+  Builder top(items, scratch, lod.nodes_, options, placed, &progress);
+  const auto children = top.split(0, 0, static_cast<uint32_t>(n), 0);
+  std::vector<std::vector<LodNode>> subtrees(children.size());
+  std::atomic<size_t> next{0};
+  auto work = [&](bool reporting) {
+    for (size_t c; (c = next++) < children.size();) {
+      subtrees[c].push_back(lod.nodes_[children[c][0]]);
+      Builder(items, scratch, subtrees[c], options, placed, reporting ? &progress : nullptr)
+          .build(0, children[c][1], children[c][2], 1);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work, false);
+  work(true);
+  for (auto& t : pool) t.join();
+  for (size_t c = 0; c < children.size(); ++c) {
+    // Local node 0 is the child itself (already in place); local k > 0 goes to base + k - 1.
+    const auto base = static_cast<int32_t>(lod.nodes_.size());
+    auto shift = [base](LodNode node) {
+      if (node.first_child > 0) node.first_child = base + node.first_child - 1;
+      return node;
+    };
+    lod.nodes_[children[c][0]] = shift(subtrees[c][0]);
+    for (size_t k = 1; k < subtrees[c].size(); ++k) lod.nodes_.push_back(shift(subtrees[c][k]));
+    subtrees[c] = {};
+  }
+  resize_huge(lod.order_, n);
+  parallel_parts(n, threads, [&](unsigned, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) lod.order_[i] = items[i].index;
+  });
+  lod.fingerprint_ = fingerprint(positions);
   if (progress) progress(1.0);
   return lod;
+}
+
+uint64_t PointLod::fingerprint(std::span<const float> positions) {
+  // 1 MiB blocks hashed in parallel, their hashes folded in order: independent of thread count.
+  const auto* bytes = reinterpret_cast<const unsigned char*>(positions.data());
+  const size_t size = positions.size() * sizeof(float);
+  constexpr size_t kBlock = size_t{1} << 20;
+  const size_t blocks = (size + kBlock - 1) / kBlock;
+  std::vector<uint64_t> hashes(blocks);
+  auto hash_block = [&](size_t b) {
+    uint64_t h = 0x9e3779b97f4a7c15ULL ^ b;
+    const size_t begin = b * kBlock, end = std::min(size, begin + kBlock);
+    size_t i = begin;
+    for (; i + 8 <= end; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, bytes + i, 8);
+      h = (h ^ (w * 0xff51afd7ed558ccdULL));
+      h = ((h << 31) | (h >> 33)) * 0xc4ceb9fe1a85ec53ULL;
+    }
+    for (; i < end; ++i) h = (h ^ bytes[i]) * 0x100000001b3ULL;
+    return h;
+  };
+  parallel_parts(blocks, build_threads(positions.size() / 3), [&](unsigned, size_t begin, size_t end) {
+    for (size_t b = begin; b < end; ++b) hashes[b] = hash_block(b);
+  });
+  uint64_t h = 0xcbf29ce484222325ULL ^ size;
+  for (uint64_t x : hashes) {
+    h ^= x + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  }
+  return h;
 }
 
 void PointLod::select(const Frustum& frustum, const Eigen::Affine3d& model_to_screen, int height_px,
@@ -247,6 +397,7 @@ Status PointLod::save(const std::filesystem::path& path, uint64_t source_bytes, 
   std::string out(kCacheMagic, sizeof(kCacheMagic));
   put(out, source_bytes);
   put(out, source_mtime);
+  put(out, fingerprint_);
   put(out, static_cast<uint64_t>(order_.size()));
   put(out, static_cast<uint64_t>(nodes_.size()));
   for (const LodNode& node : nodes_) {
@@ -263,30 +414,41 @@ Status PointLod::save(const std::filesystem::path& path, uint64_t source_bytes, 
 }
 
 Result<PointLod> PointLod::load(const std::filesystem::path& path, uint64_t source_bytes, int64_t source_mtime,
-                                size_t expected_points) {
-  auto data = read_file(path);
+                                size_t expected_points, std::optional<uint64_t> expected_fingerprint) {
+  auto data = MappedFile::open(path);
   if (!data) return data.error();
-  return parse(*data, path.string(), source_bytes, source_mtime, expected_points);
+  return parse(data->view(), path.string(), source_bytes, source_mtime, expected_points, expected_fingerprint);
 }
 
 Result<PointLod> PointLod::parse(std::string_view in, const std::string& name, uint64_t source_bytes,
-                                 int64_t source_mtime, size_t expected_points) {
+                                 int64_t source_mtime, size_t expected_points,
+                                 std::optional<uint64_t> expected_fingerprint) {
+  if (in.size() >= sizeof(kOldCacheMagic) && std::memcmp(in.data(), kOldCacheMagic, sizeof(kOldCacheMagic)) == 0) {
+    return Error(name + ": byte 0: an older LOD cache version (FOGLOD01, no content fingerprint)");
+  }
   if (in.size() < sizeof(kCacheMagic) || std::memcmp(in.data(), kCacheMagic, sizeof(kCacheMagic)) != 0) {
     return Error(name + ": byte 0: not a fogscreen LOD cache (magic)");
   }
   size_t pos = sizeof(kCacheMagic);
-  uint64_t bytes = 0, points = 0, node_count = 0;
+  uint64_t bytes = 0, points = 0, node_count = 0, print = 0;
   int64_t mtime = 0;
-  if (!get(in, pos, bytes) || !get(in, pos, mtime) || !get(in, pos, points) || !get(in, pos, node_count)) {
+  if (!get(in, pos, bytes) || !get(in, pos, mtime) || !get(in, pos, print) || !get(in, pos, points) ||
+      !get(in, pos, node_count)) {
     return Error(name + ": byte " + std::to_string(pos) + ": truncated header");
   }
-  if (bytes != source_bytes || mtime != source_mtime) return Error(name + ": stale (the model file changed)");
-  if (points != expected_points) return Error(name + ": byte 24: point count does not match the model");
+  if (bytes != source_bytes || mtime != source_mtime) {
+    return Error(name + ": stale (the model file changed: size or time stamp differs)");
+  }
+  if (expected_fingerprint && print != *expected_fingerprint) {
+    return Error(name + ": stale (built over other points than the model's: content fingerprint differs)");
+  }
+  if (points != expected_points) return Error(name + ": byte 32: point count does not match the model");
   constexpr size_t kNodeBytes = 4 * 4 + 4 + 4 + 4 + 1 + 1;
   if (node_count == 0 || node_count > (in.size() - pos) / kNodeBytes) {
-    return Error(name + ": byte 32: node count " + std::to_string(node_count) + " exceeds the file");
+    return Error(name + ": byte 40: node count " + std::to_string(node_count) + " exceeds the file");
   }
   PointLod lod;
+  lod.fingerprint_ = print;
   lod.nodes_.resize(node_count);
   for (auto& node : lod.nodes_) {
     for (float& c : node.center) get(in, pos, c);

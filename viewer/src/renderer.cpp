@@ -354,7 +354,7 @@ struct Renderer::Impl {
       bytes = std::filesystem::file_size(entry.source, ec);
       mtime = std::filesystem::last_write_time(entry.source, ec).time_since_epoch().count();
       if (std::filesystem::exists(cache, ec)) {
-        auto loaded = PointLod::load(cache, bytes, mtime, m.point_count());
+        auto loaded = PointLod::load(cache, bytes, mtime, m.point_count(), PointLod::fingerprint(m.positions));
         if (loaded) return std::move(*loaded);
         log().info("LOD cache {} not used: {}", cache.string(), loaded.error().message);
       }

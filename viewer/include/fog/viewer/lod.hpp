@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -48,9 +49,11 @@ class PointLod {
  public:
   PointLod() = default;
 
-  // Builds the tree over `positions` (x, y, z per point, model frame). `progress` (0..1) is called
-  // from the calling thread at most ~100 times; may be empty. Deterministic. Thread-safe w.r.t.
-  // other builds. Clouds of up to 2^32 - 1 points.
+  // Builds the tree over `positions` (x, y, z per point, model frame) on all cores (keys, sort
+  // and the root's subtrees run in parallel; clouds under 200 k points use one thread). `progress`
+  // (0..1) is called from the calling thread only, at most ~100 times; may be empty.
+  // Deterministic: the same tree whatever the number of threads. Thread-safe w.r.t. other
+  // builds. Clouds of up to 2^32 - 1 points.
   static PointLod build(std::span<const float> positions, const LodOptions& options = {},
                         const std::function<void(double)>& progress = {});
 
@@ -66,18 +69,27 @@ class PointLod {
   void select(const Frustum& frustum, const Eigen::Affine3d& model_to_screen, int height_px, size_t budget_points,
               LodSelection& out) const;
 
-  // A cache file next to the model ("<model>.foglod"): saved after a build, loaded instead of
-  // rebuilding when its recorded source size and time stamp still match. Errors name the file.
+  // A 64-bit content fingerprint of `positions` (the same on every machine of one endianness;
+  // about 0.1 s per 100 M points on two cores). A built tree records the one of its input.
+  static uint64_t fingerprint(std::span<const float> positions);
+  uint64_t source_fingerprint() const { return fingerprint_; }
+
+  // A cache file next to the model ("<model>.foglod", format FOGLOD02): saved after a build with
+  // the model file's size and time stamp and the positions' fingerprint; loaded instead of
+  // rebuilding only while all of them still match (`expected_fingerprint` empty: not checked), so
+  // a stale cache ("stale (...)" errors) is rebuilt. Errors name the file.
   Status save(const std::filesystem::path& path, uint64_t source_bytes, int64_t source_mtime) const;
   static Result<PointLod> load(const std::filesystem::path& path, uint64_t source_bytes, int64_t source_mtime,
-                               size_t expected_points);
+                               size_t expected_points, std::optional<uint64_t> expected_fingerprint = {});
   // The same over bytes in memory (`name` for messages); never reads out of bounds (fuzzed).
   static Result<PointLod> parse(std::string_view data, const std::string& name, uint64_t source_bytes,
-                                int64_t source_mtime, size_t expected_points);
+                                int64_t source_mtime, size_t expected_points,
+                                std::optional<uint64_t> expected_fingerprint = {});
 
  private:
   std::vector<uint32_t> order_;
   std::vector<LodNode> nodes_;
+  uint64_t fingerprint_ = 0;
 };
 
 }  // namespace fog::viewer
