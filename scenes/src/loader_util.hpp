@@ -17,6 +17,20 @@ namespace fog::scenes {
 // Decodes PNG/JPEG bytes (stb_image) into RGBA8; false with `error` set when undecodable.
 bool decode_image(const unsigned char* data, size_t size, Texture& out, std::string& error);
 
+// Splits `line` at blanks into `out`, reusing its storage (no allocation per line).
+inline void split_into(std::string_view line, std::vector<std::string_view>& out) {
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+  out.clear();
+  size_t i = 0;
+  const size_t n = line.size();
+  while (i < n) {
+    while (i < n && blank(line[i])) ++i;
+    const size_t start = i;
+    while (i < n && !blank(line[i])) ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+}
+
 // Asks for transparent huge pages over [p, p + bytes) (whole 2 MiB pages inside it). Big vertex
 // arrays fault in 512 times fewer pages; on a VM a 4 KiB page fault costs microseconds.
 void advise_huge_pages(void* p, size_t bytes);

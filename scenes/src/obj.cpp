@@ -3,6 +3,7 @@
 // accepted. A missing texture or material file is a warning: the mesh still loads.
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <unordered_map>
 
@@ -148,16 +149,21 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   };
   start_submesh("");
 
+  // Face corners with a position only (the common "f 1 2 3") find their vertex in a table indexed
+  // by position, not in the hash map.
+  std::vector<uint32_t> vertex_of_position;
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<std::string_view> tok;
   size_t p = 0, line_no = 0;
   auto fail = [&](const std::string& m) { return Error(name + ":" + std::to_string(line_no) + ": " + m); };
   while (p < data.size()) {
-    size_t end = data.find('\n', p);
-    if (end == std::string_view::npos) end = data.size();
+    const void* nl = std::memchr(data.data() + p, '\n', data.size() - p);
+    const size_t end = nl ? static_cast<size_t>(static_cast<const char*>(nl) - data.data()) : data.size();
     auto line = trim(data.substr(p, end - p));
     p = end + 1;
     ++line_no;
     if (line.empty() || line[0] == '#') continue;
-    auto tok = split_whitespace(line);
+    split_into(line, tok);
     const auto& k = tok[0];
     if (k == "v") {
       if (tok.size() != 4 && tok.size() != 5 && tok.size() != 7) return fail("v needs x y z [w] or x y z r g b");
@@ -225,8 +231,20 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
         if (idx[0] == 0) return fail("face vertex without a position index");
         const float* v = &pos[(idx[0] - 1) * 3];
         if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) skip = true;
-        Key key{idx[0], idx[1], idx[2]};
-        auto [it, inserted] = vertex_of.try_emplace(key, static_cast<uint32_t>(model.point_count()));
+        const auto next_vertex = static_cast<uint32_t>(model.point_count());
+        uint32_t vertex = next_vertex;
+        bool inserted = false;
+        if (idx[1] == 0 && idx[2] == 0) {
+          if (vertex_of_position.size() < pos.size() / 3) vertex_of_position.resize(pos.size() / 3, kNone);
+          uint32_t& slot = vertex_of_position[static_cast<size_t>(idx[0] - 1)];
+          inserted = slot == kNone;
+          if (inserted) slot = next_vertex;
+          vertex = slot;
+        } else {
+          auto [it, fresh] = vertex_of.try_emplace(Key{idx[0], idx[1], idx[2]}, next_vertex);
+          inserted = fresh;
+          vertex = it->second;
+        }
         if (inserted) {
           model.positions.insert(model.positions.end(), v, v + 3);
           model.colors.insert(model.colors.end(), &vcol[(idx[0] - 1) * 4], &vcol[(idx[0] - 1) * 4] + 4);
@@ -241,7 +259,7 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
             model.normals.insert(model.normals.end(), {0.f, 0.f, 0.f});
           }
         }
-        poly.push_back(it->second);
+        poly.push_back(vertex);
       }
       if (skip) {
         ++dropped_faces;

@@ -6,6 +6,7 @@
 
 #include "fog/core/strings.hpp"
 #include "fog/scenes/loaders.hpp"
+#include "loader_util.hpp"
 
 namespace fog::scenes {
 
@@ -228,6 +229,7 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     for (const auto& f : fields) columns += f.count;
     m.positions.reserve(std::min<uint64_t>(points, left / 2) * 3);
     std::vector<double> vals(columns);
+    std::vector<std::string_view> tok;
     for (uint64_t i = 0; i < points; ++i) {
       std::string_view line;
       do {
@@ -240,15 +242,17 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
         pos = end + 1;
         ++line_no;
       } while (trim(line).empty());
-      auto tok = split_whitespace(line);
+      split_into(line, tok);
       if (tok.size() != columns) {
         return fail_line(line_no, "expected " + std::to_string(columns) + " values, got " + std::to_string(tok.size()));
       }
       for (size_t c = 0; c < columns; ++c) {
-        std::string low = to_lower(tok[c]);
-        if (low == "nan" || low == "-nan") {
-          vals[c] = NAN;
-          continue;
+        if (tok[c].size() <= 4 && tok[c].find_first_of("nN") != std::string_view::npos) {
+          const std::string low = to_lower(tok[c]);
+          if (low == "nan" || low == "-nan") {
+            vals[c] = NAN;
+            continue;
+          }
         }
         auto [p, ec] = std::from_chars(tok[c].data(), tok[c].data() + tok[c].size(), vals[c]);
         if (ec != std::errc() || p != tok[c].data() + tok[c].size()) {

@@ -719,7 +719,7 @@ class PlyParser {
       ++n_color;
     }
     FaceOut out;
-    const bool colors = face_colors_ && n_color >= 3;
+    const bool colors = face_colors_;  // one rgba per triangle whenever the faces have colours
     out.indices.reserve(std::min<uint64_t>(e.count, (data_.size() - pos) / 13) * 3);
     const char* d = data_.data();
     const size_t size = data_.size();

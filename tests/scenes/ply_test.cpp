@@ -248,6 +248,21 @@ TEST(Ply, FaceColoursBecomeVertexColoursSplitWhereFacesDiffer) {
   }
 }
 
+TEST(Ply, FaceWithOnlySomeColourChannelsKeepsTheOthersFull) {
+  // Found in review: a face element with red only took the fast path without per-triangle colours.
+  Writer bin{false,
+             "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar uint vertex_indices\nproperty uchar red\n"
+             "end_header\n"};
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) bin.put<float>(v);
+  bin.put<uint8_t>(3), bin.put<uint32_t>(0), bin.put<uint32_t>(1), bin.put<uint32_t>(2), bin.put<uint8_t>(7);
+  auto m = parse_ply(bin.out, "red_only.ply");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  ASSERT_EQ(m->colors.size(), 12u);
+  EXPECT_EQ(m->colors[0], 7);
+  EXPECT_EQ(m->colors[1], 255);
+}
+
 TEST(Ply, BigAsciiSplitAcrossThreadsMatchesBinary) {
   // Over 8 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
   // rows and the faces that refer across the split must match the binary file's.
