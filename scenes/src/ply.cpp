@@ -205,6 +205,23 @@ struct AsciiCursor {
   const char* p;
   const char* end;
 
+  // For integer-typed properties, counts and indices: plain digits are read directly (from_chars
+  // for doubles costs several times more); anything else ("1.0", "1e3", "nan") takes next().
+  bool next_integer(double& out) {
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    const char* q = p;
+    const bool neg = q < end && *q == '-';
+    q += neg;
+    uint64_t v = 0;
+    const char* digits = q;
+    while (q < end && q - digits < 18 && static_cast<unsigned>(*q - '0') < 10)
+      v = v * 10 + static_cast<unsigned>(*q++ - '0');
+    if (q == digits || (q < end && *q != ' ' && *q != '\t' && *q != '\r')) return next(out);
+    out = neg ? -static_cast<double>(v) : static_cast<double>(v);
+    p = q;
+    return true;
+  }
+
   bool next(double& out) {
     while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
     if (p >= end) return false;
@@ -571,7 +588,7 @@ class PlyParser {
       for (const auto& prop : e.props) {
         double v = 0;
         if (prop.is_list) {
-          if (!cur.next(v) || v < 0 || !is_exact_integer(v)) {
+          if (!cur.next_integer(v) || v < 0 || !is_exact_integer(v)) {
             err = "bad list count for property \"" + prop.name + "\"";
             err_line = line_no;
             return false;
@@ -579,8 +596,9 @@ class PlyParser {
           auto n = static_cast<uint64_t>(v);
           const bool face = faces && is_face_list(e, prop);
           if (face) faces->poly.clear();
+          const bool integer_items = is_integer(prop.type);
           for (uint64_t k = 0; k < n; ++k) {
-            if (!cur.next(v)) {
+            if (!(integer_items ? cur.next_integer(v) : cur.next(v))) {
               err = "list \"" + prop.name + "\" declares " + std::to_string(n) + " items but has " + std::to_string(k);
               err_line = line_no;
               return false;
@@ -589,7 +607,7 @@ class PlyParser {
           }
           had_face = had_face || face;
         } else {
-          if (!cur.next(v)) {
+          if (!(is_integer(prop.type) ? cur.next_integer(v) : cur.next(v))) {
             err = "expected a number for property \"" + prop.name + "\" of " + e.name + " " + std::to_string(i);
             err_line = line_no;
             return false;
@@ -619,7 +637,7 @@ class PlyParser {
       // Rows are split between threads at line boundaries found by one memchr pass.
       // A count beyond the bytes left cannot be met (scan_rows says where the file ends).
       const size_t left = data_.size() - std::min(pos, data_.size());
-      const unsigned threads = e.count > left ? 1u : loader_threads(left / 64, 1 << 16);
+      const unsigned threads = e.count > left ? 1u : loader_threads(left / 64, 1 << 13);
       std::vector<LineSpan> starts;
       if (auto s = scan_rows(e, pos, line_no, threads, starts); !s) return s;
       const size_t vbase = vertex ? grow_vertices(e.count) : 0;

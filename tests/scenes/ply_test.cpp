@@ -263,8 +263,26 @@ TEST(Ply, FaceWithOnlySomeColourChannelsKeepsTheOthersFull) {
   EXPECT_EQ(m->colors[1], 255);
 }
 
+TEST(Ply, AsciiIntegersReadFastAndInEveryOtherSpelling) {
+  // Integer-typed values take a digits-only path; "2.0", "1e0" and big values still read as before.
+  auto m = parse_ply(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 255\n1 0 0 2.0e1\n0 1 0 -3\n3.0 0 1e0 2\n",
+      "ints.ply");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  ASSERT_EQ(m->colors.size(), 12u);
+  EXPECT_EQ(m->colors[0], 255);
+  EXPECT_EQ(m->colors[4], 20);
+  EXPECT_EQ(m->colors[8], 0);
+  EXPECT_EQ(m->indices, (std::vector<uint32_t>{0, 1, 2}));
+  auto bad = parse_ply("ply\nformat ascii 1.0\nelement vertex 1\nproperty int x\nend_header\nx12\n", "x.ply");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("x.ply:6: expected a number"), std::string::npos) << bad.error().message;
+}
+
 TEST(Ply, BigAsciiSplitAcrossThreadsMatchesBinary) {
-  // Over 8 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
+  // Over 1 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
   // rows and the faces that refer across the split must match the binary file's.
   const size_t n = 400000;
   std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
