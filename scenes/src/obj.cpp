@@ -171,7 +171,8 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
       for (int i = 0; i < 3; ++i) {
         if (!parse_float(tok[1 + i], xyz[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      pos.insert(pos.end(), xyz, xyz + 3);
+      // push_back, not insert: a range insert of 3 values costs a memmove call each.
+      pos.push_back(xyz[0]), pos.push_back(xyz[1]), pos.push_back(xyz[2]);
       uint8_t c[4] = {255, 255, 255, 255};
       if (tok.size() == 7) {
         any_vcol = true;
@@ -181,21 +182,21 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
           c[i] = static_cast<uint8_t>(std::clamp(f, 0.f, 1.f) * 255.f + 0.5f);
         }
       }
-      vcol.insert(vcol.end(), c, c + 4);
+      for (uint8_t b : c) vcol.push_back(b);
     } else if (k == "vt") {
       if (tok.size() < 3) return fail("vt needs u v");
       float uv[2];
       for (int i = 0; i < 2; ++i) {
         if (!parse_float(tok[1 + i], uv[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      tex.insert(tex.end(), uv, uv + 2);
+      tex.push_back(uv[0]), tex.push_back(uv[1]);
     } else if (k == "vn") {
       if (tok.size() != 4) return fail("vn needs x y z");
       float n[3];
       for (int i = 0; i < 3; ++i) {
         if (!parse_float(tok[1 + i], n[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      nrm.insert(nrm.end(), n, n + 3);
+      nrm.push_back(n[0]), nrm.push_back(n[1]), nrm.push_back(n[2]);
     } else if (k == "f") {
       if (tok.size() < 4) return fail("a face needs at least 3 vertices");
       poly.clear();
@@ -246,18 +247,10 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
           vertex = it->second;
         }
         if (inserted) {
-          model.positions.insert(model.positions.end(), v, v + 3);
-          model.colors.insert(model.colors.end(), &vcol[(idx[0] - 1) * 4], &vcol[(idx[0] - 1) * 4] + 4);
-          if (idx[1]) {
-            model.uvs.insert(model.uvs.end(), &tex[(idx[1] - 1) * 2], &tex[(idx[1] - 1) * 2] + 2);
-          } else {
-            model.uvs.insert(model.uvs.end(), {0.f, 0.f});
-          }
-          if (idx[2]) {
-            model.normals.insert(model.normals.end(), &nrm[(idx[2] - 1) * 3], &nrm[(idx[2] - 1) * 3] + 3);
-          } else {
-            model.normals.insert(model.normals.end(), {0.f, 0.f, 0.f});
-          }
+          for (int k = 0; k < 3; ++k) model.positions.push_back(v[k]);
+          for (int k = 0; k < 4; ++k) model.colors.push_back(vcol[(idx[0] - 1) * 4 + k]);
+          for (int k = 0; k < 2; ++k) model.uvs.push_back(idx[1] ? tex[(idx[1] - 1) * 2 + k] : 0.f);
+          for (int k = 0; k < 3; ++k) model.normals.push_back(idx[2] ? nrm[(idx[2] - 1) * 3 + k] : 0.f);
         }
         poly.push_back(vertex);
       }
@@ -265,8 +258,11 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
         ++dropped_faces;
         continue;
       }
-      for (size_t i = 1; i + 1 < poly.size(); ++i)
-        model.indices.insert(model.indices.end(), {poly[0], poly[i], poly[i + 1]});
+      for (size_t i = 1; i + 1 < poly.size(); ++i) {
+        model.indices.push_back(poly[0]);
+        model.indices.push_back(poly[i]);
+        model.indices.push_back(poly[i + 1]);
+      }
       model.submeshes.back().index_count =
           static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
     } else if (k == "mtllib" && tok.size() >= 2) {
