@@ -35,6 +35,15 @@ inline void split_into(std::string_view line, std::vector<std::string_view>& out
 // arrays fault in 512 times fewer pages; on a VM a 4 KiB page fault costs microseconds.
 void advise_huge_pages(void* p, size_t bytes);
 
+// Reserves room for `n` elements, advised for huge pages before it is first touched.
+template <class T>
+void reserve_big(std::vector<T>& v, size_t n) {
+  if (n > v.capacity()) {
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+}
+
 // Resizes `v` to `n` elements, the new storage advised for huge pages before it is first touched.
 template <class T>
 void resize_big(std::vector<T>& v, size_t n) {

@@ -285,7 +285,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
                    std::to_string(record) + " bytes need " + std::to_string(points * record) + " bytes but only " +
                    std::to_string(left) + " follow");
     }
-    m.positions.reserve(points * 3);
+    reserve_big(m.positions, points * 3);
+    if (has_rgb) reserve_big(m.colors, points * 4);
     const auto* base = reinterpret_cast<const uint8_t*>(data.data() + body);
     for (uint64_t i = 0; i < points; ++i) {
       const uint8_t* r = base + i * record;
@@ -314,7 +315,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       return Error(name + ": byte offset " + std::to_string(body + 4) + ": uncompressed size " + std::to_string(usize) +
                    " is impossible for " + std::to_string(csize) + " compressed bytes");
     }
-    std::vector<uint8_t> raw(usize);
+    std::vector<uint8_t> raw;
+    resize_big(raw, usize);  // huge pages: the decompressed body is touched once, front to back
     size_t written = 0;
     if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.data(), raw.size(),
                         written) ||
@@ -329,8 +331,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       acc += fields[i].size * fields[i].count * points;
     }
     auto at = [&](int f, uint64_t i) { return raw.data() + field_base[f] + i * fields[f].size * fields[f].count; };
-    m.positions.reserve(points * 3);
-    if (has_rgb) m.colors.reserve(points * 4);
+    reserve_big(m.positions, points * 3);
+    if (has_rgb) reserve_big(m.colors, points * 4);
     for (uint64_t i = 0; i < points; ++i) {
       add_point(read_value(at(ix, i), fields[ix]), read_value(at(iy, i), fields[iy]), read_value(at(iz, i), fields[iz]),
                 has_rgb ? rgb_bits(at(irgb, i)) : 0, has_normals ? read_value(at(inx, i), fields[inx]) : 0,
