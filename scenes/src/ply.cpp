@@ -60,6 +60,7 @@ struct Property {
   bool is_list = false;
   ScalarType count_type = ScalarType::kUint8;
   Target target = Target::kNone;
+  bool face_list = false;  // the vertex_indices list of a face element
 };
 
 struct Element {
@@ -391,6 +392,7 @@ class PlyParser {
         }
       } else if (e.name == "face") {
         for (auto& p : e.props) {
+          p.face_list = is_face_list(e, p);
           if (!p.is_list) p.target = face_target(p.name);
           if (p.target == Target::kR || p.target == Target::kG || p.target == Target::kB) face_colors_ = true;
         }
@@ -506,12 +508,15 @@ class PlyParser {
   }
 
   void merge_faces(std::vector<FaceOut>& parts) {
+    size_t total = model_.indices.size();
+    for (const auto& part : parts) total += part.indices.size();
+    if (!model_.indices.empty() || parts.size() > 1) reserve_big(model_.indices, total);
     for (auto& part : parts) {
       if (part.first_bad_face != UINT64_MAX && bad_face_ == UINT64_MAX) {
         bad_face_ = part.first_bad_face;
         bad_face_value_ = part.first_bad_value;
       }
-      if (model_.indices.empty() && part.indices.size() > 1024) {
+      if (parts.size() == 1 && model_.indices.empty()) {
         model_.indices = std::move(part.indices);
       } else {
         model_.indices.insert(model_.indices.end(), part.indices.begin(), part.indices.end());
@@ -569,6 +574,10 @@ class PlyParser {
     size_t pos = at.offset;
     size_t line_no = at.line_no - 1;
     const bool vertex = e.name == "vertex";
+    if (faces) {
+      faces->indices.reserve((last - first) * 3);  // a hint: triangles are the common case
+      if (face_colors_) faces->colors.reserve((last - first) * 4);
+    }
     for (uint64_t i = first; i < last; ++i) {
       size_t end;
       while (true) {  // the next non-blank line (scan_rows proved it exists)
@@ -594,7 +603,7 @@ class PlyParser {
             return false;
           }
           auto n = static_cast<uint64_t>(v);
-          const bool face = faces && is_face_list(e, prop);
+          const bool face = faces && prop.face_list;
           if (face) faces->poly.clear();
           const bool integer_items = is_integer(prop.type);
           for (uint64_t k = 0; k < n; ++k) {
