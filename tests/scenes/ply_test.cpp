@@ -1,3 +1,5 @@
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -333,6 +335,24 @@ TEST(Ply, BigAsciiSplitAcrossThreadsMatchesBinary) {
       static_cast<size_t>(std::count(broken.begin(), broken.begin() + static_cast<long>(at) + 1, '\n')) + 1;
   EXPECT_NE(c.error().message.find("broken.ply:" + std::to_string(line_no) + ": expected a number"), std::string::npos)
       << c.error().message;
+}
+
+TEST(Ply, DevZeroFifoAndOversizeModelsAreRefusedAtOnce) {
+  test::TempDir dir;
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.ply");
+  auto z = load_model(dir / "zero.ply");
+  ASSERT_FALSE(z.ok());
+  EXPECT_NE(z.error().message.find("zero.ply: is a character device"), std::string::npos) << z.error().message;
+  ASSERT_EQ(::mkfifo((dir / "pipe.ply").c_str(), 0600), 0);
+  auto f = load_model(dir / "pipe.ply");  // must not block
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("FIFO"), std::string::npos) << f.error().message;
+  ASSERT_TRUE(write_ply(dir / "m.ply", small_mesh()).ok());
+  LoadOptions small;
+  small.max_file_bytes = 100;
+  auto big = load_model(dir / "m.ply", small);
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message.find("over the limit of 100 bytes"), std::string::npos) << big.error().message;
 }
 
 TEST(Ply, DirectoryGivenAsModelSaysSo) {
