@@ -1,7 +1,9 @@
 // Model loaders: PLY (ascii and both binary flavours, every scalar type), PCD (ascii, binary,
 // binary_compressed), OBJ/MTL with textures, glTF 2.0 (.gltf/.glb). Errors name the file and the
 // line (text formats) or byte offset (binary). Non-finite vertices are dropped and counted. No
-// allocation is sized by a declared count before the data proves it exists.
+// allocation is sized by a declared count before the data proves it exists. Loaders may be called
+// from several threads at once; a big PLY element is parsed on all cores by threads of the call's
+// own (joined before it returns), and `progress` is only ever called on the calling thread.
 #pragma once
 
 #include <filesystem>
