@@ -262,34 +262,57 @@ class GltfBuilder {
       if (*col) any_color_ = true;
       if (*nrm) any_normal_ = true;
       if (*uv) any_uv_ = true;
+      // Attributes a model lacks so far are not padded per vertex: a primitive that brings one
+      // pads the vertices before it once (finish() pads the ones after).
+      if (*nrm && normals_.size() < base * 3) normals_.resize(base * 3, 0.f);
+      if (*uv && uvs_.size() < base * 2) uvs_.resize(base * 2, 0.f);
+      if (*col && colors_.size() < base * 4) colors_.resize(base * 4, 255);
+      reserve_big(out_.positions, (base + n) * 3);
+      if (any_normal_) reserve_big(normals_, (base + n) * 3);
+      if (any_uv_) reserve_big(uvs_, (base + n) * 2);
+      if (any_color_) reserve_big(colors_, (base + n) * 4);
+      const bool identity = xf == Eigen::Matrix4d::Identity();
+      const bool float_pos = pos->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT;
       for (size_t i = 0; i < n; ++i) {
-        Eigen::Vector4d p(get(*pos, i, 0), get(*pos, i, 1), get(*pos, i, 2), 1.0);
-        Eigen::Vector4d q = xf * p;
-        out_.positions.insert(out_.positions.end(),
-                              {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())});
+        if (identity && float_pos) {
+          // The common case: float positions, no node transform; push_back, not a range insert.
+          float xyz[3];
+          std::memcpy(xyz, pos->data + i * pos->stride, 12);
+          out_.positions.push_back(xyz[0]), out_.positions.push_back(xyz[1]), out_.positions.push_back(xyz[2]);
+        } else {
+          Eigen::Vector4d p(get(*pos, i, 0), get(*pos, i, 1), get(*pos, i, 2), 1.0);
+          Eigen::Vector4d q = xf * p;
+          out_.positions.push_back(static_cast<float>(q.x()));
+          out_.positions.push_back(static_cast<float>(q.y()));
+          out_.positions.push_back(static_cast<float>(q.z()));
+        }
         if (*nrm) {
           Eigen::Vector3d nn =
               (nxf * Eigen::Vector3d(get(**nrm, i, 0), get(**nrm, i, 1), get(**nrm, i, 2))).normalized();
-          normals_.insert(normals_.end(),
-                          {static_cast<float>(nn.x()), static_cast<float>(nn.y()), static_cast<float>(nn.z())});
-        } else {
-          normals_.insert(normals_.end(), {0.f, 0.f, 0.f});
+          normals_.push_back(static_cast<float>(nn.x()));
+          normals_.push_back(static_cast<float>(nn.y()));
+          normals_.push_back(static_cast<float>(nn.z()));
+        } else if (any_normal_) {
+          for (int k = 0; k < 3; ++k) normals_.push_back(0.f);
         }
         if (*uv) {
           // glTF's v runs down the image; the model type uses GL's convention (v up).
-          uvs_.insert(uvs_.end(), {static_cast<float>(get(**uv, i, 0)), static_cast<float>(1.0 - get(**uv, i, 1))});
-        } else {
-          uvs_.insert(uvs_.end(), {0.f, 0.f});
+          uvs_.push_back(static_cast<float>(get(**uv, i, 0)));
+          uvs_.push_back(static_cast<float>(1.0 - get(**uv, i, 1)));
+        } else if (any_uv_) {
+          uvs_.push_back(0.f), uvs_.push_back(0.f);
         }
-        uint8_t c[4] = {255, 255, 255, 255};
         if (*col) {
+          uint8_t c[4] = {255, 255, 255, 255};
           for (int k = 0; k < std::min(4, (*col)->components); ++k) {
             double v = get(**col, i, k);
             if ((*col)->component_type != TINYGLTF_COMPONENT_TYPE_FLOAT && !(*col)->normalized) v /= 255.0;
             c[k] = static_cast<uint8_t>(std::clamp(v, 0.0, 1.0) * 255.0 + 0.5);
           }
+          for (uint8_t b : c) colors_.push_back(b);
+        } else if (any_color_) {
+          for (int k = 0; k < 4; ++k) colors_.push_back(255);
         }
-        colors_.insert(colors_.end(), c, c + 4);
       }
       Submesh sm;
       sm.first_index = static_cast<uint32_t>(out_.indices.size());
@@ -297,10 +320,19 @@ class GltfBuilder {
         auto idx = view_accessor(g_, prim.indices, "indices");
         if (!idx) return idx.error();
         if (idx->components != 1) return Error("indices accessor must be SCALAR");
+        reserve_big(out_.indices, out_.indices.size() + idx->count / 3 * 3);
+        const bool u32 = idx->component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
         for (size_t i = 0; i + 2 < idx->count + 0 && i < idx->count; i += 3) {
           if (i + 2 >= idx->count) break;
           for (int k = 0; k < 3; ++k) {
-            double v = get(*idx, i + static_cast<size_t>(k), 0);
+            double v;
+            if (u32) {
+              uint32_t raw;
+              std::memcpy(&raw, idx->data + (i + static_cast<size_t>(k)) * idx->stride, 4);
+              v = raw;
+            } else {
+              v = get(*idx, i + static_cast<size_t>(k), 0);
+            }
             if (v < 0 || v >= static_cast<double>(n)) {
               return Error("mesh " + std::to_string(mesh_index) + ": index " + std::to_string(static_cast<int64_t>(v)) +
                            " out of range (" + std::to_string(n) + " vertices)");
@@ -342,9 +374,10 @@ class GltfBuilder {
   }
 
   void finish() {
-    if (any_color_) out_.colors = std::move(colors_);
-    if (any_normal_) out_.normals = std::move(normals_);
-    if (any_uv_) out_.uvs = std::move(uvs_);
+    const size_t n = out_.point_count();
+    if (any_color_) colors_.resize(n * 4, 255), out_.colors = std::move(colors_);
+    if (any_normal_) normals_.resize(n * 3, 0.f), out_.normals = std::move(normals_);
+    if (any_uv_) uvs_.resize(n * 2, 0.f), out_.uvs = std::move(uvs_);
   }
 
  private:
