@@ -643,10 +643,11 @@ class PlyParser {
     for (const auto& e : elements_) {
       const bool vertex = e.name == "vertex";
       const bool face = e.name == "face";
-      // Rows are split between threads at line boundaries found by one memchr pass.
+      // Rows are split between threads at line boundaries found by one memchr pass, from 8 MB of
+      // text (below that, on a loaded 2-core machine, waiting for a second thread costs more).
       // A count beyond the bytes left cannot be met (scan_rows says where the file ends).
       const size_t left = data_.size() - std::min(pos, data_.size());
-      const unsigned threads = e.count > left ? 1u : loader_threads(left / 64, 1 << 13);
+      const unsigned threads = e.count > left ? 1u : loader_threads(left / 64, 1 << 16);
       std::vector<LineSpan> starts;
       if (auto s = scan_rows(e, pos, line_no, threads, starts); !s) return s;
       const size_t vbase = vertex ? grow_vertices(e.count) : 0;

@@ -284,7 +284,7 @@ TEST(Ply, AsciiIntegersReadFastAndInEveryOtherSpelling) {
 }
 
 TEST(Ply, BigAsciiSplitAcrossThreadsMatchesBinary) {
-  // Over 1 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
+  // Over 8 MB of ASCII is parsed by several threads split at line boundaries: the result, dropped
   // rows and the faces that refer across the split must match the binary file's.
   const size_t n = 400000;
   std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
