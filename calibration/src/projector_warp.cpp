@@ -110,7 +110,7 @@ bool CornerPinEditor::valid() const { return convex(corners_); }
 
 Status save_output_warp(const std::filesystem::path& file, const std::string& output_name,
                         const std::optional<Corners>& corners, bool mirror_x) {
-  auto text = read_file(file);
+  auto text = read_file(file, kMaxConfigFileBytes);
   if (!text.ok()) return text.error();
   // ordered_json keeps the members in the order the installer wrote them.
   nlohmann::ordered_json root;

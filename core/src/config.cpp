@@ -86,7 +86,7 @@ Result<Json> parse_json(const std::string& text, const std::string& file_name, i
 }
 
 Result<Json> read_json_file(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_json(*text, path.string());
 }

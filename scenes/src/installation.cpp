@@ -228,7 +228,7 @@ Result<Installation> parse_installation(const std::string& text, const std::file
 }
 
 Result<Installation> load_installation(const std::filesystem::path& path, std::span<const SectionParser> sections) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_installation(*text, path, sections);
 }

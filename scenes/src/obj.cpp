@@ -3,12 +3,14 @@
 // accepted. A missing texture or material file is a warning: the mesh still loads.
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <unordered_map>
 
 #include "fog/core/file.hpp"
 #include "fog/core/strings.hpp"
 #include "fog/scenes/loaders.hpp"
+#include "loader_util.hpp"
 
 namespace fog::scenes {
 
@@ -21,15 +23,24 @@ struct Material {
 
 bool parse_float(std::string_view s, float& out) {
   auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  if (ec == std::errc::result_out_of_range && p == s.data() + s.size()) {
+    // Beyond float range: an infinity (a vertex with it is dropped and counted, as PLY does); a
+    // value too small to represent is zero.
+    double d = 0;
+    std::from_chars(s.data(), s.data() + s.size(), d);
+    out = std::fabs(d) < 1 ? 0.f : (s[0] == '-' ? -INFINITY : INFINITY);
+    return true;
+  }
   return ec == std::errc() && p == s.data() + s.size();
 }
 
-void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>& materials, Model& model,
-              const LoadOptions& options) {
-  auto text = read_file(file);
+// Loads a material library; false (with `why`) when it cannot be read.
+bool load_mtl(const std::filesystem::path& file, std::map<std::string, Material>& materials, Model& model,
+              const LoadOptions& options, std::string& why) {
+  auto text = read_file(file, kMaxConfigFileBytes);
   if (!text) {
-    model.warnings.push_back("material library " + file.string() + " not found; using white");
-    return;
+    why = text.error().message;
+    return false;
   }
   std::string_view data = *text;
   Material* cur = nullptr;
@@ -59,7 +70,13 @@ void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
       for (auto& c : rel) {
         if (c == '\\') c = '/';
       }
-      auto tex_path = file.parent_path() / rel;
+      auto resolved = resolve_inside(file.parent_path(), rel, file.string(), options.allow_outside_paths);
+      if (!resolved) {
+        model.warnings.push_back("texture not loaded: " + resolved.error().message + " (line " +
+                                 std::to_string(line_no) + ")");
+        continue;
+      }
+      const auto& tex_path = *resolved;
       if (auto it = texture_cache.find(tex_path.string()); it != texture_cache.end()) {
         cur->texture = it->second;
         continue;
@@ -86,6 +103,7 @@ void load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
       texture_cache[tex_path.string()] = cur->texture;
     }
   }
+  return true;
 }
 
 struct Key {
@@ -113,6 +131,10 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   size_t dropped_faces = 0;
   // Submesh bookkeeping: a new one starts at each usemtl.
   std::string current_mtl;
+  // Problems that repeat per line are counted and reported once each after the parse.
+  std::map<std::string, size_t> undefined_materials;               // usemtl name -> uses
+  std::map<std::string, std::pair<size_t, std::string>> bad_libs;  // mtllib -> (lines, why)
+  std::map<std::string, bool> loaded_libs;
   auto start_submesh = [&](const std::string& mtl) {
     if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
     Submesh s;
@@ -121,22 +143,27 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
       s.texture = it->second.texture;
       s.base_color = it->second.kd;
     } else if (!mtl.empty()) {
-      model.warnings.push_back("material \"" + mtl + "\" is not defined; using white");
+      ++undefined_materials[mtl];
     }
     model.submeshes.push_back(s);
   };
   start_submesh("");
 
+  // Face corners with a position only (the common "f 1 2 3") find their vertex in a table indexed
+  // by position, not in the hash map.
+  std::vector<uint32_t> vertex_of_position;
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<std::string_view> tok;
   size_t p = 0, line_no = 0;
   auto fail = [&](const std::string& m) { return Error(name + ":" + std::to_string(line_no) + ": " + m); };
   while (p < data.size()) {
-    size_t end = data.find('\n', p);
-    if (end == std::string_view::npos) end = data.size();
+    const void* nl = std::memchr(data.data() + p, '\n', data.size() - p);
+    const size_t end = nl ? static_cast<size_t>(static_cast<const char*>(nl) - data.data()) : data.size();
     auto line = trim(data.substr(p, end - p));
     p = end + 1;
     ++line_no;
     if (line.empty() || line[0] == '#') continue;
-    auto tok = split_whitespace(line);
+    split_into(line, tok);
     const auto& k = tok[0];
     if (k == "v") {
       if (tok.size() != 4 && tok.size() != 5 && tok.size() != 7) return fail("v needs x y z [w] or x y z r g b");
@@ -144,7 +171,8 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
       for (int i = 0; i < 3; ++i) {
         if (!parse_float(tok[1 + i], xyz[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      pos.insert(pos.end(), xyz, xyz + 3);
+      // push_back, not insert: a range insert of 3 values costs a memmove call each.
+      pos.push_back(xyz[0]), pos.push_back(xyz[1]), pos.push_back(xyz[2]);
       uint8_t c[4] = {255, 255, 255, 255};
       if (tok.size() == 7) {
         any_vcol = true;
@@ -154,21 +182,21 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
           c[i] = static_cast<uint8_t>(std::clamp(f, 0.f, 1.f) * 255.f + 0.5f);
         }
       }
-      vcol.insert(vcol.end(), c, c + 4);
+      for (uint8_t b : c) vcol.push_back(b);
     } else if (k == "vt") {
       if (tok.size() < 3) return fail("vt needs u v");
       float uv[2];
       for (int i = 0; i < 2; ++i) {
         if (!parse_float(tok[1 + i], uv[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      tex.insert(tex.end(), uv, uv + 2);
+      tex.push_back(uv[0]), tex.push_back(uv[1]);
     } else if (k == "vn") {
       if (tok.size() != 4) return fail("vn needs x y z");
       float n[3];
       for (int i = 0; i < 3; ++i) {
         if (!parse_float(tok[1 + i], n[i])) return fail("bad number \"" + std::string(tok[1 + i]) + "\"");
       }
-      nrm.insert(nrm.end(), n, n + 3);
+      nrm.push_back(n[0]), nrm.push_back(n[1]), nrm.push_back(n[2]);
     } else if (k == "f") {
       if (tok.size() < 4) return fail("a face needs at least 3 vertices");
       poly.clear();
@@ -204,35 +232,54 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
         if (idx[0] == 0) return fail("face vertex without a position index");
         const float* v = &pos[(idx[0] - 1) * 3];
         if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) skip = true;
-        Key key{idx[0], idx[1], idx[2]};
-        auto [it, inserted] = vertex_of.try_emplace(key, static_cast<uint32_t>(model.point_count()));
-        if (inserted) {
-          model.positions.insert(model.positions.end(), v, v + 3);
-          model.colors.insert(model.colors.end(), &vcol[(idx[0] - 1) * 4], &vcol[(idx[0] - 1) * 4] + 4);
-          if (idx[1]) {
-            model.uvs.insert(model.uvs.end(), &tex[(idx[1] - 1) * 2], &tex[(idx[1] - 1) * 2] + 2);
-          } else {
-            model.uvs.insert(model.uvs.end(), {0.f, 0.f});
-          }
-          if (idx[2]) {
-            model.normals.insert(model.normals.end(), &nrm[(idx[2] - 1) * 3], &nrm[(idx[2] - 1) * 3] + 3);
-          } else {
-            model.normals.insert(model.normals.end(), {0.f, 0.f, 0.f});
-          }
+        const auto next_vertex = static_cast<uint32_t>(model.point_count());
+        uint32_t vertex = next_vertex;
+        bool inserted = false;
+        if (idx[1] == 0 && idx[2] == 0) {
+          if (vertex_of_position.size() < pos.size() / 3) vertex_of_position.resize(pos.size() / 3, kNone);
+          uint32_t& slot = vertex_of_position[static_cast<size_t>(idx[0] - 1)];
+          inserted = slot == kNone;
+          if (inserted) slot = next_vertex;
+          vertex = slot;
+        } else {
+          auto [it, fresh] = vertex_of.try_emplace(Key{idx[0], idx[1], idx[2]}, next_vertex);
+          inserted = fresh;
+          vertex = it->second;
         }
-        poly.push_back(it->second);
+        if (inserted) {
+          for (int k = 0; k < 3; ++k) model.positions.push_back(v[k]);
+          for (int k = 0; k < 4; ++k) model.colors.push_back(vcol[(idx[0] - 1) * 4 + k]);
+          for (int k = 0; k < 2; ++k) model.uvs.push_back(idx[1] ? tex[(idx[1] - 1) * 2 + k] : 0.f);
+          for (int k = 0; k < 3; ++k) model.normals.push_back(idx[2] ? nrm[(idx[2] - 1) * 3 + k] : 0.f);
+        }
+        poly.push_back(vertex);
       }
       if (skip) {
         ++dropped_faces;
         continue;
       }
-      for (size_t i = 1; i + 1 < poly.size(); ++i)
-        model.indices.insert(model.indices.end(), {poly[0], poly[i], poly[i + 1]});
+      for (size_t i = 1; i + 1 < poly.size(); ++i) {
+        model.indices.push_back(poly[0]);
+        model.indices.push_back(poly[i]);
+        model.indices.push_back(poly[i + 1]);
+      }
       model.submeshes.back().index_count =
           static_cast<uint32_t>(model.indices.size()) - model.submeshes.back().first_index;
     } else if (k == "mtllib" && tok.size() >= 2) {
       std::string rest(trim(line.substr(6)));
-      load_mtl(base_dir / rest, materials, model, options);
+      if (auto it = bad_libs.find(rest); it != bad_libs.end()) {
+        ++it->second.first;
+      } else if (!loaded_libs.count(rest)) {
+        auto lib = resolve_inside(base_dir, rest, name, options.allow_outside_paths);
+        std::string why;
+        if (!lib) {
+          bad_libs[rest] = {1, lib.error().message};
+        } else if (!load_mtl(*lib, materials, model, options, why)) {
+          bad_libs[rest] = {1, why};
+        } else {
+          loaded_libs[rest] = true;
+        }
+      }
     } else if (k == "usemtl") {
       current_mtl = tok.size() >= 2 ? std::string(tok[1]) : "";
       start_submesh(current_mtl);
@@ -240,6 +287,15 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
     // o, g, s, l, p and other statements do not affect the mesh we draw.
   }
   if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
+  for (const auto& [lib, what] : bad_libs) {
+    model.warnings.push_back("material library \"" + lib + "\" not loaded (" + std::to_string(what.first) +
+                             (what.first == 1 ? " mtllib line" : " mtllib lines") + "): " + what.second +
+                             "; using white");
+  }
+  for (const auto& [mtl, uses] : undefined_materials) {
+    model.warnings.push_back("material \"" + mtl + "\" is not defined (" + std::to_string(uses) +
+                             (uses == 1 ? " use" : " uses") + "); using white");
+  }
   // Drop per-vertex arrays that carry no information, and vertices that no face used.
   if (!any_vcol) model.colors.clear();
   if (tex.empty()) model.uvs.clear();

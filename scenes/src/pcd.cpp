@@ -6,6 +6,7 @@
 
 #include "fog/core/strings.hpp"
 #include "fog/scenes/loaders.hpp"
+#include "loader_util.hpp"
 
 namespace fog::scenes {
 
@@ -228,6 +229,7 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     for (const auto& f : fields) columns += f.count;
     m.positions.reserve(std::min<uint64_t>(points, left / 2) * 3);
     std::vector<double> vals(columns);
+    std::vector<std::string_view> tok;
     for (uint64_t i = 0; i < points; ++i) {
       std::string_view line;
       do {
@@ -240,15 +242,17 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
         pos = end + 1;
         ++line_no;
       } while (trim(line).empty());
-      auto tok = split_whitespace(line);
+      split_into(line, tok);
       if (tok.size() != columns) {
         return fail_line(line_no, "expected " + std::to_string(columns) + " values, got " + std::to_string(tok.size()));
       }
       for (size_t c = 0; c < columns; ++c) {
-        std::string low = to_lower(tok[c]);
-        if (low == "nan" || low == "-nan") {
-          vals[c] = NAN;
-          continue;
+        if (tok[c].size() <= 4 && tok[c].find_first_of("nN") != std::string_view::npos) {
+          const std::string low = to_lower(tok[c]);
+          if (low == "nan" || low == "-nan") {
+            vals[c] = NAN;
+            continue;
+          }
         }
         auto [p, ec] = std::from_chars(tok[c].data(), tok[c].data() + tok[c].size(), vals[c]);
         if (ec != std::errc() || p != tok[c].data() + tok[c].size()) {
@@ -281,7 +285,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
                    std::to_string(record) + " bytes need " + std::to_string(points * record) + " bytes but only " +
                    std::to_string(left) + " follow");
     }
-    m.positions.reserve(points * 3);
+    reserve_big(m.positions, points * 3);
+    if (has_rgb) reserve_big(m.colors, points * 4);
     const auto* base = reinterpret_cast<const uint8_t*>(data.data() + body);
     for (uint64_t i = 0; i < points; ++i) {
       const uint8_t* r = base + i * record;
@@ -310,7 +315,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       return Error(name + ": byte offset " + std::to_string(body + 4) + ": uncompressed size " + std::to_string(usize) +
                    " is impossible for " + std::to_string(csize) + " compressed bytes");
     }
-    std::vector<uint8_t> raw(usize);
+    std::vector<uint8_t> raw;
+    resize_big(raw, usize);  // huge pages: the decompressed body is touched once, front to back
     size_t written = 0;
     if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.data(), raw.size(),
                         written) ||
@@ -325,8 +331,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       acc += fields[i].size * fields[i].count * points;
     }
     auto at = [&](int f, uint64_t i) { return raw.data() + field_base[f] + i * fields[f].size * fields[f].count; };
-    m.positions.reserve(points * 3);
-    if (has_rgb) m.colors.reserve(points * 4);
+    reserve_big(m.positions, points * 3);
+    if (has_rgb) reserve_big(m.colors, points * 4);
     for (uint64_t i = 0; i < points; ++i) {
       add_point(read_value(at(ix, i), fields[ix]), read_value(at(iy, i), fields[iy]), read_value(at(iz, i), fields[iz]),
                 has_rgb ? rgb_bits(at(irgb, i)) : 0, has_normals ? read_value(at(inx, i), fields[inx]) : 0,

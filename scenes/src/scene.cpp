@@ -117,7 +117,7 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
 }
 
 Result<Scene> load_scene(const std::filesystem::path& path, const AssetPathPolicy& paths) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_scene(*text, path, paths);
 }

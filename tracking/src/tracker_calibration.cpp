@@ -107,7 +107,7 @@ Result<TrackerCalibration> parse_tracker_calibration(const std::string& text, co
 }
 
 Result<TrackerCalibration> load_tracker_calibration(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_tracker_calibration(*text, path.string());
 }

@@ -151,7 +151,7 @@ Result<EmulatorWorld> parse_emulator_world(const std::string& text, const std::s
 }
 
 Result<EmulatorWorld> load_emulator_world(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_emulator_world(*text, path.string());
 }

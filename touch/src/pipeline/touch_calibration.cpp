@@ -54,7 +54,7 @@ Result<TouchCalibration> parse_touch_calibration(const std::string& text, const 
 }
 
 Result<TouchCalibration> load_touch_calibration(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_touch_calibration(*text, path.string());
 }
