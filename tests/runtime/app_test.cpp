@@ -136,7 +136,10 @@ TEST(RuntimeRun, ReloadsTheSceneKeepsTheOldOneOnABadFileAndStopsOnSigterm) {
     fs::last_write_time(site / "scene.json", fs::file_time_type::clock::now());
   };
   scene("first");
-  AppProcess app({"run", (site / "installation.json").string(), "--preview", "--duration", "120"}, dir / "run.log");
+  // --screenshot is written on the way out, also when SIGTERM ends the run (#20).
+  AppProcess app({"run", (site / "installation.json").string(), "--preview", "--duration", "120", "--screenshot",
+                  (dir / "last.png").string()},
+                 dir / "run.log");
   ASSERT_TRUE(app.wait_for_log("scene: showing \"first\"", std::chrono::seconds(60))) << app.log_text();
   ASSERT_TRUE(app.wait_for_log("runtime: ", std::chrono::seconds(60))) << app.log_text();
 
@@ -157,6 +160,7 @@ TEST(RuntimeRun, ReloadsTheSceneKeepsTheOldOneOnABadFileAndStopsOnSigterm) {
   EXPECT_EQ(app.wait(std::chrono::seconds(30)), 0) << app.log_text();
   EXPECT_NE(app.log_text().find("run: stopping (signal)"), std::string::npos) << app.log_text();
   EXPECT_NE(app.log_text().find("run: frames: "), std::string::npos) << app.log_text();
+  EXPECT_TRUE(fs::exists(dir / "last.png")) << "the screenshot after SIGTERM\n" << app.log_text();
 }
 
 }  // namespace
