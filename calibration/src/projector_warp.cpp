@@ -112,7 +112,9 @@ Status save_output_warp(const std::filesystem::path& file, const std::string& ou
                         const std::optional<Corners>& corners, bool mirror_x) {
   auto text = read_file(file, kMaxConfigFileBytes);
   if (!text.ok()) return text.error();
-  // ordered_json keeps the members in the order the installer wrote them.
+  // The nesting limit first (parse_json checks it before building a tree), then ordered_json,
+  // which keeps the members in the order the installer wrote them.
+  if (auto checked = parse_json(*text, file.string()); !checked) return checked.error();
   nlohmann::ordered_json root;
   try {
     root = nlohmann::ordered_json::parse(*text, nullptr, true, /*ignore_comments=*/true);

@@ -177,12 +177,10 @@ Result<HeadRecording> parse_head_recording(const std::string& text, const std::s
     ++line_no;
     if (line.empty()) continue;
     std::string where = file_name + ":" + std::to_string(line_no);
-    Json j;
-    try {
-      j = Json::parse(line);
-    } catch (const Json::exception& e) {
-      return Error(where + ": invalid JSON line");
-    }
+    // parse_json: bounded nesting (a hostile line cannot drive the parser into the stack).
+    auto parsed = parse_json(line, where);
+    if (!parsed) return Error(where + ": invalid JSON line: " + parsed.error().message);
+    Json j = std::move(*parsed);
     Diagnostics diag(where);
     JsonObject o(j, "", diag);
     if (!header) {
