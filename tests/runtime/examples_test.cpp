@@ -7,18 +7,10 @@
 
 #include "fog/test/support.hpp"
 #include "fog/viewer/image.hpp"
+#include "runtime_fakes.hpp"
 
 namespace fog {
 namespace {
-
-size_t caption_pixels(const viewer::Image& image) {
-  size_t n = 0;
-  for (size_t i = 0; i + 3 < image.rgba.size(); i += 4) {
-    const auto* p = &image.rgba[i];
-    n += std::abs(p[0] - 250) < 12 && std::abs(p[1] - 240) < 12 && std::abs(p[2] - 200) < 12;
-  }
-  return n;
-}
 
 std::string run(const std::string& command) {
   std::string out;
@@ -34,7 +26,7 @@ std::string run(const std::string& command) {
 size_t captions(const std::filesystem::path& dir, const std::string& frame, const std::string& output) {
   auto im = viewer::read_png(dir / ("frame_" + frame + "s_" + output + ".png"));
   EXPECT_TRUE(im.ok()) << (im.ok() ? "" : im.error().message);
-  return im.ok() ? caption_pixels(*im) : 0;
+  return im.ok() ? runtime::test::caption_pixels(*im) : 0;
 }
 
 TEST(Examples, HotspotsShowTheCaptionOnTheTouchingSideOnly) {

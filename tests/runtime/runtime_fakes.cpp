@@ -83,15 +83,6 @@ touch::ScanStats ScriptedScanSource::stats() const {
   return s;
 }
 
-size_t caption_pixels(const viewer::Image& image) {
-  size_t n = 0;
-  for (size_t i = 0; i + 3 < image.rgba.size(); i += 4) {
-    const auto* p = &image.rgba[i];
-    n += std::abs(p[0] - 250) < 12 && std::abs(p[1] - 240) < 12 && std::abs(p[2] - 200) < 12;
-  }
-  return n;
-}
-
 std::filesystem::path write_test_site(const std::filesystem::path& dir) {
   scenes::Model cube;
   for (int i = 0; i <= 20; ++i) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -84,7 +85,14 @@ class KeepFrames final : public viewer::FrameSink {
 };
 
 // Pixels of `image` close to the runtime's caption text colour (250, 240, 200).
-size_t caption_pixels(const viewer::Image& image);
+inline size_t caption_pixels(const viewer::Image& image) {
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < image.rgba.size(); i += 4) {
+    const auto* p = &image.rgba[i];
+    n += std::abs(p[0] - 250) < 12 && std::abs(p[1] - 240) < 12 && std::abs(p[2] - 200) < 12;
+  }
+  return n;
+}
 
 // Writes installation.json (2.0 x 1.5 m film, one 160x120 output per side, two scenes, the
 // synthetic room's scanner placement), first.json/second.json (a 0.4 m cube cloud at the film's
