@@ -32,6 +32,7 @@ namespace {
 
 struct Bounds {
   double ate_m, rpe_1m_m, rpe_1m_rad, rpe_5m_m, rpe_5m_rad;
+  double relative_1m_m;  // Kuemmerle-style mean translational error of pose pairs 1 m apart
 };
 
 struct LogCase {
@@ -52,36 +53,53 @@ void check_log(const LogCase& c) {
   ASSERT_TRUE(result) << result.error().message;
   ASSERT_EQ(result->poses.size(), log->size());
   std::vector<Pose2> estimate, reference;
+  std::vector<double> stamps;
   for (size_t i = 0; i < log->size(); ++i) {
     estimate.push_back(result->poses[i].pose);
     reference.push_back((*log)[i].pose);
+    stamps.push_back((*log)[i].stamp_s);
   }
-  const TrajectoryErrors e = compare_trajectories(estimate, reference);
+  const TrajectoryErrors e = compare_trajectories(estimate, reference, stamps);
   std::printf(
       "%s (%s, %zu scans): %zu key scans, %zu loop closures; ATE RMS %.3f m, RPE 1 m %.3f m / %.2f deg, "
       "RPE 5 m %.3f m / %.2f deg\n",
       c.file, full ? "whole log" : "prefix", log->size(), result->keyframes, result->loop_closures, e.ate_rms_m,
       e.rpe_1m_rms_m, e.rpe_1m_rms_rad * 180 / M_PI, e.rpe_5m_rms_m, e.rpe_5m_rms_rad * 180 / M_PI);
+  const auto& d = e.by_distance;
+  const auto& t = e.by_time;
+  std::printf(
+      "%s relative (Kuemmerle): 1 m apart %.3f +- %.3f m, %.2f +- %.2f deg (%zu pairs); 5 s apart %.3f +- %.3f m, "
+      "%.2f +- %.2f deg (%zu pairs)\n",
+      c.file, d.trans_mean_m, d.trans_std_m, d.rot_mean_rad * 180 / M_PI, d.rot_std_rad * 180 / M_PI, d.pairs,
+      t.trans_mean_m, t.trans_std_m, t.rot_mean_rad * 180 / M_PI, t.rot_std_rad * 180 / M_PI, t.pairs);
   const Bounds& b = full ? c.full_bounds : c.prefix_bounds;
   EXPECT_LT(e.ate_rms_m, b.ate_m);
   EXPECT_LT(e.rpe_1m_rms_m, b.rpe_1m_m);
   EXPECT_LT(e.rpe_1m_rms_rad, b.rpe_1m_rad);
   EXPECT_LT(e.rpe_5m_rms_m, b.rpe_5m_m);
   EXPECT_LT(e.rpe_5m_rms_rad, b.rpe_5m_rad);
+  EXPECT_LT(d.trans_mean_m, b.relative_1m_m);
 }
 
-// Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad)}, measured (RelWithDebInfo, correlative
-// tracker with free-space consistency) with margin. The prefixes localise to about 0.1-0.2 m, the
-// whole logs to 0.1-0.4 m (csail's residual is a slow bend of a long loop-free stretch, scans
-// 150-220, not a broken step); see docs/reconstruction.md. The figures are printed.
-// Measured prefix (150 scans): intel 0.086 m, 0.084 m / 0.53 deg, 0.088 m / 0.47 deg;
+// Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad), Kuemmerle-style relative 1 m (mean m)}, measured (RelWithDebInfo,
+// correlative tracker with free-space consistency) with margin. The prefixes localise to about 0.1-0.2 m, the whole
+// logs to 0.1-0.4 m (csail's residual is a slow bend of a long loop-free stretch, scans 150-220, not a broken step);
+// see docs/reconstruction.md. The figures are printed. Measured prefix (150 scans): intel 0.086 m, 0.084 m / 0.53 deg,
+// 0.088 m / 0.47 deg;
 //   aces 0.194 m, 0.048 m / 0.50 deg, 0.058 m / 0.73 deg; csail 0.136 m, 0.061 m / 1.39 deg, 0.128 m / 1.66 deg.
 // Measured whole logs: intel 0.116 m, 0.091 m / 2.08 deg, 0.139 m / 2.14 deg;
 //   aces 0.116 m, 0.061 m / 0.50 deg, 0.080 m / 0.62 deg; csail 0.386 m, 0.089 m / 1.84 deg, 0.163 m / 1.76 deg.
+// Kuemmerle-style, pose pairs 1 m apart (mean +- std): prefixes intel 0.042 +- 0.072 m, aces 0.040 +-
+//   0.027 m, csail 0.040 +- 0.046 m; whole logs intel 0.051 +- 0.076 m, aces 0.048 +- 0.038 m,
+//   csail 0.049 +- 0.074 m (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m;
+//   Cartographer: 0.023 / 0.038 / 0.032 m, on their own relation sets).
 // (Before the free-space check and the 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.)
-const LogCase kIntel{"intel-corrected.log.gz", 150, {0.25, 0.2, 0.02, 0.25, 0.02}, {0.3, 0.2, 0.07, 0.3, 0.07}};
-const LogCase kAces{"aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03}, {0.3, 0.1, 0.015, 0.15, 0.02}};
-const LogCase kCsail{"csail-corrected.log.gz", 150, {0.4, 0.15, 0.04, 0.3, 0.05}, {0.6, 0.15, 0.06, 0.3, 0.06}};
+const LogCase kIntel{
+    "intel-corrected.log.gz", 150, {0.25, 0.2, 0.02, 0.25, 0.02, 0.06}, {0.3, 0.2, 0.07, 0.3, 0.07, 0.07}};
+const LogCase kAces{
+    "aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03, 0.06}, {0.3, 0.1, 0.015, 0.15, 0.02, 0.065}};
+const LogCase kCsail{
+    "csail-corrected.log.gz", 150, {0.4, 0.15, 0.04, 0.3, 0.05, 0.06}, {0.6, 0.15, 0.06, 0.3, 0.06, 0.07}};
 
 TEST(FOG_LOGS_SUITE, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");

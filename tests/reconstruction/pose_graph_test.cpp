@@ -170,6 +170,34 @@ TEST(TrajectoryErrorsTest, RigidMotionOfTheEstimateIsFree) {
   TrajectoryErrors s = compare_trajectories(scaled, truth);
   EXPECT_NEAR(s.rpe_1m_rms_m, 0.01, 0.002);
   EXPECT_NEAR(s.rpe_5m_rms_m, 0.05, 0.01);
+  // Kuemmerle-style pairs 1 m apart: the same 1 cm, as a mean with (almost) no spread.
+  EXPECT_NEAR(s.by_distance.trans_mean_m, 0.01, 0.002);
+  EXPECT_LT(s.by_distance.trans_std_m, 0.002);
+  EXPECT_LT(s.by_distance.rot_mean_rad, 1e-9);
+  EXPECT_GT(s.by_distance.pairs, 0u);
+}
+
+TEST(TrajectoryErrorsTest, RelativeErrorsOverTimeSkipStampsThatGoBack) {
+  std::vector<Pose2> truth = loop_truth();
+  std::vector<Pose2> moved;
+  const Pose2 t{1.0, 2.0, -0.3};
+  for (const auto& p : truth) moved.push_back(t.compose(p));
+  // A rotation error of 0.01 rad on every second pose: every pair sees it once (or not at all).
+  for (size_t i = 1; i < moved.size(); i += 2) moved[i].theta += 0.01;
+  std::vector<double> stamps(truth.size());
+  for (size_t i = 0; i < stamps.size(); ++i) stamps[i] = static_cast<double>(i);
+  EvaluationOptions eo;
+  eo.time_s = 1.0;  // consecutive poses
+  TrajectoryErrors e = compare_trajectories(moved, truth, stamps, eo);
+  EXPECT_EQ(e.by_time.pairs, truth.size() - 1);
+  EXPECT_NEAR(e.by_time.rot_mean_rad, 0.01, 1e-9);
+  EXPECT_NEAR(e.by_time.rot_std_rad, 0.0, 1e-6);
+  // The stamps go back once in the middle: the pair across the jump is skipped.
+  for (size_t i = stamps.size() / 2; i < stamps.size(); ++i) stamps[i] -= 10.0;
+  e = compare_trajectories(moved, truth, stamps, eo);
+  EXPECT_EQ(e.by_time.pairs, truth.size() - 2);
+  // Without stamps there are no time pairs.
+  EXPECT_EQ(compare_trajectories(moved, truth).by_time.pairs, 0u);
 }
 
 }  // namespace

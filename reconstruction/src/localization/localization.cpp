@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <thread>
 
 #include "fog/reconstruction/localization.hpp"
 #include "fog/reconstruction/pose_graph.hpp"
@@ -14,11 +15,11 @@
 namespace fog::reconstruction {
 namespace {
 
-constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not trusted; keep the prior
 constexpr int kLoopNeighbourhood = 2;        // a loop candidate's map: its node +- this many
+constexpr double kMinTrackingOverlap = 0.3;  // below this a match is not trusted; keep the prior
 constexpr int kGraphIterations = 10;
-constexpr double kLoopOutlierSigma = 10.0;  // a closure this many sigma off after optimising is false
 const SearchWindow kLoopWindow{2.0, 0.4, 0.35, 0.0873};
+constexpr double kLoopOutlierSigma = 10.0;  // a closure this many sigma off after optimising is false
 
 Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse().compose(b); }
 
@@ -95,6 +96,132 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   Pose2 velocity;  // motion between the last two scans: the prior for the next one
   size_t loop_edges_pending = 0;
   const size_t total = scans.size();
+
+  // Finished submaps: the key scans of consecutive nodes in the frame of the first one (rigid from
+  // then on), as a correlative field for the branch-and-bound search of loop closures, NDT grids
+  // for the sub-cell refinement, and a thinned copy for the free-space check.
+  struct Submap {
+    int first = 0, last = 0;  // nodes [first, last]; `first` is the submap's frame
+    std::unique_ptr<CorrelativeGrid> field;
+    std::unique_ptr<NdtPyramid> ndt;
+    std::vector<Vec2> thinned;
+    std::vector<Vec2> centres;  // its nodes' positions in its frame
+    std::vector<Pose2> poses;   // its nodes' poses in its frame
+  };
+  std::vector<Submap> submaps;
+  int submap_first = 0;
+  auto finish_submap = [&](int first, int last) {
+    Submap sm;
+    sm.first = first;
+    sm.last = last;
+    const Pose2 to_local = graph.nodes[static_cast<size_t>(first)].inverse();
+    const auto world_pts = local_map(first, last);
+    std::vector<Vec2> pts = transformed(world_pts, to_local);
+    std::vector<std::pair<Vec2, Vec2>> segs;
+    for (const auto& [a, b] : local_segments(first, last)) segs.emplace_back(to_local.apply(a), to_local.apply(b));
+    sm.field = std::make_unique<CorrelativeGrid>(pts, o.correlative, segs);
+    sm.ndt = std::make_unique<NdtPyramid>(pts, ndt);
+    const size_t keep = std::max<size_t>(1, o.free_space_points);
+    const double stride = std::max(1.0, static_cast<double>(pts.size()) / static_cast<double>(keep));
+    for (double j = 0; j < static_cast<double>(pts.size()); j += stride)
+      sm.thinned.push_back(pts[static_cast<size_t>(j)]);
+    for (int k = first; k <= last; ++k) {
+      const Pose2 p = to_local.compose(graph.nodes[static_cast<size_t>(k)]);
+      sm.centres.emplace_back(p.x, p.y);
+      sm.poses.push_back(p);
+    }
+    submaps.push_back(std::move(sm));
+  };
+  // Loop closures of node `node` (scan `i`): the finished submaps with a node within loop_radius_m
+  // of its estimate, and whose last node is at least loop_min_separation nodes back, nearest first
+  // (at most loop_candidates); the branch-and-bound maximum of the window around the estimate must
+  // score at least loop_min_score, have no second distinct peak within loop_ambiguity_drop (on
+  // dense data, when it corrects by more than loop_check_correction_m), see through at most
+  // loop_max_free_space of the submap and correct by at most loop_max_correction_m.
+  auto close_submap_loops = [&](int node, size_t i) {
+    const Pose2 pose = graph.nodes[static_cast<size_t>(node)];
+    const auto& pts = scans[i].points;
+    std::vector<std::pair<double, size_t>> candidates;
+    for (size_t s = 0; s < submaps.size(); ++s) {
+      if (submaps[s].last + o.loop_min_separation > node) continue;
+      const Pose2 local = graph.nodes[static_cast<size_t>(submaps[s].first)].inverse().compose(pose);
+      double d = std::numeric_limits<double>::infinity();
+      for (const auto& c : submaps[s].centres) d = std::min(d, std::hypot(c.x() - local.x, c.y() - local.y));
+      if (d <= o.loop_radius_m) candidates.push_back({d, s});
+    }
+    std::sort(candidates.begin(), candidates.end());
+    if (static_cast<int>(candidates.size()) > o.submap_candidates)
+      candidates.resize(static_cast<size_t>(o.submap_candidates));
+    std::unique_ptr<FreeSpaceCheck> check;
+    for (const auto& [dist, s] : candidates) {
+      const Submap& sm = submaps[s];
+      const Pose2 frame = graph.nodes[static_cast<size_t>(sm.first)];
+      const Pose2 guess = frame.inverse().compose(pose);
+      const std::vector<CorrelativeMatch> peaks = sm.field->search_peaks(
+          pts, guess, o.submap_window, nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
+      if (peaks.empty() || peaks.front().score < o.submap_min_score) continue;
+      const CorrelativeMatch& best = peaks.front();
+      const double correction = std::hypot(best.pose.x - guess.x, best.pose.y - guess.y);
+      if (correction > o.submap_max_correction_m) continue;
+      if (peaks.size() > 1) continue;
+      if (!check) check = std::make_unique<FreeSpaceCheck>(pts, o.free_space);
+      const double seen_through = check->score(sm.thinned, best.pose).fraction;
+      if (seen_through > o.submap_max_free_space) continue;
+      // And the reverse: the scan's points inside the free space the submap's key scans saw.
+      std::vector<Vec2> placed;
+      for (size_t j = 0; j < pts.size(); j += 2) placed.push_back(best.pose.apply(pts[j]));
+      FreeSpaceScore reverse;
+      for (int k = sm.first; k <= sm.last; ++k) {
+        const FreeSpaceScore f =
+            node_free[static_cast<size_t>(k)].score(placed, sm.poses[static_cast<size_t>(k - sm.first)]);
+        reverse.checked += f.checked;
+        reverse.violations += f.violations;
+      }
+      const double reverse_fraction =
+          reverse.checked ? static_cast<double>(reverse.violations) / static_cast<double>(reverse.checked) : 0.0;
+      if (reverse_fraction > o.submap_max_free_space) continue;
+      Pose2 found = best.pose;
+      const size_t finest = sm.ndt->levels().empty() ? 0 : sm.ndt->levels().size() - 1;
+      const NdtMatch m = sm.ndt->match(pts, best.pose, finest);
+      if (m.overlap >= kMinTrackingOverlap &&
+          std::hypot(m.pose.x - best.pose.x, m.pose.y - best.pose.y) <= o.ndt_max_shift_m &&
+          std::abs(wrap_angle(m.pose.theta - best.pose.theta)) <= o.ndt_max_shift_rad)
+        found = m.pose;
+      graph.edges.push_back({sm.first, node, found, info, true});
+      ++result.loop_closures;
+      ++loop_edges_pending;
+    }
+  };
+  // Background optimisation: a copy of the graph is optimised in a worker thread while tracking
+  // goes on; the result is taken up optimize_join_keyframes nodes later (a fixed point, so that
+  // runs are reproducible): the optimised nodes replace theirs, and the nodes added meanwhile move
+  // rigidly with the last optimised one.
+  PoseGraph snapshot;
+  std::thread worker;
+  bool optimizing = false;
+  int launched_nodes = 0;
+  int worker_iterations = 0;
+  auto start_optimizing = [&] {
+    snapshot = graph;
+    launched_nodes = static_cast<int>(graph.nodes.size());
+    optimizing = true;
+    if (o.background_optimization) {
+      worker =
+          std::thread([&snapshot, &worker_iterations] { worker_iterations = snapshot.optimize(kGraphIterations); });
+    } else {
+      worker_iterations = snapshot.optimize(kGraphIterations);
+    }
+  };
+  auto finish_optimizing = [&] {
+    if (worker.joinable()) worker.join();
+    optimizing = false;
+    result.graph_iterations += static_cast<size_t>(worker_iterations);
+    const size_t n0 = snapshot.nodes.size();
+    const Pose2 correction = snapshot.nodes[n0 - 1].compose(graph.nodes[n0 - 1].inverse());
+    for (size_t k = 0; k < graph.nodes.size(); ++k)
+      graph.nodes[k] = k < n0 ? snapshot.nodes[k] : correction.compose(graph.nodes[k]);
+    tracker_stale = true;
+  };
 
   for (size_t i = 1; i < total; ++i) {
     const int last_node = static_cast<int>(graph.nodes.size()) - 1;
@@ -184,6 +311,11 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
 
       // Dense data (several scans per key step) tracks with little drift (see loop_check_min_scans).
       const bool dense = i - key_scan[static_cast<size_t>(last_node)] >= o.loop_check_min_scans;
+      // Submaps: every submap_keyframes consecutive nodes; finished ones become search grids.
+      if (node + 1 - submap_first >= std::max(1, o.submap_keyframes)) {
+        finish_submap(submap_first, node);
+        submap_first = node + 1;
+      }
       // Loop closure: earlier nodes close by (by the current estimate), nearest first.
       std::vector<std::pair<double, int>> candidates;
       for (int k = 0; k + o.loop_min_separation <= node; ++k) {
@@ -224,13 +356,17 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
           ++loop_edges_pending;
         }
       }
-      if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every))) {
-        result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
+      if (!dense || o.submap_dense) close_submap_loops(node, i);
+      if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every)) && !optimizing) {
+        start_optimizing();
         loop_edges_pending = 0;
       }
+      if (optimizing && static_cast<int>(graph.nodes.size()) - launched_nodes >= o.optimize_join_keyframes)
+        finish_optimizing();
     }
     if (progress && i % 50 == 0) progress(0.7 * static_cast<double>(i) / total, "mapping");
   }
+  if (optimizing) finish_optimizing();
   result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
   // Closures the rest of the graph contradicts were false matches: drop them, optimise again.
   if (size_t removed = graph.remove_outliers(kLoopOutlierSigma); removed > 0) {
@@ -340,7 +476,8 @@ Pose2 align_trajectory(const std::vector<Pose2>& est, const std::vector<Pose2>& 
   return {t.x(), t.y(), angle};
 }
 
-TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::vector<Pose2>& ref) {
+TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::vector<Pose2>& ref,
+                                      const std::vector<double>& stamps, const EvaluationOptions& eo) {
   TrajectoryErrors out;
   size_t n = std::min(est.size(), ref.size());
   out.count = n;
@@ -373,6 +510,51 @@ TrajectoryErrors compare_trajectories(const std::vector<Pose2>& est, const std::
   };
   rpe(1.0, out.rpe_1m_rms_m, out.rpe_1m_rms_rad);
   rpe(5.0, out.rpe_5m_rms_m, out.rpe_5m_rms_rad);
+
+  // Kuemmerle-style pairs: i and the first j whose key (travel or time) is at least `spacing` on;
+  // a pair more than `max_gap` apart in the key is skipped.
+  auto relative = [&](const std::vector<double>& key, double spacing, double max_gap) {
+    TrajectoryErrors::Relative r;
+    double st = 0, st2 = 0, sr = 0, sr2 = 0;
+    size_t j = 0;
+    for (size_t i = 0; i < n; ++i) {
+      j = std::max(j, i + 1);
+      while (j < n && key[j] - key[i] < spacing) ++j;
+      if (j >= n) break;
+      if (key[j] - key[i] > max_gap) continue;
+      const Pose2 e = between(between(ref[i], ref[j]), between(est[i], est[j]));
+      const double t = std::hypot(e.x, e.y), a = std::abs(wrap_angle(e.theta));
+      st += t;
+      st2 += t * t;
+      sr += a;
+      sr2 += a * a;
+      ++r.pairs;
+    }
+    if (r.pairs == 0) return r;
+    const double m = static_cast<double>(r.pairs);
+    r.trans_mean_m = st / m;
+    r.rot_mean_rad = sr / m;
+    r.trans_std_m = std::sqrt(std::max(0.0, st2 / m - r.trans_mean_m * r.trans_mean_m));
+    r.rot_std_rad = std::sqrt(std::max(0.0, sr2 / m - r.rot_mean_rad * r.rot_mean_rad));
+    return r;
+  };
+  out.by_distance = relative(travelled, eo.distance_m, std::numeric_limits<double>::infinity());
+  if (stamps.size() >= n) {
+    size_t increasing = 0;
+    for (size_t i = 1; i < n; ++i) increasing += stamps[i] > stamps[i - 1];
+    if (2 * increasing >= n - 1) {
+      // A stamp that goes back starts a new run, pushed far ahead so that no pair spans it.
+      constexpr double kRunGap = 1e9;
+      std::vector<double> key(n);
+      double offset = 0;
+      key[0] = stamps[0];
+      for (size_t i = 1; i < n; ++i) {
+        if (stamps[i] < stamps[i - 1]) offset += stamps[i - 1] - stamps[i] + kRunGap;
+        key[i] = stamps[i] + offset;
+      }
+      out.by_time = relative(key, eo.time_s, 0.5 * kRunGap);
+    }
+  }
   return out;
 }
 

@@ -261,7 +261,37 @@ struct LocalizationOptions {
   double loop_ambiguity_drop = 0.05;
   double loop_check_correction_m = 0.25;
   size_t loop_check_min_scans = 3;
-  int optimize_every = 5;      // re-optimise the graph after this many loop edges
+  // Submap closures (Hess et al. 2016), in addition: every submap_keyframes consecutive nodes form
+  // a submap; when finished, its key scans (in its first node's frame) become a correlative field
+  // and NDT grids. Each new node is searched (branch and bound: the window's exact maximum, with
+  // the tracker's prior toward the estimate) against the finished submaps with a node within
+  // loop_radius_m of its estimate and the last node at least loop_min_separation nodes back, the
+  // nearest submap_candidates first. A match is kept when it scores at least submap_min_score
+  // (mean field value), corrects the estimate by at most submap_max_correction_m (larger
+  // corrections are left to the node closures above: on intel a third of the submap matches
+  // correcting by more were corridor aliases), sees through at most submap_max_free_space of the
+  // submap's points and puts at most that fraction of its own points into the free space the
+  // submap's key scans saw (FreeSpaceCheck), and has no second distinct peak within
+  // loop_ambiguity_drop. NDT on the finest grid refines it (kept within ndt_max_shift). The
+  // closure is a robust (Huber) edge from the submap's first node. submap_candidates 0 = off, the
+  // default: with 3 they improve aces and csail (ATE 0.116 -> 0.098 m, 0.386 -> 0.142 m) but break
+  // intel's tracking (2.8 m) with optimize_join_keyframes 10, and csail's (11 m) with 0 (see
+  // docs/reconstruction.md: the tracking of the thinned logs depends chaotically on the graph).
+  int submap_keyframes = 10;
+  CorrelativeWindow submap_window{2.0, 0.35};
+  int submap_candidates = 0;
+  double submap_min_score = 0.55;
+  double submap_max_correction_m = 0.3;
+  double submap_max_free_space = 0.1;
+  bool submap_dense = false;  // also on dense data (on the simulated run they cost ATE 4 -> 16 mm)
+  // The graph is re-optimised after this many loop edges, in a worker thread when
+  // background_optimization (else inline), on a copy; its result is taken up (the worker joined)
+  // optimize_join_keyframes nodes later, a fixed point so that runs are reproducible, the nodes
+  // added meanwhile moved rigidly with the last optimised one. 0 (default): taken up at once, as
+  // before (10 improves intel, 0.116 -> 0.095 m, but costs aces and csail 4-5 cm).
+  int optimize_every = 5;
+  bool background_optimization = true;
+  int optimize_join_keyframes = 0;
   double edge_sigma_m = 0.03;  // registration uncertainty for the graph edges
   double edge_sigma_rad = 0.01;
   bool refine_against_map = true;  // final pass: every scan against the whole map
@@ -300,8 +330,25 @@ struct TrajectoryErrors {
   double rpe_5m_rms_m = 0;    // over 5 m
   double rpe_5m_rms_rad = 0;
   size_t count = 0;
+  // Kuemmerle et al. 2009 style: over pose pairs (i, j), the error of the relative motion
+  // (ref_i^-1 ref_j)^-1 (est_i^-1 est_j): mean and standard deviation of its translation norm and
+  // of its absolute rotation. by_distance: j the first pose at least `distance_m` of reference
+  // travel after i; by_time: at least `time_s` later (only with stamps; pairs whose stamps go
+  // back are skipped, and none are formed where fewer than half the stamps increase).
+  struct Relative {
+    double trans_mean_m = 0, trans_std_m = 0;
+    double rot_mean_rad = 0, rot_std_rad = 0;
+    size_t pairs = 0;
+  };
+  Relative by_distance, by_time;
 };
-TrajectoryErrors compare_trajectories(const std::vector<Pose2>& estimate, const std::vector<Pose2>& reference);
+struct EvaluationOptions {
+  double distance_m = 1.0;  // pair spacing in reference travel
+  double time_s = 5.0;      // pair spacing in time
+};
+// `stamps` (optional, same length as the poses, seconds) enable the time-based pairs.
+TrajectoryErrors compare_trajectories(const std::vector<Pose2>& estimate, const std::vector<Pose2>& reference,
+                                      const std::vector<double>& stamps = {}, const EvaluationOptions& options = {});
 // The rigid 2D transform A minimising sum |A * estimate_i - reference_i|^2 over the positions
 // (2D Kabsch; the first min(size) entries); identity for fewer than 2 poses. A.compose(estimate_i)
 // is estimate_i in the reference frame.
