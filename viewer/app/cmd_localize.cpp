@@ -35,9 +35,17 @@ void show_progress(double fraction, const std::string& stage) {
 }
 
 void print_errors(const char* what, const rc::TrajectoryErrors& e) {
+  constexpr double kDeg = 57.29577951308232;
   std::printf("%s: %zu poses, ATE RMS %.3f m, RPE 1 m %.3f m / %.2f deg, RPE 5 m %.3f m / %.2f deg\n", what, e.count,
-              e.ate_rms_m, e.rpe_1m_rms_m, e.rpe_1m_rms_rad * 57.29577951308232, e.rpe_5m_rms_m,
-              e.rpe_5m_rms_rad * 57.29577951308232);
+              e.ate_rms_m, e.rpe_1m_rms_m, e.rpe_1m_rms_rad * kDeg, e.rpe_5m_rms_m, e.rpe_5m_rms_rad * kDeg);
+  // Kuemmerle et al. 2009 style: mean +- std of the relative-motion error over pose pairs.
+  const auto relative = [&](const char* pairs, const rc::TrajectoryErrors::Relative& r) {
+    if (r.pairs == 0) return std::printf("%s: relative, %s: no pairs\n", what, pairs), void();
+    std::printf("%s: relative, %s: translation %.3f +- %.3f m, rotation %.2f +- %.2f deg (%zu pairs)\n", what, pairs,
+                r.trans_mean_m, r.trans_std_m, r.rot_mean_rad * kDeg, r.rot_std_rad * kDeg, r.pairs);
+  };
+  relative("pairs 1 m apart", e.by_distance);
+  relative("pairs 5 s apart", e.by_time);
 }
 
 int run_localize(const LocalizeArgs& a) {
@@ -94,8 +102,12 @@ int run_localize(const LocalizeArgs& a) {
   std::fprintf(stderr, " (%.1f s)\n", seconds);
   if (a.evaluate) {
     std::vector<fog::Pose2> estimate;
-    for (const auto& p : poses) estimate.push_back(p.pose);
-    print_errors(a.input.c_str(), rc::compare_trajectories(estimate, reference));
+    std::vector<double> stamps;
+    for (const auto& p : poses) {
+      estimate.push_back(p.pose);
+      stamps.push_back(p.stamp_s);
+    }
+    print_errors(a.input.c_str(), rc::compare_trajectories(estimate, reference, stamps));
   }
   return 0;
 }
