@@ -1,6 +1,7 @@
 // NDT scan matching and whole-map building on real logs: ms per match of a 361-beam CSAIL scan
 // against the previous one (grids built once), the grid build itself, and localize_scans on the
 // first 200 scans and on the whole Intel log (910 scans; odometry ignored).
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -80,6 +81,38 @@ void BM_IntelMapBuild(benchmark::State& state) {
   state.counters["loop_closures"] = static_cast<double>(loops);
 }
 BENCHMARK(BM_IntelMapBuild)->Arg(200)->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The local matching alone (issue #19's real-time target: < 13.3 ms per scan on one core, the
+// LMS200's 75 Hz sweep): scan-to-local-map tracking (correlative search with the
+// motion prior and free-space judging, NDT refinement, key scans into the chain), with the loop
+// closures and the final pass against the map switched off; ms per scan of the first
+// state.range(0) scans of a log.
+void local_matching(benchmark::State& state, const char* name) {
+  const auto* all = load(name);
+  if (!all) return state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
+  std::vector<rc::PlanarScan> scans = *all;
+  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
+    scans.resize(static_cast<size_t>(state.range(0)));
+  rc::LocalizationOptions o;
+  o.loop_candidates = 0;
+  o.submap_candidates = 0;
+  o.refine_against_map = false;
+  double cpu_s = 0;
+  for (auto _ : state) {
+    const std::clock_t start = std::clock();  // process CPU time: the work of one core
+    benchmark::DoNotOptimize(rc::localize_scans(scans, o));
+    cpu_s += static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+  }
+  state.counters["scans"] = static_cast<double>(scans.size());
+  state.counters["cpu_ms_per_scan"] =
+      1e3 * cpu_s / (static_cast<double>(state.iterations()) * static_cast<double>(scans.size()));
+}
+void BM_LocalMatchingIntel(benchmark::State& state) { local_matching(state, "intel-corrected.log.gz"); }
+void BM_LocalMatchingAces(benchmark::State& state) { local_matching(state, "aces-corrected.log.gz"); }
+void BM_LocalMatchingCsail(benchmark::State& state) { local_matching(state, "csail-corrected.log.gz"); }
+BENCHMARK(BM_LocalMatchingIntel)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_LocalMatchingAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_LocalMatchingCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

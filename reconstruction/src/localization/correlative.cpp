@@ -1,7 +1,8 @@
 // Correlative scan matching after Olson ("Real-time correlative scan matching", ICRA 2009): a
 // likelihood field of the reference, an exhaustive search of a pose window made fast by branch and
-// bound over a max-pooled copy of the field (each pooled cell holds the largest field value of the
-// block of translations it stands for, so a block's pooled score bounds every pose inside it).
+// bound over max-pooled copies of the field at several block sizes (each pooled cell holds the
+// largest field value of the block of translations it stands for, so a block's pooled score bounds
+// every pose inside it), opened coarse to fine.
 #include <algorithm>
 
 #include <Eigen/Geometry>
@@ -17,22 +18,28 @@ struct CorrelativeGrid::Impl {
   double origin_x = 0, origin_y = 0;  // corner of cell (0, 0)
   double inv_res = 1;
   int nx = 0, ny = 0;
-  std::vector<float> field;   // nx x ny
-  int k = 1;                  // pooling block
-  int px = 0, py = 0;         // pooled dims: (nx + k - 1) x (ny + k - 1); pooled cell p = cell c + k - 1
-  std::vector<float> pooled;  // max of field over cells [c, c + k - 1] in x and y
+  std::vector<float> field;  // nx x ny
+  // Multi-resolution bounds: level l (1..depth) holds, for every block of 2^l x 2^l cells with low
+  // corner c, the largest field value of the block, stored at c + 2^l - 1 in a
+  // (nx + 2^l - 1) x (ny + 2^l - 1) grid (blocks reaching past the field's edges included).
+  int depth = 0;
+  std::vector<std::vector<float>> levels;  // levels[l - 1] = level l
+  std::vector<int> lnx, lny;
 
   float at(int x, int y) const {
     if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) || static_cast<unsigned>(y) >= static_cast<unsigned>(ny))
       return 0.f;
     return field[static_cast<size_t>(y) * static_cast<size_t>(nx) + static_cast<size_t>(x)];
   }
-  float pooled_at(int x, int y) const {  // x, y: fine cell of the block's low corner
-    x += k - 1;
-    y += k - 1;
-    if (static_cast<unsigned>(x) >= static_cast<unsigned>(px) || static_cast<unsigned>(y) >= static_cast<unsigned>(py))
+  float level_at(int l, int x, int y) const {  // x, y: fine cell of the block's low corner
+    if (l == 0) return at(x, y);
+    const int k1 = (1 << l) - 1;
+    x += k1;
+    y += k1;
+    const int w = lnx[static_cast<size_t>(l - 1)], h = lny[static_cast<size_t>(l - 1)];
+    if (static_cast<unsigned>(x) >= static_cast<unsigned>(w) || static_cast<unsigned>(y) >= static_cast<unsigned>(h))
       return 0.f;
-    return pooled[static_cast<size_t>(y) * static_cast<size_t>(px) + static_cast<size_t>(x)];
+    return levels[static_cast<size_t>(l - 1)][static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)];
   }
   std::vector<Vec2> thin(const std::vector<Vec2>& scan) const {
     std::vector<Vec2> near;
@@ -57,7 +64,7 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
   g.o = options;
   const double res = options.resolution_m;
   g.inv_res = 1.0 / res;
-  g.k = std::max(1, options.coarse_cells);
+  while ((1 << g.depth) < std::max(1, options.coarse_cells) && g.depth < 10) ++g.depth;
   if (reference.empty()) return;
   Eigen::AlignedBox2d box;
   for (const auto& p : reference) box.extend(p);
@@ -106,28 +113,23 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
       }
     }
   }
-  // Pooled: separable running maximum over k cells, first along x, then along y.
-  g.px = g.nx + g.k - 1;
-  g.py = g.ny + g.k - 1;
-  std::vector<float> rows(static_cast<size_t>(g.px) * static_cast<size_t>(g.ny), 0.f);
-  for (int y = 0; y < g.ny; ++y) {
-    for (int p = 0; p < g.px; ++p) {
-      const int c0 = p - (g.k - 1);
-      float m = 0.f;
-      for (int x = std::max(0, c0); x <= std::min(g.nx - 1, c0 + g.k - 1); ++x) m = std::max(m, g.at(x, y));
-      rows[static_cast<size_t>(y) * static_cast<size_t>(g.px) + static_cast<size_t>(p)] = m;
-    }
-  }
-  g.pooled.assign(static_cast<size_t>(g.px) * static_cast<size_t>(g.py), 0.f);
-  for (int q = 0; q < g.py; ++q) {
-    const int c0 = q - (g.k - 1);
-    for (int p = 0; p < g.px; ++p) {
-      float m = 0.f;
-      for (int y = std::max(0, c0); y <= std::min(g.ny - 1, c0 + g.k - 1); ++y) {
-        m = std::max(m, rows[static_cast<size_t>(y) * static_cast<size_t>(g.px) + static_cast<size_t>(p)]);
+  // Each level from the one below: a 2^l block is four 2^(l-1) blocks.
+  for (int l = 1; l <= g.depth; ++l) {
+    const int k1 = (1 << l) - 1, half = 1 << (l - 1);
+    const int w = g.nx + k1, h = g.ny + k1;
+    std::vector<float> level(static_cast<size_t>(w) * static_cast<size_t>(h), 0.f);
+    for (int y = 0; y < h; ++y) {
+      const int cy = y - k1;
+      for (int x = 0; x < w; ++x) {
+        const int cx = x - k1;
+        level[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] =
+            std::max(std::max(g.level_at(l - 1, cx, cy), g.level_at(l - 1, cx + half, cy)),
+                     std::max(g.level_at(l - 1, cx, cy + half), g.level_at(l - 1, cx + half, cy + half)));
       }
-      g.pooled[static_cast<size_t>(q) * static_cast<size_t>(g.px) + static_cast<size_t>(p)] = m;
     }
+    g.levels.push_back(std::move(level));
+    g.lnx.push_back(w);
+    g.lny.push_back(h);
   }
 }
 
@@ -216,24 +218,25 @@ std::vector<CorrelativeMatch> CorrelativeGrid::search_peaks(const std::vector<Ve
     double bound;
     int a, ox, oy;  // heading index, low corner of the translation block
   };
-  std::vector<Block> blocks;
-  std::vector<int> lows;
-  for (int o = -half; o <= half; o += g.k) lows.push_back(o);
-  blocks.reserve(static_cast<size_t>(angles) * lows.size() * lows.size());
-  for (int a = 0; a < angles; ++a) {
-    const double dth = (a - nr) * astep;
+  const int top = 1 << g.depth;
+  auto block_bound = [&](int l, int a, int ox, int oy) {
+    const int size = 1 << l;
+    const int hx = std::min(ox + size - 1, half), hy = std::min(oy + size - 1, half);
     const int* bx = &cx[static_cast<size_t>(a) * n];
     const int* by = &cy[static_cast<size_t>(a) * n];
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i) sum += g.level_at(l, bx[i] + ox, by[i] + oy);
+    const double ex = nearest(ox, hx) * res, ey = nearest(oy, hy) * res;
+    const double dth = (a - nr) * astep;
+    return sum * inv_n - wt * (ex * ex + ey * ey) - wr * dth * dth - lateral_bound(ox, hx, oy, hy);
+  };
+  std::vector<Block> blocks;
+  std::vector<int> lows;
+  for (int o = -half; o <= half; o += top) lows.push_back(o);
+  blocks.reserve(static_cast<size_t>(angles) * lows.size() * lows.size());
+  for (int a = 0; a < angles; ++a) {
     for (int ox : lows) {
-      const int hx = std::min(ox + g.k - 1, half);
-      for (int oy : lows) {
-        const int hy = std::min(oy + g.k - 1, half);
-        double sum = 0;
-        for (size_t i = 0; i < n; ++i) sum += g.pooled_at(bx[i] + ox, by[i] + oy);
-        const double ex = nearest(ox, hx) * res, ey = nearest(oy, hy) * res;
-        blocks.push_back(
-            {sum * inv_n - wt * (ex * ex + ey * ey) - wr * dth * dth - lateral_bound(ox, hx, oy, hy), a, ox, oy});
-      }
+      for (int oy : lows) blocks.push_back({block_bound(g.depth, a, ox, oy), a, ox, oy});
     }
   }
   size_t evaluated = blocks.size();
@@ -275,23 +278,37 @@ std::vector<CorrelativeMatch> CorrelativeGrid::search_peaks(const std::vector<Ve
     if (peaks.size() > count) peaks.resize(count);
     bar = threshold();
   };
-  for (const auto& b : blocks) {
-    if (b.bound <= bar) break;  // no pose of this or any later block can beat the bar
-    const double dth = (b.a - nr) * astep;
-    const int* bx = &cx[static_cast<size_t>(b.a) * n];
-    const int* by = &cy[static_cast<size_t>(b.a) * n];
-    for (int ox = b.ox; ox <= std::min(b.ox + g.k - 1, half); ++ox) {
-      for (int oy = b.oy; oy <= std::min(b.oy + g.k - 1, half); ++oy) {
-        double sum = 0;
-        for (size_t i = 0; i < n; ++i) sum += g.at(bx[i] + ox, by[i] + oy);
+  // Depth first, best child first: a block whose bound cannot beat the bar is dropped whole.
+  auto branch = [&](auto&& self, int l, const Block& b) -> void {
+    if (b.bound <= bar) return;
+    if (l == 0) {
+      const int* bx = &cx[static_cast<size_t>(b.a) * n];
+      const int* by = &cy[static_cast<size_t>(b.a) * n];
+      double sum = 0;
+      for (size_t i = 0; i < n; ++i) sum += g.at(bx[i] + b.ox, by[i] + b.oy);
+      const double s = sum * inv_n;
+      offer({b.bound, s, b.a, b.ox, b.oy});
+      return;
+    }
+    const int h = 1 << (l - 1);
+    Block children[4];
+    int m = 0;
+    for (int dx = 0; dx <= h; dx += h) {
+      for (int dy = 0; dy <= h; dy += h) {
+        const int ox = b.ox + dx, oy = b.oy + dy;
+        if (ox > half || oy > half) continue;
+        children[m++] = {block_bound(l - 1, b.a, ox, oy), b.a, ox, oy};
         ++evaluated;
-        const double s = sum * inv_n;
-        const double ex = ox * res, ey = oy * res;
-        const double l = l0 + lx * ox + ly * oy;
-        const double obj = s - wt * (ex * ex + ey * ey) - wr * dth * dth - wl * l * l;
-        if (obj > bar) offer({obj, s, b.a, ox, oy});
       }
     }
+    for (int c = 1; c < m; ++c) {  // best first (insertion sort of at most four)
+      for (int d = c; d > 0 && children[d].bound > children[d - 1].bound; --d) std::swap(children[d], children[d - 1]);
+    }
+    for (int c = 0; c < m; ++c) self(self, l - 1, children[c]);
+  };
+  for (const auto& b : blocks) {
+    if (b.bound <= bar) break;  // no pose of this or any later block can beat the bar
+    branch(branch, g.depth, b);
   }
   for (const auto& p : peaks) {
     CorrelativeMatch m;

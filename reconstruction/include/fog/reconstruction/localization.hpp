@@ -96,13 +96,14 @@ class NdtPyramid {
 // cell: the largest exp(-d^2 / 2 sigma^2) over the reference points, d their distance to the cell
 // centre); a pose scores the mean field value at the transformed scan points (0..1). search()
 // finds the best pose of a window exhaustively (every angle step, every cell of translation) by
-// branch and bound over a max-pooled grid: the result is the window's global maximum, not a local
-// one, so it cannot slide down a corridor toward less travel as Newton on NDT does.
+// multi-resolution branch and bound over max-pooled grids (blocks of 2, 4, .. coarse_cells cells a
+// side, opened depth first): the result is the window's global maximum, not a local one, so it
+// cannot slide down a corridor toward less travel as Newton on NDT does.
 struct CorrelativeOptions {
   double resolution_m = 0.05;             // likelihood-field cell = translation step
   double sigma_m = 0.1;                   // blur of the field
   double angle_step_rad = 0.00872664626;  // 0.5 deg
-  int coarse_cells = 8;                   // branch-and-bound block: coarse_cells^2 fine offsets
+  int coarse_cells = 32;                  // coarsest branch-and-bound block (cells a side, rounded up to a power of 2)
   size_t max_points = 180;                // the scan is thinned evenly to at most this many points
   double max_range_m = 30.0;              // scan points farther from the scanner are not scored
   // Motion prior: score - prior_weight x (|dt|^2 / prior_sigma_m^2 + dtheta^2 / prior_sigma_rad^2) / 2
@@ -213,7 +214,7 @@ struct LocalizationOptions {
   // The prior of the correlative search (weight 0.05; sigma 1 m, 1.2 rad, lateral 0.3 m): enough
   // to settle near-ties (corridors, symmetric rooms), too weak to override a clear match. (1.5 rad
   // let a 90 deg heading alias win on csail; 0.8 rad lost a true turn on intel.)
-  CorrelativeOptions correlative{0.05, 0.1, 0.00872664626, 8, 180, 30.0, 0.05, 1.0, 1.2, 0.3};
+  CorrelativeOptions correlative{0.05, 0.1, 0.00872664626, 32, 180, 30.0, 0.05, 1.0, 1.2, 0.3};
   CorrelativeWindow track_window{2.0, 2.0943951023931953};  // +-2 m, +-120 deg
   // When the predicted motion is below this (dense logs), a small window first, the wide one only
   // when its best score is under slow_min_score.
