@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "fog/reconstruction/localization.hpp"
 
@@ -23,7 +24,7 @@ struct CorrelativeGrid::Impl {
   // corner c, the largest field value of the block, stored at c + 2^l - 1 in a
   // (nx + 2^l - 1) x (ny + 2^l - 1) grid (blocks reaching past the field's edges included).
   int depth = 0;
-  std::vector<std::vector<float>> levels;  // levels[l - 1] = level l
+  std::vector<std::unique_ptr<float[]>> levels;  // levels[l - 1] = level l, lnx x lny
   std::vector<int> lnx, lny;
 
   float at(int x, int y) const {
@@ -113,18 +114,36 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
       }
     }
   }
-  // Each level from the one below: a 2^l block is four 2^(l-1) blocks.
+  // Each level from the one below: a 2^l block is four 2^(l-1) blocks. Inside, the four lookups
+  // are direct; at the padded edges they go through level_at (0 outside).
   for (int l = 1; l <= g.depth; ++l) {
     const int k1 = (1 << l) - 1, half = 1 << (l - 1);
     const int w = g.nx + k1, h = g.ny + k1;
-    std::vector<float> level(static_cast<size_t>(w) * static_cast<size_t>(h), 0.f);
+    const float* src = l == 1 ? g.field.data() : g.levels.back().get();
+    const int os = half - 1, ws = g.nx + os;  // the level below: offset and width
+    std::unique_ptr<float[]> level(new float[static_cast<size_t>(w) * static_cast<size_t>(h)]);
+    auto edge = [&](int cx, int cy) {
+      return std::max(std::max(g.level_at(l - 1, cx, cy), g.level_at(l - 1, cx + half, cy)),
+                      std::max(g.level_at(l - 1, cx, cy + half), g.level_at(l - 1, cx + half, cy + half)));
+    };
     for (int y = 0; y < h; ++y) {
       const int cy = y - k1;
+      float* out = level.get() + static_cast<size_t>(y) * static_cast<size_t>(w);
+      if (cy < -os || cy > g.ny - 1 - half) {
+        for (int x = 0; x < w; ++x) out[x] = edge(x - k1, cy);
+        continue;
+      }
+      const float* r0 = src + static_cast<size_t>(cy + os) * static_cast<size_t>(ws);
+      const float* r1 = src + static_cast<size_t>(cy + half + os) * static_cast<size_t>(ws);
       for (int x = 0; x < w; ++x) {
         const int cx = x - k1;
-        level[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] =
-            std::max(std::max(g.level_at(l - 1, cx, cy), g.level_at(l - 1, cx + half, cy)),
-                     std::max(g.level_at(l - 1, cx, cy + half), g.level_at(l - 1, cx + half, cy + half)));
+        if (cx < -os || cx > g.nx - 1 - half) {
+          out[x] = edge(cx, cy);
+          continue;
+        }
+        const size_t i = static_cast<size_t>(cx + os);
+        out[x] = std::max(std::max(r0[i], r0[i + static_cast<size_t>(half)]),
+                          std::max(r1[i], r1[i + static_cast<size_t>(half)]));
       }
     }
     g.levels.push_back(std::move(level));
