@@ -116,5 +116,40 @@ TEST(FOG_LOGS_SUITE, Csail) {
   check_log(kCsail);
 }
 
+#if !FOG_FULL_LOGS
+// The submap closures and the deferred background optimisation (both off by default): they run,
+// close loops, and two runs give the same poses (the worker's result is taken up at a point fixed
+// by the data, not by timing).
+TEST(FOG_LOGS_SUITE, SubmapClosuresWithBackgroundOptimisationAreReproducible) {
+  FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");
+  auto log = read_carmen_log(fog::test::shared_data_dir() / "lms/intel-corrected.log.gz");
+  ASSERT_TRUE(log) << log.error().message;
+  if (log->size() > 120) log->resize(120);
+  LocalizationOptions options;
+  options.submap_candidates = 3;
+  options.optimize_join_keyframes = 10;
+  const auto scans = planar_scans(*log, options);
+  auto first = localize_scans(scans, options);
+  auto second = localize_scans(scans, options);
+  ASSERT_TRUE(first && second);
+  ASSERT_EQ(first->poses.size(), second->poses.size());
+  for (size_t i = 0; i < first->poses.size(); ++i) {
+    EXPECT_EQ(first->poses[i].pose.x, second->poses[i].pose.x) << i;
+    EXPECT_EQ(first->poses[i].pose.y, second->poses[i].pose.y) << i;
+    EXPECT_EQ(first->poses[i].pose.theta, second->poses[i].pose.theta) << i;
+  }
+  std::vector<Pose2> estimate, reference;
+  for (size_t i = 0; i < log->size(); ++i) {
+    estimate.push_back(first->poses[i].pose);
+    reference.push_back((*log)[i].pose);
+  }
+  const TrajectoryErrors e = compare_trajectories(estimate, reference);
+  std::printf("intel, first %zu scans, submap closures + background optimisation: %zu loop closures, ATE RMS %.3f m\n",
+              log->size(), first->loop_closures, e.ate_rms_m);
+  EXPECT_GT(first->loop_closures, 0u);
+  EXPECT_LT(e.ate_rms_m, 0.3);
+}
+#endif
+
 }  // namespace
 }  // namespace fog::reconstruction
