@@ -78,14 +78,21 @@ CorrelativeGrid::CorrelativeGrid(const std::vector<Vec2>& reference, const Corre
   g.ny = static_cast<int>(std::ceil((max_y - g.origin_y) * g.inv_res)) + rc + 2;
   g.field.assign(static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny), 0.f);
   const double inv_2s2 = 1.0 / (2.0 * options.sigma_m * options.sigma_m);
+  std::vector<double> ex(static_cast<size_t>(2 * rc + 1));
   for (const auto& p : reference) {
     const double fx = (p.x() - g.origin_x) * g.inv_res, fy = (p.y() - g.origin_y) * g.inv_res;
     const int cx = static_cast<int>(std::floor(fx)), cy = static_cast<int>(std::floor(fy));
+    // The Gaussian is separable: one exp per column and one per row of the kernel's window.
+    const int x0 = std::max(0, cx - rc), x1 = std::min(g.nx - 1, cx + rc);
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = (x + 0.5 - fx) * res;
+      ex[static_cast<size_t>(x - x0)] = std::exp(-dx * dx * inv_2s2);
+    }
     for (int y = std::max(0, cy - rc); y <= std::min(g.ny - 1, cy + rc); ++y) {
       const double dy = (y + 0.5 - fy) * res;
-      for (int x = std::max(0, cx - rc); x <= std::min(g.nx - 1, cx + rc); ++x) {
-        const double dx = (x + 0.5 - fx) * res;
-        const float v = static_cast<float>(std::exp(-(dx * dx + dy * dy) * inv_2s2));
+      const double ey = std::exp(-dy * dy * inv_2s2);
+      for (int x = x0; x <= x1; ++x) {
+        const float v = static_cast<float>(ex[static_cast<size_t>(x - x0)] * ey);
         float& f = g.field[static_cast<size_t>(y) * static_cast<size_t>(g.nx) + static_cast<size_t>(x)];
         f = std::max(f, v);
       }
