@@ -307,7 +307,8 @@ struct LocalizationResult {
 };
 
 // Runs mapping and localization over `scans` (ordered by time). Fails only on empty input.
-// Single-threaded; reports progress 0..1.
+// The pose-graph optimisation runs in one worker thread (background_optimization; joined before
+// returning); everything else, and the progress reports 0..1, on the calling thread.
 Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, const LocalizationOptions& options = {},
                                           const ProgressFn& progress = {});
 // The L1 scans of a data set, localised, turned into cart poses through L1's mounting pose.
