@@ -115,14 +115,15 @@ TEST(Runtime, AHungSceneLoadIsAbandonedAndFramesGoOn) {
   auto gate = std::make_shared<std::pair<std::mutex, std::condition_variable>>();
   auto released = std::make_shared<bool>(false);
   auto calls = std::make_shared<std::atomic<int>>(0);
+  auto returned = std::make_shared<std::atomic<bool>>(false);
   RuntimeOptions o;
   o.scene_load_timeout_s = 0.3;
-  o.load_model = [gate, released, calls](const scenes::ModelEntry& e) -> Result<scenes::Model> {
-    if ((*calls)++ > 0) {
-      std::unique_lock lock(gate->first);
-      gate->second.wait(lock, [&] { return *released; });
-    }
-    return load_model_entry(e);
+  o.load_model = [gate, released, calls, returned](const scenes::ModelEntry& e) -> Result<scenes::Model> {
+    if ((*calls)++ == 0) return load_model_entry(e);
+    std::unique_lock lock(gate->first);
+    gate->second.wait(lock, [&] { return *released; });
+    *returned = true;
+    return Error("released");
   };
   {
     Harness h({}, {}, o);
@@ -138,6 +139,9 @@ TEST(Runtime, AHungSceneLoadIsAbandonedAndFramesGoOn) {
     *released = true;
   }
   gate->second.notify_all();
+  // Let the abandoned thread finish before the process ends (it holds only its own state).
+  while (!*returned) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
 TEST(Runtime, ExhibitsCanHideAndAddModels) {
@@ -203,10 +207,12 @@ TEST(Runtime, SigtermEndsAFirstSceneLoadThatHangs) {
   auto site = load_site(test::write_test_site(dir.path()));
   ASSERT_TRUE(site.ok());
   auto released = std::make_shared<std::atomic<bool>>(false);
+  auto returned = std::make_shared<std::atomic<bool>>(false);
   RuntimeOptions o;
-  o.load_model = [released](const scenes::ModelEntry& e) -> Result<scenes::Model> {
+  o.load_model = [released, returned](const scenes::ModelEntry&) -> Result<scenes::Model> {
     while (!*released) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    return load_model_entry(e);
+    *returned = true;
+    return Error("released");
   };
   auto devices = Devices::create({});
   ASSERT_TRUE(devices.ok());
@@ -223,6 +229,8 @@ TEST(Runtime, SigtermEndsAFirstSceneLoadThatHangs) {
   EXPECT_NE(s.error().message.find("stopped while loading"), std::string::npos) << s.error().message;
   clear_stop_request();
   *released = true;
+  while (!*returned) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
 }  // namespace
