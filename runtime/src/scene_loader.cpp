@@ -104,7 +104,13 @@ struct SceneLoader::State {
 SceneLoader::SceneLoader(double timeout_s, viewer::ModelLoader load, scenes::AssetPathPolicy paths)
     : timeout_s_(timeout_s), load_(std::move(load)), paths_(std::move(paths)) {}
 
-SceneLoader::~SceneLoader() = default;
+SceneLoader::~SceneLoader() {
+  // A load still running gets a short grace period, so a normal exit does not leave its thread
+  // working while the process tears down; a hung one is left behind.
+  if (!current_) return;
+  std::unique_lock lock(current_->mutex);
+  current_->cv.wait_for(lock, std::chrono::seconds(2), [&] { return current_->done; });
+}
 
 size_t SceneLoader::hung_loads() const {
   size_t n = 0;

@@ -50,7 +50,8 @@ class SceneLoader {
  public:
   explicit SceneLoader(double timeout_s = 120.0, viewer::ModelLoader load = load_model_entry,
                        scenes::AssetPathPolicy paths = {});
-  ~SceneLoader();  // never waits: a running load finishes (or hangs) on its own and is discarded
+  // Waits at most 2 s for a running load, then leaves it (it finishes or hangs on its own, discarded).
+  ~SceneLoader();
   SceneLoader(const SceneLoader&) = delete;
   SceneLoader& operator=(const SceneLoader&) = delete;
 
