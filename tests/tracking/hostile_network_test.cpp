@@ -21,17 +21,8 @@
 namespace fog::tracking {
 namespace {
 
-constexpr double kWaitS = 20;  // generous: the CI machine is a loaded 2-core box
-
-template <class Pred>
-bool eventually(Pred pred) {
-  auto deadline = now() + from_seconds(kWaitS);
-  while (now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return pred();
-}
+using test::eventually;
+using test::kWaitS;
 
 // Captures what fog::log() writes while it lives.
 class LogCapture {

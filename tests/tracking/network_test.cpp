@@ -12,19 +12,10 @@
 namespace fog::tracking {
 namespace {
 
-constexpr double kWaitS = 20;  // generous: the CI machine is a loaded 2-core box
+using test::eventually;
+using test::kWaitS;
 
 using test::Collector;
-
-template <class Pred>
-bool eventually(Pred pred) {
-  auto deadline = now() + from_seconds(kWaitS);
-  while (now() < deadline) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return pred();
-}
 
 TEST(OpentrackUdp, ReceivesDatagramsAndCountsRejects) {
   auto source = make_opentrack_source("127.0.0.1", 0);

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <thread>
 #include <vector>
 
+#include "fog/core/time.hpp"
 #include "fog/tracking/head_source.hpp"
 
 namespace fog::test {
@@ -36,5 +38,20 @@ class Collector {
   std::condition_variable cv_;
   std::vector<tracking::HeadSample> samples_;
 };
+
+// Network tests wait this long at most for a peer or a count: generous, the CI machine is a loaded
+// 2-core box (no timing is asserted).
+constexpr double kWaitS = 20;
+
+// Polls `pred` every 5 ms until it holds or kWaitS passed.
+template <class Pred>
+bool eventually(Pred pred) {
+  auto deadline = now() + from_seconds(kWaitS);
+  while (now() < deadline) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return pred();
+}
 
 }  // namespace fog::test
