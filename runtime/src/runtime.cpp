@@ -142,7 +142,6 @@ struct Runtime::Overlay {
   std::string tag;
   std::optional<Side> side;  // nullopt: both
   viewer::Image image;
-  std::string text;  // rendered per output height when the image is empty
   ViewPosition position{0, 0};
   std::optional<Vec3> anchor_m;
   std::optional<Time> until;
@@ -208,14 +207,14 @@ class Runtime::Context final : public ExhibitContext {
   const std::string& scene_name() const override { return r_.scene_name_; }
   void switch_scene(size_t index, std::string why) override { r_.request_scene(index, why); }
   void show_text(Side side, std::string text, ViewPosition position, double seconds, std::string tag) override {
-    add({std::move(tag), side, {}, std::move(text), position, std::nullopt, until(seconds)});
+    add({std::move(tag), side, caption(text), position, std::nullopt, until(seconds)});
   }
   void show_text_at(const Vec3& point_m, std::string text, std::optional<Side> side, double seconds,
                     std::string tag) override {
-    add({std::move(tag), side, {}, std::move(text), {0, 0}, point_m, until(seconds)});
+    add({std::move(tag), side, caption(text), {0, 0}, point_m, until(seconds)});
   }
   void show_image(Side side, viewer::Image image, ViewPosition position, double seconds, std::string tag) override {
-    add({std::move(tag), side, std::move(image), {}, position, std::nullopt, until(seconds)});
+    add({std::move(tag), side, std::move(image), position, std::nullopt, until(seconds)});
   }
   void clear_overlays(std::string_view tag) override {
     auto& o = r_.overlays_;
@@ -234,6 +233,12 @@ class Runtime::Context final : public ExhibitContext {
   const ModelState& at(size_t i) const {
     static const ModelState kNone;
     return i < r_.models_.size() ? r_.models_[i] : kNone;
+  }
+  // Text is drawn into an image once, when shown, not every frame; sized for the tallest output.
+  viewer::Image caption(const std::string& text) const {
+    int view_h = 0;
+    for (const auto& o : r_.site_.installation.outputs) view_h = std::max(view_h, o.size_px[1]);
+    return caption_image(text, view_h);
   }
   std::optional<Time> until(double seconds) const {
     if (seconds <= 0) return std::nullopt;
@@ -377,14 +382,12 @@ std::vector<viewer::ViewOverlay> Runtime::overlays(Time t) {
       std::remove_if(overlays_.begin(), overlays_.end(), [&](const Overlay& o) { return o.until && t >= *o.until; }),
       overlays_.end());
   std::vector<viewer::ViewOverlay> out;
-  int view_h = 0;
-  for (const auto& o : site_.installation.outputs) view_h = std::max(view_h, o.size_px[1]);
   for (const auto& o : overlays_) {
     for (Side side : {Side::kFront, Side::kBack}) {
       if (o.side && *o.side != side) continue;
       viewer::ViewOverlay v;
       v.side = side;
-      v.image = o.image.width > 0 ? o.image : caption_image(o.text, view_h);
+      v.image = o.image;
       v.position = o.position;
       if (o.anchor_m) v.anchor_m = *o.anchor_m;
       out.push_back(std::move(v));

@@ -44,7 +44,7 @@ TEST(HostileRender, ATextureOverTheGlLimitFallsBackToTheBaseColour) {
       if (p[0] > 40 && p[1] < 20 && p[2] < 20) ++reddish;
     }
   }
-  EXPECT_GT(reddish, 100u);  // the quad, in its (lit) base colour
+  EXPECT_GT(reddish, 100u);                                            // the quad, in its (lit) base colour
   EXPECT_TRUE(testing::find_colour(*image, {0, 255, 0}).has_value());  // the rest of the scene
 }
 
