@@ -1,13 +1,16 @@
 // One load of one model file, timed inside the process (start-up excluded), for load_bench.py:
 //   bench_load_one FILE            fogscreen's load_model()
 //   bench_load_one --read FILE     the yardstick: open + one read() of the whole file into memory
-//   bench_load_one --make DIR      writes the standard test files with the project's own writer
+//   bench_load_one --make DIR      writes the standard test files: PLY with the project's own writer;
+//                                  OBJ, glb and binary_compressed PCD with the small writers below
 // Prints one line: "ms=<wall> points=<n> triangles=<n> maxrss_kb=<peak RSS>".
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +18,9 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "fog/core/file.hpp"
 #include "fog/scenes/loaders.hpp"
 
 namespace {
@@ -44,6 +49,120 @@ int read_once(const char* path, size_t& bytes) {
   (void)sink;
   std::free(buf);
   return have == bytes ? 0 : 1;
+}
+
+// "v x y z" and "f a b c" lines, as scanning tools write meshes.
+std::string obj_text(const fog::scenes::Model& m) {
+  std::string out = "# written by bench_load_one\n";
+  char buf[32];
+  for (size_t i = 0; i < m.positions.size(); i += 3) {
+    out += 'v';
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      out.append(buf, std::to_chars(buf, buf + sizeof(buf), m.positions[i + k]).ptr);
+    }
+    out += '\n';
+  }
+  for (size_t i = 0; i < m.indices.size(); i += 3) {
+    out += 'f';
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      out.append(buf, std::to_chars(buf, buf + sizeof(buf), m.indices[i + k] + 1).ptr);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+// One buffer (float VEC3 positions, then uint32 indices) in a binary glTF 2.0 container.
+std::string glb_bytes(const fog::scenes::Model& m) {
+  const size_t pos_bytes = m.positions.size() * 4, idx_bytes = m.indices.size() * 4;
+  const std::string json =
+      "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+      "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
+      "\"buffers\":[{\"byteLength\":" +
+      std::to_string(pos_bytes + idx_bytes) +
+      "}],\"bufferViews\":[{\"buffer\":0,\"byteLength\":" + std::to_string(pos_bytes) +
+      "},{\"buffer\":0,\"byteOffset\":" + std::to_string(pos_bytes) + ",\"byteLength\":" + std::to_string(idx_bytes) +
+      "}],\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" + std::to_string(m.point_count()) +
+      ",\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5125,\"count\":" + std::to_string(m.indices.size()) +
+      ",\"type\":\"SCALAR\"}]}";
+  std::string j = json;
+  while (j.size() % 4) j += ' ';
+  const uint32_t bin_len = static_cast<uint32_t>(pos_bytes + idx_bytes);
+  const uint32_t header[5] = {0x46546C67u, 2, static_cast<uint32_t>(12 + 8 + j.size() + 8 + bin_len),
+                              static_cast<uint32_t>(j.size()), 0x4E4F534Au};
+  std::string out(reinterpret_cast<const char*>(header), sizeof(header));
+  out += j;
+  const uint32_t bin_header[2] = {bin_len, 0x004E4942u};
+  out.append(reinterpret_cast<const char*>(bin_header), 8);
+  out.append(reinterpret_cast<const char*>(m.positions.data()), pos_bytes);
+  out.append(reinterpret_cast<const char*>(m.indices.data()), idx_bytes);
+  return out;
+}
+
+// Greedy LZF (the liblzf stream format PCL writes): 3-byte hash matches up to 8 KiB back.
+std::string lzf_compress(const uint8_t* in, size_t n) {
+  std::vector<size_t> table(size_t{1} << 16, SIZE_MAX);
+  std::string out;
+  size_t lit = 0, i = 0;
+  auto literals = [&](size_t end) {
+    while (lit < end) {
+      const size_t k = std::min<size_t>(32, end - lit);
+      out += static_cast<char>(k - 1);
+      out.append(reinterpret_cast<const char*>(in + lit), k);
+      lit += k;
+    }
+  };
+  while (i + 2 < n) {
+    const uint32_t h = ((uint32_t{in[i]} << 16 | uint32_t{in[i + 1]} << 8 | in[i + 2]) * 2654435761u) >> 16;
+    const size_t cand = table[h];
+    table[h] = i;
+    if (cand != SIZE_MAX && i - cand <= 8192 && std::memcmp(in + cand, in + i, 3) == 0) {
+      size_t len = 3;
+      const size_t max_len = std::min<size_t>(264, n - i);
+      while (len < max_len && in[cand + len] == in[i + len]) ++len;
+      literals(i);
+      const size_t off = i - cand - 1, l = len - 2;
+      out += static_cast<char>(((l < 7 ? l : 7) << 5) | (off >> 8));
+      if (l >= 7) out += static_cast<char>(l - 7);
+      out += static_cast<char>(off & 0xff);
+      i += len;
+      lit = i;
+    } else {
+      ++i;
+    }
+  }
+  literals(n);
+  return out;
+}
+
+// An organised w x h cloud (a smooth depth surface with a colour ramp, as a depth camera gives),
+// x y z rgb, stored as PCL's binary_compressed.
+std::string pcd_compressed(size_t w, size_t h) {
+  const size_t n = w * h;
+  std::vector<float> soa(n * 4);
+  for (size_t r = 0; r < h; ++r) {
+    for (size_t c = 0; c < w; ++c) {
+      const size_t i = r * w + c;
+      const float z = 2.f + 0.5f * std::sin(static_cast<float>(c) * 0.01f) * std::cos(static_cast<float>(r) * 0.013f);
+      soa[i] = (static_cast<float>(c) - static_cast<float>(w) / 2) * 0.001f * z;
+      soa[n + i] = (static_cast<float>(r) - static_cast<float>(h) / 2) * 0.001f * z;
+      soa[2 * n + i] = z;
+      const uint32_t rgb = (static_cast<uint32_t>(c * 255 / w) << 16) | (static_cast<uint32_t>(r * 255 / h) << 8) | 128;
+      std::memcpy(&soa[3 * n + i], &rgb, 4);
+    }
+  }
+  const std::string lzf = lzf_compress(reinterpret_cast<const uint8_t*>(soa.data()), soa.size() * 4);
+  std::string out =
+      "# .PCD v0.7 - written by bench_load_one\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\n"
+      "TYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
+      std::to_string(w) + "\nHEIGHT " + std::to_string(h) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+      "\nDATA binary_compressed\n";
+  const uint32_t sizes[2] = {static_cast<uint32_t>(lzf.size()), static_cast<uint32_t>(soa.size() * 4)};
+  out.append(reinterpret_cast<const char*>(sizes), 8);
+  out += lzf;
+  return out;
 }
 
 int make_files(const std::string& dir) {
@@ -82,6 +201,21 @@ int make_files(const std::string& dir) {
   for (auto& j : jobs) {
     const std::string path = dir + "/" + j.name;
     if (auto st = fog::scenes::write_ply(path, j.m, j.f); !st) {
+      std::fprintf(stderr, "%s\n", st.error().message.c_str());
+      return 1;
+    }
+    std::printf("%s\n", path.c_str());
+  }
+  const Model& grid = jobs[1].m;
+  const struct {
+    const char* name;
+    std::string bytes;
+  } others[] = {{"mesh_2M.obj", obj_text(grid)},
+                {"mesh_2M.glb", glb_bytes(grid)},
+                {"points_1M_compressed.pcd", pcd_compressed(1000, 1000)}};
+  for (const auto& o : others) {
+    const std::string path = dir + "/" + o.name;
+    if (auto st = fog::write_file_atomic(path, o.bytes); !st) {
       std::fprintf(stderr, "%s\n", st.error().message.c_str());
       return 1;
     }

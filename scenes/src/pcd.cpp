@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include "fog/core/strings.hpp"
 #include "fog/scenes/loaders.hpp"
@@ -20,28 +21,45 @@ struct Field {
   size_t offset = 0;  // within a binary record
 };
 
-// LZF decompression (the liblzf format PCL uses). Returns false on malformed input.
+// LZF decompression (the liblzf format PCL uses) straight into `out`. Returns false on malformed
+// input. Away from the ends of both buffers, copies go in whole 8-byte words that may run past the
+// run's end (those bytes are written again by the next run): a literal run (at most 32 bytes) as
+// four words, a back reference at least 8 bytes back word by word (each word reads only bytes
+// already written). A reference closer than 8 bytes (a run of one short pattern) and anything
+// near the ends go byte by byte, as the format's overlap demands.
 bool lzf_decompress(const uint8_t* in, size_t in_len, uint8_t* out, size_t out_len, size_t& written) {
+  constexpr size_t kSlack = 32;
   size_t ip = 0, op = 0;
   while (ip < in_len) {
-    unsigned ctrl = in[ip++];
+    const unsigned ctrl = in[ip++];
     if (ctrl < 32) {
-      size_t len = ctrl + 1;
-      if (ip + len > in_len || op + len > out_len) return false;
-      std::memcpy(out + op, in + ip, len);
+      const size_t len = ctrl + 1;
+      if (len > in_len - ip || len > out_len - op) return false;
+      if (in_len - ip >= kSlack && out_len - op >= kSlack) {
+        std::memcpy(out + op, in + ip, kSlack);
+      } else {
+        std::memcpy(out + op, in + ip, len);
+      }
       ip += len;
       op += len;
-    } else {
-      size_t len = ctrl >> 5;
-      if (len == 7) {
-        if (ip >= in_len) return false;
-        len += in[ip++];
-      }
+      continue;
+    }
+    size_t len = ctrl >> 5;
+    if (len == 7) {
       if (ip >= in_len) return false;
-      size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
-      len += 2;
-      if (back > op || op + len > out_len) return false;
-      for (size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];  // may overlap
+      len += in[ip++];
+    }
+    if (ip >= in_len) return false;
+    const size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
+    len += 2;
+    if (back > op || len > out_len - op) return false;
+    uint8_t* dst = out + op;
+    const uint8_t* src = dst - back;
+    op += len;
+    if (back >= 8 && out_len - op >= 8) {
+      for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
+    } else {
+      for (; len > 0; --len) *dst++ = *src++;  // overlapping: each byte may be one just written
     }
   }
   written = op;
@@ -100,6 +118,64 @@ double read_value(const uint8_t* p, const Field& f) {
       break;
   }
   return 0;
+}
+
+// Where one field's values lie in a binary body: the first point's value and the step between
+// points (the record size for binary, the field's own size for binary_compressed, which stores
+// each field for all points contiguously).
+struct Column {
+  const uint8_t* p = nullptr;
+  size_t stride = 0;
+  const Field* f = nullptr;
+  bool f32 = false;  // a 4-byte float: read without dispatch
+  double at(size_t i) const {
+    const uint8_t* q = p + i * stride;
+    if (f32) {
+      float v;
+      std::memcpy(&v, q, 4);
+      return v;
+    }
+    return read_value(q, *f);
+  }
+};
+
+// Fills the model's arrays from binary columns on all cores, dropping non-finite points: one pass
+// counts each chunk's finite points, a second writes every chunk straight to its final place.
+void assemble_binary(Model& m, size_t points, const Column& x, const Column& y, const Column& z, const Column* rgb,
+                     bool alpha, const Column* normal) {
+  const unsigned threads = loader_threads(points);
+  std::vector<size_t> kept(threads + 1, 0);
+  auto finite = [&](size_t i) { return std::isfinite(x.at(i)) && std::isfinite(y.at(i)) && std::isfinite(z.at(i)); };
+  parallel_chunks(points, threads, [&](unsigned c, size_t b, size_t e) {
+    size_t k = 0;
+    for (size_t i = b; i < e; ++i) k += finite(i);
+    kept[c + 1] = k;
+  });
+  for (unsigned c = 0; c < threads; ++c) kept[c + 1] += kept[c];
+  const size_t total = kept[threads];
+  resize_big(m.positions, total * 3);
+  if (rgb) resize_big(m.colors, total * 4);
+  if (normal) resize_big(m.normals, total * 3);
+  parallel_chunks(points, threads, [&](unsigned c, size_t b, size_t e) {
+    size_t w = kept[c];
+    for (size_t i = b; i < e; ++i) {
+      if (!finite(i)) continue;
+      float* pos = &m.positions[w * 3];
+      pos[0] = static_cast<float>(x.at(i)), pos[1] = static_cast<float>(y.at(i)), pos[2] = static_cast<float>(z.at(i));
+      if (rgb) {
+        uint32_t v;
+        std::memcpy(&v, rgb->p + i * rgb->stride, 4);  // the float's bit pattern is the packed colour
+        uint8_t* col = &m.colors[w * 4];
+        col[0] = static_cast<uint8_t>(v >> 16), col[1] = static_cast<uint8_t>(v >> 8), col[2] = static_cast<uint8_t>(v);
+        col[3] = alpha ? static_cast<uint8_t>(v >> 24) : uint8_t{255};
+      }
+      if (normal) {
+        for (int k = 0; k < 3; ++k) m.normals[w * 3 + k] = static_cast<float>(normal[k].at(i));
+      }
+      ++w;
+    }
+  });
+  m.dropped_non_finite += points - total;
 }
 
 }  // namespace
@@ -216,13 +292,21 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
     if (has_normals)
       m.normals.insert(m.normals.end(), {static_cast<float>(nx), static_cast<float>(ny), static_cast<float>(nz)});
   };
-  auto rgb_bits = [&](const uint8_t* p) {
-    uint32_t v;
-    std::memcpy(&v, p, 4);  // the float's bit pattern is the packed colour
-    return v;
-  };
   const size_t body = std::min(pos, data.size());
   const size_t left = data.size() - body;
+  // Binary bodies: field f of point i lies at base + start(f) + i * step (step 0: the field's own
+  // size, as binary_compressed stores it).
+  auto assemble = [&](const uint8_t* base, auto start, size_t step) {
+    auto column = [&](int f) {
+      const Field& fd = fields[f];
+      return Column{base + start(f), step ? step : fd.size * fd.count, &fd, fd.type == 'F' && fd.size == 4};
+    };
+    const Column rgb = has_rgb ? column(irgb) : Column{};
+    Column normal[3];
+    if (has_normals) normal[0] = column(inx), normal[1] = column(iny), normal[2] = column(inz);
+    assemble_binary(m, points, column(ix), column(iy), column(iz), has_rgb ? &rgb : nullptr, alpha,
+                    has_normals ? normal : nullptr);
+  };
 
   if (data_kind == "ascii") {
     size_t columns = 0;
@@ -285,17 +369,9 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
                    std::to_string(record) + " bytes need " + std::to_string(points * record) + " bytes but only " +
                    std::to_string(left) + " follow");
     }
-    reserve_big(m.positions, points * 3);
-    if (has_rgb) reserve_big(m.colors, points * 4);
     const auto* base = reinterpret_cast<const uint8_t*>(data.data() + body);
-    for (uint64_t i = 0; i < points; ++i) {
-      const uint8_t* r = base + i * record;
-      add_point(read_value(r + fields[ix].offset, fields[ix]), read_value(r + fields[iy].offset, fields[iy]),
-                read_value(r + fields[iz].offset, fields[iz]), has_rgb ? rgb_bits(r + fields[irgb].offset) : 0,
-                has_normals ? read_value(r + fields[inx].offset, fields[inx]) : 0,
-                has_normals ? read_value(r + fields[iny].offset, fields[iny]) : 0,
-                has_normals ? read_value(r + fields[inz].offset, fields[inz]) : 0);
-    }
+    assemble(
+        base, [&](int f) { return fields[f].offset; }, record);
   } else {
     if (left < 8)
       return Error(name + ": byte offset " + std::to_string(body) + ": missing compressed/uncompressed sizes");
@@ -315,11 +391,12 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       return Error(name + ": byte offset " + std::to_string(body + 4) + ": uncompressed size " + std::to_string(usize) +
                    " is impossible for " + std::to_string(csize) + " compressed bytes");
     }
-    std::vector<uint8_t> raw;
-    resize_big(raw, usize);  // huge pages: the decompressed body is touched once, front to back
+    // The stream is decompressed once, straight into one buffer of its real size (no zero fill:
+    // every byte is written or the data is refused), then read by all cores.
+    std::unique_ptr<uint8_t[]> raw(new uint8_t[std::max<size_t>(usize, 1)]);
+    advise_huge_pages(raw.get(), usize);
     size_t written = 0;
-    if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.data(), raw.size(),
-                        written) ||
+    if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.get(), usize, written) ||
         written != usize) {
       return Error(name + ": byte offset " + std::to_string(body + 8) + ": corrupt LZF data");
     }
@@ -330,15 +407,8 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       field_base[i] = acc;
       acc += fields[i].size * fields[i].count * points;
     }
-    auto at = [&](int f, uint64_t i) { return raw.data() + field_base[f] + i * fields[f].size * fields[f].count; };
-    reserve_big(m.positions, points * 3);
-    if (has_rgb) reserve_big(m.colors, points * 4);
-    for (uint64_t i = 0; i < points; ++i) {
-      add_point(read_value(at(ix, i), fields[ix]), read_value(at(iy, i), fields[iy]), read_value(at(iz, i), fields[iz]),
-                has_rgb ? rgb_bits(at(irgb, i)) : 0, has_normals ? read_value(at(inx, i), fields[inx]) : 0,
-                has_normals ? read_value(at(iny, i), fields[iny]) : 0,
-                has_normals ? read_value(at(inz, i), fields[inz]) : 0);
-    }
+    assemble(
+        raw.get(), [&](int f) { return field_base[f]; }, 0);
   }
   if (height > 1) m.metadata.push_back("organised " + std::to_string(width) + "x" + std::to_string(height));
   m.recompute_bounds();

@@ -1,6 +1,8 @@
 fog_test(scenes_test SOURCES ply_test.cpp pcd_test.cpp obj_gltf_test.cpp installation_test.cpp scene_test.cpp
          shared_models_test.cpp default_content_test.cpp hostile_scene_test.cpp
          LIBS fog::scenes PkgConfig::STB ZLIB::ZLIB LABELS unit)
+# The loaders' fast paths (threads, word-wise copies, number parsing) against reference decodings.
+fog_test(scenes_fast_paths_test SOURCES load_fast_paths_test.cpp LIBS fog::scenes LABELS unit)
 # The tool as a user runs it: counts of every real model through `fogscreen info --json`.
 add_test(NAME scenes.info_cli COMMAND ${CMAKE_COMMAND}
          -DFOGSCREEN=$<TARGET_FILE:fogscreen> -DDATA=${FOG_SHARED_DATA_DIR}/models
