@@ -267,25 +267,28 @@ class GltfBuilder {
       if (*nrm && normals_.size() < base * 3) normals_.resize(base * 3, 0.f);
       if (*uv && uvs_.size() < base * 2) uvs_.resize(base * 2, 0.f);
       if (*col && colors_.size() < base * 4) colors_.resize(base * 4, 255);
-      reserve_big(out_.positions, (base + n) * 3);
+      reserve_big(out_.positions, (base + n) * 3);  // huge pages before the first touch
       if (any_normal_) reserve_big(normals_, (base + n) * 3);
       if (any_uv_) reserve_big(uvs_, (base + n) * 2);
       if (any_color_) reserve_big(colors_, (base + n) * 4);
       const bool identity = xf == Eigen::Matrix4d::Identity();
       const bool float_pos = pos->component_type == TINYGLTF_COMPONENT_TYPE_FLOAT;
-      for (size_t i = 0; i < n; ++i) {
-        if (identity && float_pos) {
-          // The common case: float positions, no node transform; push_back, not a range insert.
-          float xyz[3];
-          std::memcpy(xyz, pos->data + i * pos->stride, 12);
-          out_.positions.push_back(xyz[0]), out_.positions.push_back(xyz[1]), out_.positions.push_back(xyz[2]);
-        } else {
-          Eigen::Vector4d p(get(*pos, i, 0), get(*pos, i, 1), get(*pos, i, 2), 1.0);
-          Eigen::Vector4d q = xf * p;
-          out_.positions.push_back(static_cast<float>(q.x()));
-          out_.positions.push_back(static_cast<float>(q.y()));
-          out_.positions.push_back(static_cast<float>(q.z()));
+      // Positions straight from the buffer into the model's array: float ones without a node
+      // transform (the common case) as one block copy when tightly packed.
+      out_.positions.resize((base + n) * 3);
+      float* dst = out_.positions.data() + base * 3;
+      if (identity && float_pos && pos->stride == 12) {
+        if (n) std::memcpy(dst, pos->data, n * 12);
+      } else if (identity && float_pos) {
+        for (size_t i = 0; i < n; ++i) std::memcpy(dst + i * 3, pos->data + i * pos->stride, 12);
+      } else {
+        for (size_t i = 0; i < n; ++i) {
+          Eigen::Vector4d q = xf * Eigen::Vector4d(get(*pos, i, 0), get(*pos, i, 1), get(*pos, i, 2), 1.0);
+          dst[i * 3] = static_cast<float>(q.x()), dst[i * 3 + 1] = static_cast<float>(q.y());
+          dst[i * 3 + 2] = static_cast<float>(q.z());
         }
+      }
+      for (size_t i = 0; i < n && (any_normal_ || any_uv_ || any_color_); ++i) {
         if (*nrm) {
           Eigen::Vector3d nn =
               (nxf * Eigen::Vector3d(get(**nrm, i, 0), get(**nrm, i, 1), get(**nrm, i, 2))).normalized();
@@ -320,25 +323,42 @@ class GltfBuilder {
         auto idx = view_accessor(g_, prim.indices, "indices");
         if (!idx) return idx.error();
         if (idx->components != 1) return Error("indices accessor must be SCALAR");
-        reserve_big(out_.indices, out_.indices.size() + idx->count / 3 * 3);
+        // Whole triangles only (a trailing partial one is ignored), written in place; the first
+        // index out of range is the error.
+        const size_t first = out_.indices.size(), count = idx->count / 3 * 3;
+        resize_big(out_.indices, first + count);
+        uint32_t* out = out_.indices.data() + first;
         const bool u32 = idx->component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        for (size_t i = 0; i + 2 < idx->count + 0 && i < idx->count; i += 3) {
-          if (i + 2 >= idx->count) break;
-          for (int k = 0; k < 3; ++k) {
+        size_t bad = SIZE_MAX;
+        double bad_value = 0;
+        if (u32 && idx->stride == 4) {
+          uint32_t worst = 0;
+          if (count) std::memcpy(out, idx->data, count * 4);
+          for (size_t i = 0; i < count; ++i) worst = std::max(worst, out[i]);
+          if (worst >= n) {
+            for (size_t i = 0; i < count && bad == SIZE_MAX; ++i)
+              if (out[i] >= n) bad = i, bad_value = out[i];
+          }
+          if (base)
+            for (size_t i = 0; i < count; ++i) out[i] += static_cast<uint32_t>(base);
+        } else {
+          for (size_t i = 0; i < count && bad == SIZE_MAX; ++i) {
             double v;
             if (u32) {
               uint32_t raw;
-              std::memcpy(&raw, idx->data + (i + static_cast<size_t>(k)) * idx->stride, 4);
+              std::memcpy(&raw, idx->data + i * idx->stride, 4);
               v = raw;
             } else {
-              v = get(*idx, i + static_cast<size_t>(k), 0);
+              v = get(*idx, i, 0);
             }
-            if (v < 0 || v >= static_cast<double>(n)) {
-              return Error("mesh " + std::to_string(mesh_index) + ": index " + std::to_string(static_cast<int64_t>(v)) +
-                           " out of range (" + std::to_string(n) + " vertices)");
-            }
-            out_.indices.push_back(static_cast<uint32_t>(base + static_cast<size_t>(v)));
+            if (v < 0 || v >= static_cast<double>(n)) bad = i, bad_value = v;
+            out[i] = static_cast<uint32_t>(base + static_cast<size_t>(bad == SIZE_MAX ? v : 0));
           }
+        }
+        if (bad != SIZE_MAX) {
+          return Error("mesh " + std::to_string(mesh_index) + ": index " +
+                       std::to_string(static_cast<int64_t>(bad_value)) + " out of range (" + std::to_string(n) +
+                       " vertices)");
         }
       } else {
         for (size_t i = 0; i + 2 < n; i += 3) {
