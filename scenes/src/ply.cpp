@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <bit>
 #include <charconv>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
@@ -201,6 +202,25 @@ void assign(VertexRow& row, Target t, double v, ScalarType type) {
   }
 }
 
+// Where a float-valued target of a row lives; nullptr for colours and unused properties.
+float* float_slot(VertexRow& row, Target t) {
+  switch (t) {
+    case Target::kX:
+    case Target::kY:
+    case Target::kZ:
+      return &row.xyz[static_cast<int>(t) - static_cast<int>(Target::kX)];
+    case Target::kNx:
+    case Target::kNy:
+    case Target::kNz:
+      return &row.n[static_cast<int>(t) - static_cast<int>(Target::kNx)];
+    case Target::kU:
+    case Target::kV:
+      return &row.uv[static_cast<int>(t) - static_cast<int>(Target::kU)];
+    default:
+      return nullptr;
+  }
+}
+
 // One ASCII row's cursor: numbers separated by blanks, with "nan"/"inf" spellings accepted.
 struct AsciiCursor {
   const char* p;
@@ -220,6 +240,24 @@ struct AsciiCursor {
     if (q == digits || (q < end && *q != ' ' && *q != '\t' && *q != '\r')) return next(out);
     out = neg ? -static_cast<double>(v) : static_cast<double>(v);
     p = q;
+    return true;
+  }
+
+  // For float-typed properties that feed float arrays: parsed as a float at once (a double
+  // parse rounded to float costs more and rounds twice); what from_chars refuses (out of range,
+  // other nan/inf spellings) takes next().
+  bool next_float(float& out) {
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    if (p >= end) return false;
+    auto [q, ec] = std::from_chars(p, end, out);
+    if (ec == std::errc() && q != p) {
+      p = q;
+      return true;
+    }
+    double d = 0;
+    if (!next(d)) return false;
+    // Beyond float range is an infinity (its vertex is dropped and counted), never a UB cast.
+    out = std::isfinite(d) && std::fabs(d) > FLT_MAX ? (d > 0 ? INFINITY : -INFINITY) : static_cast<float>(d);
     return true;
   }
 
@@ -615,6 +653,12 @@ class PlyParser {
             if (face) faces->poly.push_back(index_of(v, *faces, i));
           }
           had_face = had_face || face;
+        } else if (vertex && prop.type == ScalarType::kFloat32 && float_slot(row, prop.target)) {
+          if (!cur.next_float(*float_slot(row, prop.target))) {
+            err = "expected a number for property \"" + prop.name + "\" of " + e.name + " " + std::to_string(i);
+            err_line = line_no;
+            return false;
+          }
         } else {
           if (!(is_integer(prop.type) ? cur.next_integer(v) : cur.next(v))) {
             err = "expected a number for property \"" + prop.name + "\" of " + e.name + " " + std::to_string(i);
