@@ -265,6 +265,14 @@ class ObjParser {
       ++line_no;
       const LineKind kind = classify(line);
       if (kind == LineKind::kSkip) return true;
+      // The common forms first ("v x y z", "f a b c" with plain indices): no token list.
+      if (kind == LineKind::kV && fast_vertex(line, &pos_[v * 3])) {
+        if (!std::isfinite(pos_[v * 3]) || !std::isfinite(pos_[v * 3 + 1]) || !std::isfinite(pos_[v * 3 + 2]))
+          ++c.non_finite;
+        ++v;
+        return true;
+      }
+      if (kind == LineKind::kF && fast_triangle(line, v, c)) return true;
       split_into(line, tok);
       if (kind == LineKind::kV) {
         if (tok.size() != 4 && tok.size() != 5 && tok.size() != 7) return fail("v needs x y z [w] or x y z r g b");
@@ -352,6 +360,47 @@ class ObjParser {
       // o, g, s, l, p and other statements do not affect the mesh we draw.
       return true;
     });
+  }
+
+  // "v x y z" with three plain numbers; false (nothing decided) for anything else.
+  static bool fast_vertex(std::string_view line, float* xyz) {
+    const char* p = line.data() + 1;
+    const char* end = line.data() + line.size();
+    for (int k = 0; k < 3; ++k) {
+      while (p < end && blank(*p)) ++p;
+      auto [q, ec] = std::from_chars(p, end, xyz[k]);
+      if (ec != std::errc() || q == p || (q < end && !blank(*q))) return false;
+      p = q;
+    }
+    while (p < end && blank(*p)) ++p;
+    return p == end;
+  }
+
+  // "f a b c" with three positive indices of rows defined so far (`defined`); false (nothing
+  // stored) for anything else, which the general path then reads or reports.
+  bool fast_triangle(std::string_view line, size_t defined, ObjChunk& c) {
+    const char* p = line.data() + 1;
+    const char* end = line.data() + line.size();
+    uint32_t idx[3];
+    int k = 0;
+    while (true) {
+      while (p < end && blank(*p)) ++p;
+      if (p == end) break;
+      if (k == 3) return false;
+      const char* digits = p;
+      uint64_t x = 0;
+      while (p < end && static_cast<unsigned>(*p - '0') < 10 && p - digits < 10)
+        x = x * 10 + static_cast<unsigned>(*p++ - '0');
+      if (p == digits || (p < end && !blank(*p)) || x == 0 || x > defined) return false;
+      idx[k++] = static_cast<uint32_t>(x - 1);
+    }
+    if (k != 3) return false;
+    for (uint32_t i : idx) {
+      c.idx.push_back(i);
+      std::atomic_ref<uint8_t>(used_[i]).store(1, std::memory_order_relaxed);
+      if (!c.tn.empty()) c.tn.push_back({0, 0});
+    }
+    return true;
   }
 
   bool finite_vertex(uint32_t v) const {
