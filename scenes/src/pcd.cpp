@@ -66,6 +66,56 @@ bool lzf_decompress(const uint8_t* in, size_t in_len, uint8_t* out, size_t out_l
   return true;
 }
 
+// The same stream decoded through a small window instead of a buffer of its whole size: each time
+// the window fills, sink(first, bytes, n) is handed the decoded bytes [first, first + n) of the
+// stream not yet taken and returns how many it took (it may leave the tail of an unfinished value,
+// under kLzfKeep bytes, for the next call); the last 8 KiB stay as the history references reach
+// into. `written` is the decoded size. False on malformed input.
+constexpr size_t kLzfKeep = 4096;
+template <class Sink>
+bool lzf_stream(const uint8_t* in, size_t in_len, size_t out_len, size_t& written, Sink&& sink) {
+  constexpr size_t kHistory = 8192, kWindow = size_t{256} << 10, kToken = 264 + 32;
+  std::unique_ptr<uint8_t[]> win(new uint8_t[kWindow]);
+  size_t ip = 0, op = 0, wp = 0, taken = 0;  // op: bytes decoded, wp: where op lies in the window
+  auto hand_over = [&] { taken += sink(taken, win.get() + wp - (op - taken), op - taken); };
+  while (ip < in_len) {
+    if (kWindow - wp < kToken) {
+      hand_over();
+      const size_t keep = std::max(kHistory, op - taken);
+      std::memmove(win.get(), win.get() + wp - keep, keep);
+      wp = keep;
+    }
+    uint8_t* dst = win.get() + wp;  // the window has room for a whole token plus word slack
+    const unsigned ctrl = in[ip++];
+    if (ctrl < 32) {
+      const size_t len = ctrl + 1;
+      if (len > in_len - ip || len > out_len - op) return false;
+      std::memcpy(dst, in + ip, in_len - ip >= 32 ? 32 : len);
+      ip += len, op += len, wp += len;
+      continue;
+    }
+    size_t len = ctrl >> 5;
+    if (len == 7) {
+      if (ip >= in_len) return false;
+      len += in[ip++];
+    }
+    if (ip >= in_len) return false;
+    const size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
+    len += 2;
+    if (back > op || len > out_len - op) return false;  // back <= op <= the history kept
+    const uint8_t* src = dst - back;
+    op += len, wp += len;
+    if (back >= 8) {
+      for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
+    } else {
+      for (; len > 0; --len) *dst++ = *src++;  // overlapping: each byte may be one just written
+    }
+  }
+  hand_over();
+  written = op;
+  return taken == op;
+}
+
 double read_value(const uint8_t* p, const Field& f) {
   switch (f.type) {
     case 'F':
@@ -391,15 +441,6 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       return Error(name + ": byte offset " + std::to_string(body + 4) + ": uncompressed size " + std::to_string(usize) +
                    " is impossible for " + std::to_string(csize) + " compressed bytes");
     }
-    // The stream is decompressed once, straight into one buffer of its real size (no zero fill:
-    // every byte is written or the data is refused), then read by all cores.
-    std::unique_ptr<uint8_t[]> raw(new uint8_t[std::max<size_t>(usize, 1)]);
-    advise_huge_pages(raw.get(), usize);
-    size_t written = 0;
-    if (!lzf_decompress(reinterpret_cast<const uint8_t*>(data.data() + body + 8), csize, raw.get(), usize, written) ||
-        written != usize) {
-      return Error(name + ": byte offset " + std::to_string(body + 8) + ": corrupt LZF data");
-    }
     // binary_compressed stores each field for all points contiguously.
     std::vector<size_t> field_base(fields.size());
     size_t acc = 0;
@@ -407,8 +448,86 @@ Result<Model> parse_pcd(std::string_view data, const std::string& name, const Lo
       field_base[i] = acc;
       acc += fields[i].size * fields[i].count * points;
     }
-    assemble(
-        raw.get(), [&](int f) { return field_base[f]; }, 0);
+    const auto* lzf = reinterpret_cast<const uint8_t*>(data.data() + body + 8);
+    const std::string corrupt = name + ": byte offset " + std::to_string(body + 8) + ": corrupt LZF data";
+    bool small_values = true;
+    for (int f : {ix, iy, iz, irgb, inx, iny, inz})
+      small_values = small_values && (f < 0 || fields[f].size * fields[f].count < kLzfKeep);
+    if (small_values) {
+      // Decoded straight into the model's arrays (one row per declared point) through a small
+      // window, each field's values written to their place as the window fills; the non-finite
+      // points are then closed up.
+      struct Slot {
+        size_t begin, value;  // the field's first byte in the stream, its bytes per point
+        const Field* f;
+        float* dst;  // x, y, z or normal component of point 0; nullptr: the packed colour
+        size_t stride;
+      };
+      resize_big(m.positions, points * 3);
+      if (has_rgb) resize_big(m.colors, points * 4);
+      if (has_normals) resize_big(m.normals, points * 3);
+      std::vector<Slot> slots;
+      auto slot = [&](int f, float* dst, size_t stride) {
+        slots.push_back({field_base[f], fields[f].size * fields[f].count, &fields[f], dst, stride});
+      };
+      for (int k = 0; k < 3; ++k) slot(k == 0 ? ix : k == 1 ? iy : iz, m.positions.data() + k, 3);
+      if (has_normals)
+        for (int k = 0; k < 3; ++k) slot(k == 0 ? inx : k == 1 ? iny : inz, m.normals.data() + k, 3);
+      if (has_rgb) slot(irgb, nullptr, 4);
+      auto sink = [&](size_t first, const uint8_t* bytes, size_t n) {
+        const size_t end = first + n;
+        size_t take = end;
+        for (const Slot& sl : slots) {
+          const size_t lo = std::max(first, sl.begin), hi = std::min(end, sl.begin + points * sl.value);
+          if (lo >= hi) continue;
+          // `first` never splits a value of a slot's field (a split one is left for the next call).
+          const size_t i0 = (lo - sl.begin) / sl.value, i1 = (hi - sl.begin) / sl.value;
+          const uint8_t* q = bytes + (sl.begin + i0 * sl.value - first);
+          if (!sl.dst) {
+            for (size_t i = i0; i < i1; ++i, q += sl.value) {
+              uint32_t v;
+              std::memcpy(&v, q, 4);  // the float's bit pattern is the packed colour
+              uint8_t* col = &m.colors[i * 4];
+              col[0] = static_cast<uint8_t>(v >> 16), col[1] = static_cast<uint8_t>(v >> 8);
+              col[2] = static_cast<uint8_t>(v), col[3] = alpha ? static_cast<uint8_t>(v >> 24) : uint8_t{255};
+            }
+          } else if (sl.f->type == 'F' && sl.f->size == 4) {
+            for (size_t i = i0; i < i1; ++i, q += sl.value) std::memcpy(sl.dst + i * sl.stride, q, 4);
+          } else {
+            for (size_t i = i0; i < i1; ++i, q += sl.value)
+              sl.dst[i * sl.stride] = static_cast<float>(read_value(q, *sl.f));
+          }
+          if (hi == end && hi < sl.begin + points * sl.value) take = sl.begin + i1 * sl.value;
+        }
+        return take - first;
+      };
+      size_t written = 0;
+      if (!lzf_stream(lzf, csize, usize, written, sink) || written != usize) return Error(corrupt);
+      size_t w = 0;
+      for (size_t i = 0; i < points; ++i) {
+        const float* p = &m.positions[i * 3];
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+        if (w != i) {
+          std::memcpy(&m.positions[w * 3], p, 12);
+          if (has_rgb) std::memcpy(&m.colors[w * 4], &m.colors[i * 4], 4);
+          if (has_normals) std::memcpy(&m.normals[w * 3], &m.normals[i * 3], 12);
+        }
+        ++w;
+      }
+      m.positions.resize(w * 3);
+      if (has_rgb) m.colors.resize(w * 4);
+      if (has_normals) m.normals.resize(w * 3);
+      m.dropped_non_finite += points - w;
+    } else {
+      // A wanted field of kLzfKeep bytes or more a point (a huge COUNT): decompressed whole into
+      // one buffer of its real size (no zero fill: every byte is written or the data is refused).
+      std::unique_ptr<uint8_t[]> raw(new uint8_t[std::max<size_t>(usize, 1)]);
+      advise_huge_pages(raw.get(), usize);
+      size_t written = 0;
+      if (!lzf_decompress(lzf, csize, raw.get(), usize, written) || written != usize) return Error(corrupt);
+      assemble(
+          raw.get(), [&](int f) { return field_base[f]; }, 0);
+    }
   }
   if (height > 1) m.metadata.push_back("organised " + std::to_string(width) + "x" + std::to_string(height));
   m.recompute_bounds();

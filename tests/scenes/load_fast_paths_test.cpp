@@ -134,6 +134,37 @@ TEST(LoadFastPaths, PcdBinaryDropsHolesAcrossChunks) {
   }
 }
 
+TEST(LoadFastPaths, PcdCompressedWithAHugeCountReadsTheFirstValue) {
+  // x carries 1024 values a point (over the streaming window's limit): the whole-buffer path.
+  const size_t points = 3;
+  std::vector<float> soa;
+  for (size_t i = 0; i < points; ++i)
+    for (int k = 0; k < 1024; ++k) soa.push_back(k == 0 ? static_cast<float>(i + 1) : -1.f);
+  for (size_t i = 0; i < points; ++i) soa.push_back(2.f);
+  for (size_t i = 0; i < points; ++i) soa.push_back(i == 1 ? NAN : 3.f);
+  std::string raw(reinterpret_cast<const char*>(soa.data()), soa.size() * 4), lzf;
+  for (size_t i = 0; i < raw.size(); i += 32) {
+    const size_t n = std::min<size_t>(32, raw.size() - i);
+    lzf += static_cast<char>(n - 1);
+    lzf += raw.substr(i, n);
+  }
+  std::string text =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1024 1 1\nWIDTH 3\nHEIGHT 1\n"
+      "POINTS 3\nDATA binary_compressed\n";
+  const uint32_t sizes[2] = {static_cast<uint32_t>(lzf.size()), static_cast<uint32_t>(raw.size())};
+  text.append(reinterpret_cast<const char*>(sizes), 8);
+  auto m = parse_pcd(text + lzf, "count.pcd");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  ASSERT_EQ(m->point_count(), 2u);
+  EXPECT_EQ(m->dropped_non_finite, 1u);
+  EXPECT_EQ(m->positions[0], 1.f);
+  EXPECT_EQ(m->positions[3], 3.f);
+  EXPECT_EQ(m->positions[5], 3.f);
+  // Cut short, the same path says where.
+  auto cut = parse_pcd(text + lzf.substr(0, lzf.size() - 10), "count.pcd");
+  ASSERT_FALSE(cut.ok());
+}
+
 // An OBJ big enough for two chunks: a grid of v rows (every 7th with a colour), triangles and
 // quads by absolute and relative indices, a usemtl half way, one non-finite row and one row no
 // face names.
