@@ -52,6 +52,11 @@ def main():
         else:
             print(f"note: {peer} skipped ({prog} absent; run bench/scenes/build_peers.sh PEER_DIR)", file=sys.stderr)
 
+    def loadavg():
+        with open("/proc/loadavg") as fh:
+            return " ".join(fh.read().split()[:3])
+
+    load_start = loadavg()
     results = {(f, n): [] for f in a.files for n, _ in contestants}
     for r in range(a.rounds):
         for f in a.files:
@@ -63,10 +68,9 @@ def main():
                 if out:
                     results[(f, name)].append(out)
 
-    with open("/proc/loadavg") as fh:
-        load = " ".join(fh.read().split()[:3])
     names = [n for n, _ in contestants]
-    print(f"rounds={a.rounds} (interleaved), medians in ms, load average {load}")
+    print(f"rounds={a.rounds} (interleaved), medians in ms, load average {load_start} at the start, "
+          f"{loadavg()} at the end, {os.cpu_count()} CPUs")
     print("| file | MB | " + " | ".join(names) + " | fog/read() | fog/best peer | fog peak RSS MB |")
     print("|---" * (len(names) + 5) + "|")
     for f in a.files:
