@@ -21,7 +21,7 @@ namespace {
 // with a broken or missing texture still loads.
 struct ImageContext {
   bool load = true;
-  std::vector<std::string>* warnings = nullptr;
+  Model* model = nullptr;
 };
 
 bool load_image(tinygltf::Image* image, const int index, std::string* /*err*/, std::string* /*warn*/, int, int,
@@ -31,7 +31,7 @@ bool load_image(tinygltf::Image* image, const int index, std::string* /*err*/, s
   Texture t;
   std::string error;
   if (size <= 0 || !decode_image(bytes, static_cast<size_t>(size), t, error)) {
-    ctx->warnings->push_back("image " + std::to_string(index) + " not decoded: " + error);
+    ctx->model->add_warning("corrupt texture", "image " + std::to_string(index) + " not decoded: " + error);
     return true;
   }
   image->width = t.width;
@@ -230,8 +230,8 @@ class GltfBuilder {
     const Eigen::Matrix3d nxf = xf.topLeftCorner<3, 3>().inverse().transpose();
     for (const auto& prim : g_.meshes[mesh_index].primitives) {
       if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) {
-        out_.warnings.push_back("mesh " + std::to_string(mesh_index) + ": primitive mode " + std::to_string(prim.mode) +
-                                " skipped (only triangles)");
+        out_.add_warning("skipped primitive", "mesh " + std::to_string(mesh_index) + ": primitive mode " +
+                                                  std::to_string(prim.mode) + " (only triangles are drawn)");
         continue;
       }
       auto it = prim.attributes.find("POSITION");
@@ -415,7 +415,7 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
   Model model;
   model.format = binary ? "glb" : "gltf";
   tinygltf::TinyGLTF loader;
-  ImageContext ctx{options.load_textures, &model.warnings};
+  ImageContext ctx{options.load_textures, &model};
   loader.SetImageLoader(load_image, &ctx);
   FsContext fs_ctx{base_dir.string(), name, options.allow_outside_paths, options.max_file_bytes};
   loader.SetFsCallbacks({fs_exists, fs_expand, fs_read, fs_write, &fs_ctx});
@@ -426,7 +426,7 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
                                                  static_cast<unsigned>(data.size()), base_dir.string())
                    : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), static_cast<unsigned>(data.size()),
                                                 base_dir.string());
-  if (!warn.empty()) model.warnings.push_back(warn);
+  if (!warn.empty()) model.add_warning("glTF", warn);
   if (!ok) return Error(name + ": invalid glTF: " + (err.empty() ? std::string("unknown error") : err));
   GltfBuilder builder(g, model);
   Status st;
@@ -444,7 +444,7 @@ Result<Model> parse_gltf(std::string_view data, const std::string& name, const s
   builder.finish();
   for (const auto& t : model.textures) {
     if (t.rgba.empty() && options.load_textures)
-      model.warnings.push_back("texture " + t.source + " missing or undecodable; drawn untextured");
+      model.add_warning("missing texture", t.source + " missing or undecodable; drawn untextured");
   }
   size_t non_finite = 0;
   for (float v : model.positions) non_finite += !std::isfinite(v);

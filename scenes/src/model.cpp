@@ -30,6 +30,17 @@ void Model::recompute_bounds() {
   for (size_t i = 0; i + 2 < positions.size(); i += 3) bounds.extend(positions[i], positions[i + 1], positions[i + 2]);
 }
 
+void Model::add_warning(const std::string& kind, const std::string& detail) {
+  for (auto& t : warning_tally) {
+    if (t.kind != kind) continue;
+    ++t.count;
+    warnings[t.line] = kind + ": " + t.first_detail + " (" + std::to_string(t.count) + " times)";
+    return;
+  }
+  warning_tally.push_back({kind, detail, 1, warnings.size()});
+  warnings.push_back(kind + ": " + detail);
+}
+
 void Model::append(const Model& o) {
   const auto base = static_cast<uint32_t>(point_count());
   const size_t n_before = point_count();

@@ -59,7 +59,7 @@ bool load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
     } else if (cur && tok[0] == "Kd" && tok.size() >= 4) {
       for (int k = 0; k < 3; ++k) {
         if (!parse_float(tok[1 + k], cur->kd[k])) {
-          model.warnings.push_back(file.string() + ":" + std::to_string(line_no) + ": bad Kd value");
+          model.add_warning("bad material value", file.string() + ":" + std::to_string(line_no) + ": Kd");
         }
       }
     } else if (cur && tok[0] == "d" && tok.size() >= 2) {
@@ -72,8 +72,7 @@ bool load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
       }
       auto resolved = resolve_inside(file.parent_path(), rel, file.string(), options.allow_outside_paths);
       if (!resolved) {
-        model.warnings.push_back("texture not loaded: " + resolved.error().message + " (line " +
-                                 std::to_string(line_no) + ")");
+        model.add_warning("texture refused", resolved.error().message + " (line " + std::to_string(line_no) + ")");
         continue;
       }
       const auto& tex_path = *resolved;
@@ -87,15 +86,16 @@ bool load_mtl(const std::filesystem::path& file, std::map<std::string, Material>
           model.textures.push_back({0, 0, {}, tex_path.string()});
           cur->texture = static_cast<int>(model.textures.size()) - 1;
         } else {
-          model.warnings.push_back("texture " + tex_path.string() + " not found (" + file.string() + ":" +
-                                   std::to_string(line_no) + ")");
+          model.add_warning("missing texture", tex_path.string() + " not found (" + file.string() + ":" +
+                                                   std::to_string(line_no) + "); drawn untextured");
         }
         continue;
       }
       auto tex = load_texture(tex_path);
       if (!tex) {
-        model.warnings.push_back("texture " + tex_path.string() + " not loaded (" + file.string() + ":" +
-                                 std::to_string(line_no) + "): " + tex.error().message);
+        model.add_warning(std::filesystem::exists(tex_path) ? "corrupt texture" : "missing texture",
+                          tex_path.string() + " not loaded (" + file.string() + ":" + std::to_string(line_no) +
+                              "): " + tex.error().message + "; drawn untextured");
         continue;
       }
       model.textures.push_back(std::move(*tex));
@@ -288,13 +288,13 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   }
   if (!model.submeshes.empty() && model.submeshes.back().index_count == 0) model.submeshes.pop_back();
   for (const auto& [lib, what] : bad_libs) {
-    model.warnings.push_back("material library \"" + lib + "\" not loaded (" + std::to_string(what.first) +
-                             (what.first == 1 ? " mtllib line" : " mtllib lines") + "): " + what.second +
-                             "; using white");
+    model.add_warning("missing material library", "\"" + lib + "\" not loaded (" + std::to_string(what.first) +
+                                                      (what.first == 1 ? " mtllib line" : " mtllib lines") +
+                                                      "): " + what.second + "; using white");
   }
   for (const auto& [mtl, uses] : undefined_materials) {
-    model.warnings.push_back("material \"" + mtl + "\" is not defined (" + std::to_string(uses) +
-                             (uses == 1 ? " use" : " uses") + "); using white");
+    model.add_warning("missing material", "\"" + mtl + "\" is not defined (" + std::to_string(uses) +
+                                              (uses == 1 ? " use" : " uses") + "); using white");
   }
   // Drop per-vertex arrays that carry no information, and vertices that no face used.
   if (!any_vcol) model.colors.clear();
@@ -326,7 +326,7 @@ Result<Model> parse_obj(std::string_view data, const std::string& name, const st
   }
   model.dropped_non_finite = non_finite;
   if (dropped_faces)
-    model.warnings.push_back(std::to_string(dropped_faces) + " faces dropped with their non-finite vertices");
+    model.add_warning("dropped faces", std::to_string(dropped_faces) + " faces with non-finite vertices");
   model.recompute_bounds();
   if (options.progress) options.progress(1.0);
   return model;

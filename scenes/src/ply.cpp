@@ -922,7 +922,7 @@ class PlyParser {
       idx.resize(write);
       if (!face_rgba_.empty()) face_rgba_.resize(write / 3 * 4);
       if (skipped)
-        model_.warnings.push_back(std::to_string(skipped) + " triangles dropped with their non-finite vertices");
+        model_.add_warning("dropped faces", std::to_string(skipped) + " triangles with non-finite vertices");
     }
     if (!face_rgba_.empty()) apply_face_colors();
     model_.format = "ply " + format_name_;
@@ -936,7 +936,7 @@ class PlyParser {
   // win and the face colours are reported unused.
   void apply_face_colors() {
     if (has_color_) {
-      model_.warnings.push_back("face colours ignored: the vertices have their own colours");
+      model_.add_warning("dropped attribute", "face colours ignored: the vertices have their own colours");
       return;
     }
     auto& idx = model_.indices;

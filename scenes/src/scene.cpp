@@ -1,14 +1,109 @@
 #include "fog/scenes/scene.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
 
 namespace fog::scenes {
 
+namespace {
+
+struct UnitName {
+  const char* name;
+  double metres;
+};
+constexpr UnitName kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"in", 0.0254}};
+constexpr const char* kUpNames[] = {"x", "-x", "y", "-y", "z", "-z"};  // in UpAxis order
+constexpr const char* kAnchorNames[] = {"centre", "floor", "origin"};  // in FitAnchor order
+constexpr const char* kAxisNames[] = {"largest", "x", "y", "z"};       // in FitAxis order
+
+// The rotation taking the file's up axis to +y of S (columns: where file x, y, z go).
+Mat3 up_rotation(UpAxis up) {
+  Mat3 r = Mat3::Identity();
+  switch (up) {
+    case UpAxis::kPosY:
+      r = Mat3::Identity();
+      break;
+    case UpAxis::kNegY:
+      r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+      break;  // half turn about x
+    case UpAxis::kPosZ:
+      r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+      break;  // -90 deg about x: file z -> +y, file y -> -z
+    case UpAxis::kNegZ:
+      r << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+      break;  // +90 deg about x: file -z -> +y, file y -> +z
+    case UpAxis::kPosX:
+      r << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+      break;  // +90 deg about z: file x -> +y, file y -> -x
+    case UpAxis::kNegX:
+      r << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+      break;  // -90 deg about z: file -x -> +y, file y -> +x
+  }
+  return r;
+}
+
+}  // namespace
+
 Isometry3 ModelEntry::transform() const {
   Isometry3 t = make_transform(position_m, rotation_deg);
   t.linear() *= scale;
   return t;
+}
+
+Eigen::Affine3d ModelEntry::placement(const Bounds& file_bounds, double film_height_m) const {
+  // File -> upright metres: units and the up axis.
+  Eigen::Affine3d upright = Eigen::Affine3d::Identity();
+  upright.linear() = up_rotation(up_axis) * units_m;
+  Eigen::Affine3d fitted = Eigen::Affine3d::Identity();
+  if (fit && !file_bounds.empty()) {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 c(corner & 1 ? file_bounds.max[0] : file_bounds.min[0],
+                   corner & 2 ? file_bounds.max[1] : file_bounds.min[1],
+                   corner & 4 ? file_bounds.max[2] : file_bounds.min[2]);
+      const Vec3 p = upright * c;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Vec3 extent = hi - lo;
+    double k = 1.0;
+    if (fit->size_m) {
+      const double e = fit->axis == FitAxis::kLargest ? extent.maxCoeff() : extent[static_cast<int>(fit->axis) - 1];
+      if (e > 0 && std::isfinite(e)) k = *fit->size_m / e;
+    }
+    const Vec3 centre = 0.5 * (lo + hi);
+    Vec3 t = Vec3::Zero();
+    if (fit->anchor == FitAnchor::kCentre) t = -k * centre;
+    if (fit->anchor == FitAnchor::kFloor) t = Vec3(-k * centre.x(), -0.5 * film_height_m - k * lo.y(), -k * centre.z());
+    fitted.linear() = Mat3::Identity() * k;
+    fitted.translation() = t;
+  }
+  return Eigen::Affine3d(transform().matrix()) * fitted * upright;
+}
+
+Json placement_keys_json(const ModelEntry& entry) {
+  Json j = Json::object();
+  bool named = false;
+  for (const auto& u : kUnits) {
+    if (u.metres == entry.units_m) {
+      j["units"] = u.name;
+      named = true;
+    }
+  }
+  if (!named) j["units"] = entry.units_m;
+  j["up_axis"] = kUpNames[static_cast<int>(entry.up_axis)];
+  if (entry.fit) {
+    Json f = Json::object();
+    if (entry.fit->size_m) f["size_m"] = *entry.fit->size_m;
+    if (entry.fit->axis != FitAxis::kLargest) f["axis"] = kAxisNames[static_cast<int>(entry.fit->axis)];
+    f["anchor"] = kAnchorNames[static_cast<int>(entry.fit->anchor)];
+    j["fit"] = f;
+  }
+  return j;
 }
 
 bool path_is_within(const std::filesystem::path& candidate, const std::filesystem::path& root) {
@@ -38,6 +133,50 @@ std::filesystem::path resolve_asset(JsonObject& m, const char* key, const std::s
   m.error(key, "\"" + value + "\" resolves to " + resolved.string() + ", outside the folders a scene may read (" +
                    allowed + "); list its folder in the installation's \"asset_roots\" or set \"allow_paths_outside\"");
   return {};
+}
+
+// `units`, `up_axis` and `fit` of one entry.
+void parse_placement(JsonObject& m, ModelEntry& e) {
+  if (const Json* units = m.raw("units")) {
+    if (units->is_number()) {
+      const double v = units->get<double>();
+      if (std::isfinite(v) && v >= 1e-9 && v <= 1e9) {
+        e.units_m = v;
+      } else {
+        m.error("units", "expected metres per file unit between 1e-9 and 1e9, got " + describe_json(*units));
+      }
+    } else {
+      const auto* u = units->is_string() ? std::find_if(std::begin(kUnits), std::end(kUnits),
+                                                        [&](const UnitName& n) { return *units == n.name; })
+                                         : std::end(kUnits);
+      if (u == std::end(kUnits)) {
+        m.error("units", "expected \"m\", \"cm\", \"mm\", \"in\" or a number of metres per file unit, got " +
+                             describe_json(*units));
+      } else {
+        e.units_m = u->metres;
+      }
+    }
+  }
+  std::string up = "y";
+  if (m.get_enum("up_axis", up, {std::begin(kUpNames), std::end(kUpNames)})) {
+    e.up_axis = static_cast<UpAxis>(std::find(std::begin(kUpNames), std::end(kUpNames), up) - std::begin(kUpNames));
+  }
+  if (auto f = m.object("fit")) {
+    Fit fit;
+    double size = 0;
+    if (f->get("size_m", size, false, 1e-6, 1e5)) fit.size_m = size;
+    std::string axis = "largest", anchor = "centre";
+    if (f->get_enum("axis", axis, {std::begin(kAxisNames), std::end(kAxisNames)})) {
+      fit.axis =
+          static_cast<FitAxis>(std::find(std::begin(kAxisNames), std::end(kAxisNames), axis) - std::begin(kAxisNames));
+    }
+    if (f->get_enum("anchor", anchor, {std::begin(kAnchorNames), std::end(kAnchorNames)})) {
+      fit.anchor = static_cast<FitAnchor>(std::find(std::begin(kAnchorNames), std::end(kAnchorNames), anchor) -
+                                          std::begin(kAnchorNames));
+    }
+    f->finish();
+    e.fit = fit;
+  }
 }
 
 }  // namespace
@@ -101,6 +240,7 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
     e.position_m = Vec3(pos[0], pos[1], pos[2]);
     e.rotation_deg = Vec3(rot[0], rot[1], rot[2]);
     m.get("scale", e.scale, false, 1e-6, 1e6);
+    parse_placement(m, e);
     m.get("point_size_px", e.point_size_px, false, 0.1, 256);
     std::string style = "round";
     if (m.get_enum("point_style", style, {"fixed", "attenuated", "round"})) {

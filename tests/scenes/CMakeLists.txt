@@ -1,5 +1,5 @@
 fog_test(scenes_test SOURCES ply_test.cpp pcd_test.cpp obj_gltf_test.cpp installation_test.cpp scene_test.cpp
-         shared_models_test.cpp default_content_test.cpp hostile_scene_test.cpp
+         shared_models_test.cpp default_content_test.cpp hostile_scene_test.cpp placement_test.cpp
          LIBS fog::scenes PkgConfig::STB ZLIB::ZLIB LABELS unit)
 # The tool as a user runs it: counts of every real model through `fogscreen info --json`.
 add_test(NAME scenes.info_cli COMMAND ${CMAKE_COMMAND}

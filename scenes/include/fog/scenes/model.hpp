@@ -50,8 +50,16 @@ struct Model {
   // What the loader saw, for `fogscreen info` and diagnostics.
   std::string format;                 // "ply binary_little_endian", "pcd binary_compressed", "obj", ...
   std::vector<std::string> metadata;  // comments, obj_info lines
-  std::vector<std::string> warnings;  // e.g. missing texture files
+  std::vector<std::string> warnings;  // one line per kind of problem, e.g. "missing texture: ..."
   size_t dropped_non_finite = 0;      // vertices dropped for NaN/inf coordinates
+  // add_warning's bookkeeping: one entry per kind, `line` indexes `warnings`.
+  struct WarningTally {
+    std::string kind;
+    std::string first_detail;
+    size_t count = 0;
+    size_t line = 0;
+  };
+  std::vector<WarningTally> warning_tally;
 
   size_t point_count() const { return positions.size() / 3; }
   size_t triangle_count() const { return indices.size() / 3; }
@@ -60,6 +68,11 @@ struct Model {
   bool has_normals() const { return !normals.empty(); }
   bool has_textures() const { return !textures.empty(); }
   void recompute_bounds();
+  // Records a problem of `kind` ("missing texture", "corrupt texture", "missing material",
+  // "dropped faces", ...): the first of a kind adds the line "kind: detail" to `warnings`, later
+  // ones only count, so the line reads "kind: first detail (N times)". Loaders call it, never
+  // push a line per element.
+  void add_warning(const std::string& kind, const std::string& detail);
   // Appends another model (indices and submeshes offset); textures are appended too.
   void append(const Model& other);
 };
