@@ -12,6 +12,13 @@ fog_test(viewer_render_test
 target_compile_definitions(viewer_render_test PRIVATE
   FOG_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
+# Scene entries' units / up_axis / fit against the default eyes: warnings, clip planes, and the
+# real models of ../shared/data/models rendered from both sides (skips without the data).
+fog_test(viewer_placement_test
+  SOURCES placement_test.cpp render_fixtures.cpp
+  LIBS fog::viewer fog::scenes
+  LABELS integration TIMEOUT 300)
+
 # Window tests skip without a display; under CI they run once more inside xvfb-run.
 fog_test(viewer_window_test
   SOURCES window_test.cpp render_fixtures.cpp

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "fog/core/log.hpp"
+#include "fog/viewer/placement_check.hpp"
 #include "gl_functions.hpp"
 #include "shaders.hpp"
 
@@ -482,12 +483,15 @@ struct Renderer::Impl {
     views[slot] = view;
     const int w = view.size_px[0], h = view.size_px[1];
     const ScreenCorners corners = view_corners(view.side, view.screen_width_m, view.screen_height_m);
-    const Frustum mid = off_axis_frustum(corners, view.eye_m, view.near_m, view.far_m);
+    // The clip planes follow the scene's bounds (within the view's limits): tight planes keep the
+    // depth buffer's precision where the models are.
+    const ClipRange clip = fit_clip_range(scene, corners, view.eye_m, view.near_m, view.far_m);
+    const Frustum mid = off_axis_frustum(corners, view.eye_m, clip.near_m, clip.far_m);
     const bool stereo = view.stereo != scenes::StereoMode::kMono;
     const auto eyes = stereo_eyes(corners, view.eye_m, view.ipd_m);
-    t.frusta[0] = stereo ? off_axis_frustum(corners, eyes[0], view.near_m, view.far_m) : mid;
+    t.frusta[0] = stereo ? off_axis_frustum(corners, eyes[0], clip.near_m, clip.far_m) : mid;
     t.frusta[1] =
-        stereo ? std::optional<Frustum>(off_axis_frustum(corners, eyes[1], view.near_m, view.far_m)) : std::nullopt;
+        stereo ? std::optional<Frustum>(off_axis_frustum(corners, eyes[1], clip.near_m, clip.far_m)) : std::nullopt;
 
     // One LOD selection per view, shared by both eyes: the point budget is per view.
     std::vector<LodSelection> selections(models.size());
@@ -833,7 +837,8 @@ ViewSpec make_view_spec(const scenes::Installation& installation, const scenes::
   return v;
 }
 
-Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load) {
+Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load,
+                                        std::optional<double> film_height_m) {
   SceneContent content;
   content.background = scene.background;
   content.light_dir = scene.light_dir;
@@ -843,10 +848,16 @@ Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelL
     if (!model) {
       return model.error().with_context(scene.file.string() + ": models[" + std::to_string(i) + "]");
     }
+    const bool floor = entry.fit && entry.fit->anchor == scenes::FitAnchor::kFloor;
+    if (floor && !film_height_m) {
+      return Error(scene.file.string() + ": models[" + std::to_string(i) +
+                   "].fit.anchor: \"floor\" needs the installation's screen.height_m, which this caller did not give");
+    }
     SceneModel m;
     m.name = entry.name.empty() ? entry.path.stem().string() : entry.name;
+    // Units, up axis and fit, then position, rotation and scale.
+    m.model_to_screen = entry.placement(model->bounds, film_height_m.value_or(0.0));
     m.model = std::make_shared<const scenes::Model>(std::move(*model));
-    m.model_to_screen = Eigen::Affine3d(entry.transform().matrix());  // position, rotation and scale
     m.point_size_px = entry.point_size_px;
     m.point_style = entry.point_style;
     m.source = entry.path;

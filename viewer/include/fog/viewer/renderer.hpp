@@ -61,8 +61,9 @@ struct ViewSpec {
   double intensity = 1.0;  // 0..1: the view fades to black (other_side = off)
   scenes::StereoMode stereo = scenes::StereoMode::kMono;
   double ipd_m = 0.064;
-  double near_m = 0.05;
-  double far_m = 200.0;
+  double near_m = 0.05;  // the closest the near plane may come (viewer.near_m)
+  double far_m = 200.0;  // the farthest the far plane may go (viewer.far_m); within these the
+                         // planes fit the scene's bounds and the film (fit_clip_range)
   std::array<int, 2> size_px{1280, 800};
   double screen_width_m = 2.0;
   double screen_height_m = 1.5;
@@ -150,9 +151,12 @@ class Renderer {
 };
 
 // Converts the scene file's entries into SceneContent, loading each model with `load` (e.g.
-// fog::scenes::load_model, or the reconstruction library for data sets). Errors name the scene
-// file and the entry.
+// fog::scenes::load_model, or the reconstruction library for data sets) and placing it with
+// ModelEntry::placement (units, up axis, fit, then position, rotation, scale). `film_height_m`
+// (the installation's screen.height_m) is needed by entries anchored on the `floor`; without it
+// such an entry is an error. Errors name the scene file and the entry.
 using ModelLoader = std::function<Result<scenes::Model>(const scenes::ModelEntry& entry)>;
-Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load);
+Result<SceneContent> load_scene_content(const scenes::Scene& scene, const ModelLoader& load,
+                                        std::optional<double> film_height_m = std::nullopt);
 
 }  // namespace fog::viewer
