@@ -17,6 +17,7 @@
 #include "fog/scenes/scene.hpp"
 #include "fog/viewer/gl_context.hpp"
 #include "fog/viewer/image.hpp"
+#include "fog/viewer/placement_check.hpp"
 #include "fog/viewer/renderer.hpp"
 #include "fog/viewer/view_planner.hpp"
 
@@ -124,11 +125,12 @@ int run_render(const RenderArgs& args) {
     return 1;
   }
 
-  auto content = viewer::load_scene_content(*scene, runtime::load_model_entry);
+  auto content = viewer::load_scene_content(*scene, runtime::load_model_entry, inst->screen_height_m);
   if (!content) {
     log().error("{}", content.error().message);
     return 1;
   }
+  for (const auto& w : viewer::placement_warnings(*content, *inst)) log().warn("{}: {}", scene_path.string(), w);
   auto context = viewer::create_offscreen_context();
   if (!context) {
     log().error("{}", context.error().message);

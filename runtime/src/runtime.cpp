@@ -15,6 +15,7 @@
 #include "fog/core/log.hpp"
 #include "fog/runtime/signals.hpp"
 #include "fog/viewer/hud.hpp"
+#include "fog/viewer/placement_check.hpp"
 
 namespace fs = std::filesystem;
 
@@ -264,7 +265,8 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
       presenter_(presenter),
       options_(std::move(options)),
       planner_(planner_options(site.installation)),
-      loader_(options_.scene_load_timeout_s, options_.load_model, site.installation.asset_paths),
+      loader_(options_.scene_load_timeout_s, options_.load_model, site.installation.asset_paths,
+              site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
   hud_visible_ = options_.hud;
   plan_ = viewer::ViewPlanner::plan_static(planner_options(site.installation), std::nullopt);
@@ -308,6 +310,13 @@ Status Runtime::apply_scene(LoadedScene loaded) {
   failed_files_.clear();
   ++stats_.scene_loads;
   log().info("scene: showing \"{}\" ({}, {} models)", scene_name_, loaded.scene.file.string(), content_.models.size());
+  // Once per model and load: placement problems go to the log (loader warnings were logged with
+  // their files while loading) and both to the HUD.
+  for (const auto& w : viewer::placement_warnings(content_, site_.installation)) {
+    log().warn("scene: {}", w);
+    note(w, frame_t_);
+  }
+  for (const auto& w : viewer::model_load_warnings(content_)) note(w, frame_t_);
   for (auto& e : exhibits_) e->on_scene(*context_);
   return {};
 }
@@ -402,6 +411,7 @@ Result<bool> Runtime::frame(Time t) {
   if (!started_) {
     started_ = true;
     first_frame_ = t;
+    for (auto& m : messages_) m.first = t;  // noted by the first scene, before frame times began
     for (auto& e : exhibits_) e->on_start(*context_);
   }
   if (stop_requested() || quit_ || presenter_.closed()) return false;

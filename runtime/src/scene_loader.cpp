@@ -50,7 +50,7 @@ Result<scenes::Model> load_model_entry(const scenes::ModelEntry& entry) {
 }
 
 Result<LoadedScene> load_scene_files(const fs::path& scene_file, size_t index, const viewer::ModelLoader& load,
-                                     const scenes::AssetPathPolicy& paths) {
+                                     const scenes::AssetPathPolicy& paths, std::optional<double> film_height_m) {
   LoadedScene out;
   out.index = index;
   // Time stamps first: a file changed while loading is loaded again on the next look.
@@ -61,7 +61,7 @@ Result<LoadedScene> load_scene_files(const fs::path& scene_file, size_t index, c
     if (m.path.empty()) continue;
     if (auto t = mtime(m.path)) out.files.emplace_back(m.path, *t);
   }
-  auto content = viewer::load_scene_content(*scene, load);
+  auto content = viewer::load_scene_content(*scene, load, film_height_m);
   if (!content) return content.error();
   for (const auto& m : content->models) {
     viewer::InteractiveModel im;
@@ -101,8 +101,9 @@ struct SceneLoader::State {
   Time started{};
 };
 
-SceneLoader::SceneLoader(double timeout_s, viewer::ModelLoader load, scenes::AssetPathPolicy paths)
-    : timeout_s_(timeout_s), load_(std::move(load)), paths_(std::move(paths)) {}
+SceneLoader::SceneLoader(double timeout_s, viewer::ModelLoader load, scenes::AssetPathPolicy paths,
+                         std::optional<double> film_height_m)
+    : timeout_s_(timeout_s), load_(std::move(load)), paths_(std::move(paths)), film_height_m_(film_height_m) {}
 
 SceneLoader::~SceneLoader() {
   // A load still running gets a short grace period, so a normal exit does not leave its thread
@@ -140,8 +141,8 @@ bool SceneLoader::request(const fs::path& file, size_t index, std::string why) {
   state->started = now();
   // Detached: the thread owns a reference to its state, so an abandoned load can finish (or hang)
   // without anyone waiting for it.
-  std::thread([state, file, index, load = load_, paths = paths_] {
-    auto r = load_scene_files(file, index, load, paths);
+  std::thread([state, file, index, load = load_, paths = paths_, film = film_height_m_] {
+    auto r = load_scene_files(file, index, load, paths, film);
     std::lock_guard lock(state->mutex);
     state->result.emplace(std::move(r));
     state->done = true;

@@ -29,3 +29,24 @@ execute_process(COMMAND ${FOGSCREEN} info --json /nonexistent/model.ply OUTPUT_V
 if(rc EQUAL 0 OR NOT err MATCHES "/nonexistent/model.ply")
   message(FATAL_ERROR "a missing model must fail naming the file: ${rc} ${err}")
 endif()
+
+# --scene-entry: a ready entry with the given units and up axis and a fit that suits the film.
+execute_process(COMMAND ${FOGSCREEN} info --scene-entry --up-axis z --units m ${DATA}/lidar_scan_cloudcompare.ply
+                OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "fogscreen info --scene-entry failed (${rc}): ${err}")
+endif()
+string(JSON up GET "${out}" up_axis)
+string(JSON units GET "${out}" units)
+string(JSON size GET "${out}" fit size_m)
+string(JSON anchor GET "${out}" fit anchor)
+string(JSON path GET "${out}" path)
+if(NOT up STREQUAL "z" OR NOT units STREQUAL "m" OR NOT anchor STREQUAL "centre" OR NOT path MATCHES "lidar_scan"
+   OR size LESS_EQUAL 0.5 OR size GREATER 2)
+  message(FATAL_ERROR "unexpected scene entry: ${out}")
+endif()
+execute_process(COMMAND ${FOGSCREEN} info --scene-entry --up-axis w ${DATA}/bunny_zipper_ascii.ply
+                OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "up_axis: expected one of")
+  message(FATAL_ERROR "a bad --up-axis must fail naming the field: ${rc} ${err}")
+endif()

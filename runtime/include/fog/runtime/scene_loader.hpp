@@ -36,10 +36,12 @@ struct LoadedScene {
 Result<scenes::Model> load_model_entry(const scenes::ModelEntry& entry);
 
 // Reads `scene_file` (model paths confined by `paths`, the installation's asset_roots) and loads
-// its models with `load` (default: load_model_entry). Any thread.
+// its models with `load` (default: load_model_entry), placed for a film of `film_height_m`
+// (screen.height_m; needed by `fit` entries anchored on the floor). Any thread.
 Result<LoadedScene> load_scene_files(const std::filesystem::path& scene_file, size_t index,
                                      const viewer::ModelLoader& load = load_model_entry,
-                                     const scenes::AssetPathPolicy& paths = {});
+                                     const scenes::AssetPathPolicy& paths = {},
+                                     std::optional<double> film_height_m = std::nullopt);
 // Whether any of the files changed (or vanished) since they were stamped.
 bool files_changed(const FileStamps& files);
 // Current stamps of `files` (a vanished file keeps its old stamp).
@@ -49,7 +51,7 @@ FileStamps restamp(const FileStamps& files);
 class SceneLoader {
  public:
   explicit SceneLoader(double timeout_s = 120.0, viewer::ModelLoader load = load_model_entry,
-                       scenes::AssetPathPolicy paths = {});
+                       scenes::AssetPathPolicy paths = {}, std::optional<double> film_height_m = std::nullopt);
   // Waits at most 2 s for a running load, then leaves it (it finishes or hangs on its own, discarded).
   ~SceneLoader();
   SceneLoader(const SceneLoader&) = delete;
@@ -78,6 +80,7 @@ class SceneLoader {
   double timeout_s_;
   viewer::ModelLoader load_;
   scenes::AssetPathPolicy paths_;
+  std::optional<double> film_height_m_;
   std::shared_ptr<State> current_;
   std::vector<std::shared_ptr<State>> abandoned_;
 };
