@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fog/core/config_version.hpp"
 #include "fog/core/file.hpp"
 
 namespace fog::calibration {
@@ -274,8 +275,8 @@ Result<CameraIntrinsics> read_camera_intrinsics(const std::filesystem::path& pat
     if (!fs["fog_version"].empty()) {
       const int version = static_cast<int>(fs["fog_version"]);
       if (version > kCameraIntrinsicsVersion || version < 1) {
-        return Error(fmt::format("{}: fog_version: {} is not supported (this build reads 1..{})", file, version,
-                                 kCameraIntrinsicsVersion));
+        return Error(file +
+                     ": fog_version: " + unknown_version_message(std::to_string(version), 1, kCameraIntrinsicsVersion));
       }
     }
     cv::Mat k, d;

@@ -1,4 +1,5 @@
 #include "fog/core/config.hpp"
+#include "fog/core/config_version.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -213,6 +214,27 @@ bool JsonObject::get(const std::string& key, int& out, bool required, int min, i
   }
   out = static_cast<int>(i);
   return true;
+}
+
+bool get_version(JsonObject& obj, const std::string& key, int& out, int newest, bool required, int oldest) {
+  if (!obj.has(key)) {
+    if (required) obj.error(key, "required field is missing");
+    obj.allow(key);
+    return false;
+  }
+  const Json& v = *obj.raw(key);
+  if (!v.is_number_integer() || v.get<int64_t>() < oldest || v.get<int64_t>() > newest) {
+    obj.error(key, unknown_version_message(describe_json(v), oldest, newest));
+    return false;
+  }
+  out = static_cast<int>(v.get<int64_t>());
+  return true;
+}
+
+std::string unknown_version_message(const std::string& version, int oldest, int newest) {
+  const std::string known =
+      oldest == newest ? std::to_string(newest) : std::to_string(oldest) + " to " + std::to_string(newest);
+  return version + " is not a version this build knows (it reads " + known + ")";
 }
 
 bool JsonObject::get_numbers(const std::string& key, size_t n, std::vector<double>& out, bool required, double min,

@@ -5,6 +5,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog {
 
@@ -42,7 +43,7 @@ Result<EyePath> parse_eye_path(const std::string& text, const std::string& file_
   Diagnostics diag(file_name);
   JsonObject root(*json, "", diag);
   int version = 1;
-  root.get("version", version, false, 1, 1);
+  get_version(root, "version", version, 1, false);
   std::string interp = "linear";
   root.get_enum("interpolation", interp, {"linear", "spline"});
   bool loop = false;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::scenes {
 
@@ -151,7 +152,7 @@ Result<Installation> parse_installation(const std::string& text, const std::file
   inst.raw = std::move(*json);
   JsonObject root(inst.raw, "", diag);
   inst.file = std::filesystem::absolute(path).lexically_normal();
-  root.get("version", inst.version, true, 1, 1);
+  get_version(root, "version", inst.version, 1);
   root.get("name", inst.name);
 
   if (auto screen = root.object("screen", true)) {

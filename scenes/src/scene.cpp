@@ -2,6 +2,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::scenes {
 
@@ -51,7 +52,7 @@ Result<Scene> parse_scene(const std::string& text, const std::filesystem::path& 
   scene.file = std::filesystem::absolute(path).lexically_normal();
   const auto dir = scene.file.parent_path();
   int version = 1;
-  root.get("version", version, false, 1, 1);
+  get_version(root, "version", version, 1, false);
   scene.name = path.stem().string();
   root.get("name", scene.name);
   root.get("background", scene.background, false, 0.0, 1.0);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fog/core/config_version.hpp"
+
 namespace fog {
 namespace {
 
@@ -31,6 +33,29 @@ TEST(Config, ReportsAllErrorsWithPathsAndDidYouMean) {
   EXPECT_NE(all.find("screen.height_m: expected a number between 0.01 and 100, got -1"), std::string::npos) << all;
   EXPECT_NE(all.find("outputs[0].size_px[1]: expected an array of 2 integers"), std::string::npos) << all;
   EXPECT_NE(all.find("screen.widht_m: unknown field (did you mean \"width_m\"?)"), std::string::npos) << all;
+}
+
+TEST(Config, AnUnknownVersionSaysWhichVersionsAreKnown) {
+  auto json = parse_json(R"({"a": {"version": 2}, "b": {"version": 4}, "c": {"version": "1"}, "d": {}})", "f.json");
+  ASSERT_TRUE(json.ok());
+  Diagnostics diag("f.json");
+  JsonObject root(*json, "", diag);
+  int a = 0, b = 0, c = 0, d = 7;
+  auto oa = root.object("a");
+  EXPECT_FALSE(get_version(*oa, "version", a, 1));
+  auto ob = root.object("b");
+  EXPECT_FALSE(get_version(*ob, "version", b, 3));
+  auto oc = root.object("c");
+  EXPECT_FALSE(get_version(*oc, "version", c, 1));
+  auto od = root.object("d");
+  EXPECT_FALSE(get_version(*od, "version", d, 1, false));
+  EXPECT_EQ(d, 7);  // absent and optional: the default stays
+  const std::string all = diag.to_string();
+  EXPECT_NE(all.find("f.json: a.version: 2 is not a version this build knows (it reads 1)"), std::string::npos) << all;
+  EXPECT_NE(all.find("f.json: b.version: 4 is not a version this build knows (it reads 1 to 3)"), std::string::npos)
+      << all;
+  EXPECT_NE(all.find("f.json: c.version: \"1\" is not a version this build knows"), std::string::npos) << all;
+  EXPECT_EQ(diag.messages().size(), 3u) << all;
 }
 
 TEST(Config, SyntaxErrorNamesLineAndColumn) {

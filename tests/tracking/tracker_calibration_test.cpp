@@ -67,7 +67,9 @@ TEST(TrackerCalibration, BadFilesNameTheField) {
   bad_version.replace(bad_version.find("\"version\": 1"), 12, "\"version\": 7");
   auto r = parse_tracker_calibration(bad_version, "cal.json");
   ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("cal.json: version: unsupported version 7"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("cal.json: version: 7 is not a version this build knows (it reads 1)"),
+            std::string::npos)
+      << r.error().message;
 
   r = parse_tracker_calibration(R"({"format": "fogscreen-tracker-calibration", "version": 1, "kind": "rigid",
       "tracker_to_screen": [[1, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]})",

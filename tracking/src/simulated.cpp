@@ -7,6 +7,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 #include "source_base.hpp"
 
 namespace fog::tracking {
@@ -188,8 +189,7 @@ Result<HeadRecording> parse_head_recording(const std::string& text, const std::s
       int version = 0;
       o.get("format", format, true);
       if (diag.ok() && format != kRecordingFormat) o.error("format", "not a head recording (\"" + format + "\")");
-      if (o.get("version", version, true) && version != kHeadRecordingVersion)
-        o.error("version", "unsupported version " + std::to_string(version));
+      get_version(o, "version", version, kHeadRecordingVersion, true, kHeadRecordingVersion);
       o.get_enum("frame", frame, {"tracker", "screen"}, true);
       o.get("source", rec.source);
       o.finish();

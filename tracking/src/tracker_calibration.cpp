@@ -6,6 +6,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::tracking {
 namespace {
@@ -71,10 +72,7 @@ Result<TrackerCalibration> parse_tracker_calibration(const std::string& text, co
   if (diag.ok() && format != kFormat)
     root.error("format", "expected \"" + std::string(kFormat) + "\", got \"" + format + "\"");
   int version = 0;
-  if (root.get("version", version, true) && version != kTrackerCalibrationVersion) {
-    root.error("version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                              std::to_string(kTrackerCalibrationVersion) + ")");
-  }
+  get_version(root, "version", version, kTrackerCalibrationVersion, true, kTrackerCalibrationVersion);
   std::string kind = "rigid";
   root.get_enum("kind", kind, {"rigid", "similarity"}, true);
   c.kind = kind == "similarity" ? TrackerCalibration::Kind::kSimilarity : TrackerCalibration::Kind::kRigid;

@@ -9,6 +9,7 @@
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
 #include "fog/core/units.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::reconstruction {
 namespace {
@@ -181,10 +182,7 @@ Result<AcquisitionDataset> load_acquisition(const fs::path& dir) {
   root.get("format", format, true);
   if (!format.empty() && format != kFormatName)
     root.error("format", "expected \"" + std::string(kFormatName) + "\", got \"" + format + "\"");
-  if (root.get("version", version, true) && version != kAcquisitionFormatVersion) {
-    root.error("version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                              std::to_string(kAcquisitionFormatVersion) + ")");
-  }
+  get_version(root, "version", version, kAcquisitionFormatVersion, true, kAcquisitionFormatVersion);
   root.get("description", ds.description);
 
   struct PendingScans {

@@ -6,6 +6,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::reconstruction {
 namespace {
@@ -289,7 +290,7 @@ Result<SyntheticScene> SyntheticScene::load(const std::filesystem::path& path) {
   std::string format;
   int version = 0;
   root.get("format", format, true);
-  root.get("version", version, true, 1, kSceneVersion);
+  get_version(root, "version", version, kSceneVersion);
   if (!format.empty() && format != kSceneFormat) root.error("format", "expected \"" + std::string(kSceneFormat) + "\"");
   SyntheticScene scene;
   for (auto& m : root.objects("materials", true)) {

@@ -4,6 +4,7 @@
 
 #include "fog/core/config.hpp"
 #include "fog/core/file.hpp"
+#include "fog/core/config_version.hpp"
 
 namespace fog::touch {
 namespace {
@@ -21,10 +22,7 @@ Result<TouchCalibration> parse_touch_calibration(const std::string& text, const 
   JsonObject root(*json, "", diag);
   TouchCalibration cal;
   int version = 0;
-  if (root.get("version", version, true) && version != kTouchCalibrationVersion) {
-    root.error("version", "unsupported version " + std::to_string(version) + " (this build reads " +
-                              std::to_string(kTouchCalibrationVersion) + ")");
-  }
+  get_version(root, "version", version, kTouchCalibrationVersion, true, kTouchCalibrationVersion);
   std::string kind;
   if (root.get("kind", kind) && kind != kKind) {
     root.error("kind", std::string("expected \"") + kKind + "\", got \"" + kind + "\"");
