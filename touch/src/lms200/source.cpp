@@ -432,16 +432,34 @@ class Lms200Source final : public ScanSource {
       } else {
         result = session(*path);
       }
+      // A session that streamed makes the next failure news again, even for the same reason.
+      if (streaming_) last_reason_.clear();
       streaming_ = false;
       port_.reset();
       retire_parser();
       if (!running_.load()) break;
       if (now() - began >= kHealthySession && stats().scans > 0) backoff_s = options_.backoff_initial_s;
-      log().warn("LMS200: {}; reconnecting in {:.1f} s", result ? "session ended" : result.error().message, backoff_s);
+      // Once per change of reason, then a reminder at most every kReminder: an unattended exhibit
+      // with its scanner unplugged keeps a readable log (the runtime's HUD shows the state).
+      const std::string reason = result ? "session ended" : result.error().message;
+      ++same_reason_count_;
+      if (reason != last_reason_) {
+        log().warn("LMS200: {}; reconnecting in {:.1f} s", reason, backoff_s);
+        last_reason_ = reason;
+        same_reason_count_ = 0;
+        last_reason_logged_ = now();
+      } else if (now() - last_reason_logged_ >= kReminder) {
+        log().warn("LMS200: still {} ({} attempts since the last report; retrying every {:.1f} s)", reason,
+                   same_reason_count_, backoff_s);
+        same_reason_count_ = 0;
+        last_reason_logged_ = now();
+      } else {
+        log().debug("LMS200: {}; reconnecting in {:.1f} s", reason, backoff_s);
+      }
       {
         std::lock_guard lock(mutex_);
         stats_.connected = false;
-        stats_.state = "reconnecting";
+        stats_.state = "reconnecting (" + reason + ")";  // the reason shows on the HUD
       }
       sleep_interruptible(from_seconds(backoff_s));
       backoff_s = std::min(options_.backoff_max_s, backoff_s * 2);
@@ -457,6 +475,10 @@ class Lms200Source final : public ScanSource {
   ScanStats stats_;
 
   // Driver-thread state.
+  static constexpr Duration kReminder = std::chrono::minutes(5);
+  std::string last_reason_;  // why the last session ended, as logged
+  uint64_t same_reason_count_ = 0;
+  Time last_reason_logged_{};
   std::unique_ptr<SerialPort> port_;
   StreamParser parser_{true};
   StreamParser::Counters base_;
