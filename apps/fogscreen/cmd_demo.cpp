@@ -96,7 +96,7 @@ int fail(const std::string& message) {
 int run_demo(const DemoArgs& args) {
   const fs::path inst_path = runtime::default_installation();
   if (inst_path.empty()) return fail("no bundled default installation (build the fog_default_content target)");
-  auto site = runtime::load_site(inst_path);
+  auto site = runtime::load_site(inst_path, {.scenes = true});
   if (!site) return fail(site.error().message);
   if (!site->touch || !site->touch->placement) {
     return fail(inst_path.string() + ": touch.placement: the demo needs the scanner's placement to script its finger");

@@ -87,7 +87,7 @@ int run_render(const RenderArgs& args) {
     return 1;
   }
   // The same reader and validation as `run`: a file render accepts, run accepts.
-  auto site = runtime::load_site(inst_path);
+  auto site = runtime::load_site(inst_path, {.scenes = true});
   if (!site) {
     log().error("{}", site.error().message);
     return 1;

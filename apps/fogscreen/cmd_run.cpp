@@ -23,7 +23,7 @@ struct RunArgs {
 };
 
 int run_live(const RunArgs& args) {
-  auto site = runtime::load_site(args.installation);
+  auto site = runtime::load_site(args.installation, {.scenes = true});
   if (!site) {
     log().error("{}", site.error().message);
     return 1;

@@ -1,6 +1,7 @@
 #include "fog/runtime/site.hpp"
 
 #include "fog/calibration/calibration_check.hpp"
+#include "fog/runtime/check.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,7 +20,7 @@ void parse_runtime_section(JsonObject& s, RuntimeConfig& out) {
   s.finish();
 }
 
-Result<Site> load_site(const fs::path& file) {
+Result<Site> load_site(const fs::path& file, const SiteLoadOptions& options) {
   // Which optional sections are present decides which parsers run (a parser sees an absent
   // section as an empty object, and touch would then ask for a placement).
   auto json = read_json_file(file);
@@ -54,6 +55,15 @@ Result<Site> load_site(const fs::path& file) {
     site.touch = std::move(touch_config);
   }
   if (has_tracking) site.tracking = std::move(tracking_config);
+  if (options.scenes) {
+    std::vector<Problem> problems;
+    check_scene_files(site.installation, problems);
+    if (!problems.empty()) {
+      std::string message;
+      for (const auto& p : problems) message += (message.empty() ? "" : "\n") + format_problem(p);
+      return Error(message);
+    }
+  }
   return site;
 }
 

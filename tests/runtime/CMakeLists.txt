@@ -2,6 +2,10 @@
 # (through the real touch pipeline) and the null presenter; no child process.
 fog_test(runtime_test SOURCES runtime_test.cpp runtime_fakes.cpp LIBS fog::runtime)
 target_include_directories(runtime_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../touch)
+# fogscreen check: check_site per problem in-process, device logs, and the command's exit codes.
+fog_test(check_test SOURCES check_test.cpp LIBS fog::runtime LABELS unit)
+target_compile_definitions(check_test PRIVATE FOG_APP="$<TARGET_FILE:fogscreen>")
+add_dependencies(check_test fogscreen)
 # The same harness with the off-screen presenter (OSMesa): what exhibits draw, per side.
 fog_test(runtime_drawing_test SOURCES runtime_drawing_test.cpp runtime_fakes.cpp LIBS fog::runtime LABELS integration)
 target_include_directories(runtime_drawing_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../touch)

@@ -8,6 +8,7 @@
 
 #include "fog/core/log.hpp"
 #include "fog/viewer/gl_context.hpp"
+#include "fog/viewer/monitors.hpp"
 #include "gl_functions.hpp"
 
 namespace fog::viewer {
@@ -176,6 +177,19 @@ class GlfwWindow final : public GlWindow {
 };
 
 }  // namespace
+
+Result<std::vector<std::string>> list_monitors() {
+  if (Status s = acquire_glfw(); !s) return s.error();
+  int count = 0;
+  GLFWmonitor** monitors = glfwGetMonitors(&count);
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) {
+    const char* name = glfwGetMonitorName(monitors[i]);
+    names.emplace_back(name ? name : "");
+  }
+  release_glfw();
+  return names;
+}
 
 Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options) {
   if (Status s = acquire_glfw(); !s) return s.error();

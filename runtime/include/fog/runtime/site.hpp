@@ -1,7 +1,8 @@
 // The site: an installation file read once, with every section the live runtime needs (screen,
 // viewer, outputs, scenes, tracking, touch, runtime) validated in one pass and every relative path
-// resolved against the file's folder. `run`, `demo`, `render`, `touch` and the calibration check
-// all read an installation through load_site(), so a file one of them accepts the others accept.
+// resolved against the file's folder. `run`, `demo`, `render`, `touch`, `track`, `check` and the
+// calibration tools all read an installation through load_site(), so a section one of them accepts
+// the others accept; the commands that show scenes also check every scene file (SiteLoadOptions).
 #pragma once
 
 #include <filesystem>
@@ -40,9 +41,18 @@ struct Site {
   std::filesystem::path folder() const { return installation.file.parent_path(); }
 };
 
+struct SiteLoadOptions {
+  // Also read every scene file of `scene` and `scenes[]` and check that every model file (or data
+  // set) they name is there (check.hpp's check_scene_files; models are not loaded). `run`,
+  // `render` and `demo` ask for it, so a site one of them starts the others start; the touch and
+  // tracking tools, which show no scene, do not.
+  bool scenes = false;
+};
+
 // Reads and validates the whole installation (every problem of the file reported at once, each
-// naming the file and the field). Thread-safe (reads the file only).
-Result<Site> load_site(const std::filesystem::path& installation_file);
+// naming the file and the field). Thread-safe (reads files only). `fogscreen check` (check.hpp)
+// goes further: models loaded, calibration against the devices, ports, hosts, monitors.
+Result<Site> load_site(const std::filesystem::path& installation_file, const SiteLoadOptions& options = {});
 
 // The bundled default installation of the build tree, else of the install prefix; empty if neither.
 std::filesystem::path default_installation();
