@@ -235,22 +235,31 @@ int run_demo(const DemoArgs& args) {
 
 }  // namespace
 
-FOG_COMMAND(demo, "demo", "The bundled installation with emulated scanner and viewer (window or off-screen video)",
-            [](CLI::App& sub) {
-              auto a = std::make_shared<DemoArgs>();
-              sub.add_option("--out", a->out, "off-screen: folder for the video and PNG frames")->capture_default_str();
-              sub.add_option("--duration", a->duration_s,
-                             "seconds of exhibit time (default: off-screen 20, window until closed)");
-              sub.add_flag("--offscreen", a->offscreen, "render off-screen even when a display is available");
-              sub.add_option("--fps", a->fps, "off-screen: frames per second of exhibit time")->capture_default_str();
-              sub.add_flag("--no-hud", a->no_hud, "hide the operator HUD (H toggles it in the window)");
-              sub.add_flag("--no-video", a->no_video, "off-screen: write no video (PNG frames only)");
-              sub.add_option("--stats", a->stats, "write a JSON line per second: frames, RSS, frame times");
-              sub.add_option("--unplug-at", a->unplug_at_s, "unplug the emulated scanner for 2 s at this time");
-              sub.add_option("--screenshot", a->screenshot, "window: write the last frame to this PNG");
-              sub.add_option("--idle-reset", a->idle_reset_s, "seconds without input before the model eases back")
-                  ->capture_default_str();
-              return [a] { return run_demo(*a); };
-            });
+FOG_COMMAND(
+    demo, "demo", "The bundled installation with emulated scanner and viewer (window or off-screen video)",
+    [](CLI::App& sub) {
+      auto a = std::make_shared<DemoArgs>();
+      sub.add_option("--out", a->out, "off-screen: folder for the video and PNG frames")
+          ->capture_default_str()
+          ->check(writable_dir());
+      sub.add_option("--duration", a->duration_s,
+                     "seconds of exhibit time (default: off-screen 20, window until closed)")
+          ->check(finite_range(0, 1e9));
+      sub.add_flag("--offscreen", a->offscreen, "render off-screen even when a display is available");
+      sub.add_option("--fps", a->fps, "off-screen: frames per second of exhibit time")
+          ->capture_default_str()
+          ->check(finite_range(0.001, 1000));
+      sub.add_flag("--no-hud", a->no_hud, "hide the operator HUD (H toggles it in the window)");
+      sub.add_flag("--no-video", a->no_video, "off-screen: write no video (PNG frames only)");
+      sub.add_option("--stats", a->stats, "write a JSON line per second: frames, RSS, frame times")
+          ->check(writable_file());
+      sub.add_option("--unplug-at", a->unplug_at_s, "unplug the emulated scanner for 2 s at this time")
+          ->check(finite_range(0, 1e9));
+      sub.add_option("--screenshot", a->screenshot, "window: write the last frame to this PNG")->check(writable_file());
+      sub.add_option("--idle-reset", a->idle_reset_s, "seconds without input before the model eases back")
+          ->capture_default_str()
+          ->check(finite_range(0, 86400));
+      return [a] { return run_demo(*a); };
+    });
 
 }  // namespace fog::app

@@ -33,9 +33,11 @@ FOG_COMMAND(emulate_lms200, "emulate-lms200", "Emulate a SICK LMS200 on a pseudo
                              "also make a symbolic link at this path to the pty (follows unplugs)");
               sub.add_option("--replay", args->replay, "CARMEN log whose FLASER ranges replace the world's walls");
               sub.add_option("--power-on-delay", args->power_on_delay_s, "seconds until the power-on telegram")
-                  ->capture_default_str();
+                  ->capture_default_str()
+                  ->check(fog::app::finite_range(0, 3600));
               sub.add_option("--duration", args->duration_s,
-                             "seconds to run (overrides the world's duration_s; 0 = until Ctrl-C)");
+                             "seconds to run (overrides the world's duration_s; 0 = until Ctrl-C)")
+                  ->check(fog::app::finite_range(0, 1e9));
               return [args]() {
                 auto world = fog::touch::load_emulator_world(args->world);
                 if (!world) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "fog/core/progress.hpp"
 #include "fog/reconstruction/carmen.hpp"
 #include "fog/reconstruction/localization.hpp"
 
@@ -25,14 +26,6 @@ struct LocalizeArgs {
   bool evaluate = false;
   bool no_refine = false;
 };
-
-// One progress line on stderr, rewritten in place.
-void show_progress(double fraction, const std::string& stage) {
-  const int width = 40;
-  const int filled = static_cast<int>(fraction * width);
-  std::fprintf(stderr, "\r[%-40s] %3d%% %-20s", std::string(static_cast<size_t>(filled), '#').c_str(),
-               static_cast<int>(fraction * 100), stage.c_str());
-}
 
 void print_errors(const char* what, const rc::TrajectoryErrors& e) {
   constexpr double kDeg = 57.29577951308232;
@@ -52,6 +45,8 @@ int run_localize(const LocalizeArgs& a) {
   rc::LocalizationOptions options;
   options.refine_against_map = !a.no_refine;
   const auto start = std::chrono::steady_clock::now();
+  fog::Progress progress("localize");
+  const auto show_progress = [&progress](double f, const std::string& stage) { progress.update(f, stage); };
   std::vector<rc::TimedPose2> poses;
   std::vector<fog::Pose2> reference;
   size_t keyframes = 0, loops = 0;
@@ -65,7 +60,7 @@ int run_localize(const LocalizeArgs& a) {
       }
     }
     auto result = rc::localize_dataset(*ds, options, show_progress);
-    std::fprintf(stderr, "\n");
+    progress.finish();
     if (!result) return std::fprintf(stderr, "fogscreen localize: %s\n", result.error().message.c_str()), 1;
     poses = std::move(*result);
     if (a.evaluate) {
@@ -86,7 +81,7 @@ int run_localize(const LocalizeArgs& a) {
     if (!log) return std::fprintf(stderr, "fogscreen localize: %s\n", log.error().message.c_str()), 1;
     if (a.first > 0 && log->size() > a.first) log->resize(a.first);
     auto result = rc::localize_scans(rc::planar_scans(*log, options), options, show_progress);
-    std::fprintf(stderr, "\n");
+    progress.finish();
     if (!result) return std::fprintf(stderr, "fogscreen localize: %s\n", result.error().message.c_str()), 1;
     poses = std::move(result->poses);
     keyframes = result->keyframes;
@@ -120,7 +115,9 @@ FOG_COMMAND(localize, "localize", "Localize a CARMEN log or a data set's L1 scan
               sub.add_option("log", a->input, "CARMEN log (gzip or plain) or acquisition data set folder")
                   ->required()
                   ->check(CLI::ExistingPath);
-              sub.add_option("--out", a->out, "trajectory file to write (timestamp x y theta per scan)")->required();
+              sub.add_option("--out", a->out, "trajectory file to write (timestamp x y theta per scan)")
+                  ->required()
+                  ->check(fog::app::writable_file());
               sub.add_option("--first", a->first, "use only the first N scans (0 = all)")->capture_default_str();
               sub.add_flag("--evaluate", a->evaluate,
                            "print ATE / RPE against the log's poses (CARMEN) or the ground truth (data set)");

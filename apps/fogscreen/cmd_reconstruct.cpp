@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "fog/core/config.hpp"
+#include "fog/core/progress.hpp"
 #include "fog/reconstruction/acquisition.hpp"
 #include "fog/reconstruction/flows.hpp"
 #include "fog/reconstruction/stereo_flow.hpp"
@@ -30,23 +31,6 @@ struct ReconstructArgs {
   int threads = 0;
 };
 
-class ProgressBar {
- public:
-  void operator()(double fraction, const std::string& stage) {
-    const int percent = static_cast<int>(fraction * 100);
-    if (percent == last_percent_ && stage == last_stage_) return;
-    last_percent_ = percent;
-    last_stage_ = stage;
-    const size_t filled = static_cast<size_t>(std::clamp(fraction, 0.0, 1.0) * 40);
-    std::fprintf(stderr, "\r[%-40s] %3d%% %-32.32s", std::string(filled, '#').c_str(), percent, stage.c_str());
-    std::fflush(stderr);
-  }
-
- private:
-  int last_percent_ = -1;
-  std::string last_stage_;
-};
-
 int run_reconstruct(const ReconstructArgs& a) {
   auto flow = rc::find_flow(a.flow);
   if (!flow) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", flow.error().message.c_str()), 1;
@@ -57,9 +41,10 @@ int run_reconstruct(const ReconstructArgs& a) {
   if (!params) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", params.error().message.c_str()), 1;
   options.params = std::move(*params);
   const auto start = std::chrono::steady_clock::now();
-  auto bar = std::make_shared<ProgressBar>();
-  auto model = (*flow)(a.dataset, options, [bar](double f, const std::string& stage) { (*bar)(f, stage); });
-  std::fprintf(stderr, "\n");
+  auto progress = std::make_shared<fog::Progress>("reconstruct");
+  auto model =
+      (*flow)(a.dataset, options, [progress](double f, const std::string& stage) { progress->update(f, stage); });
+  progress->finish();
   if (!model) return std::fprintf(stderr, "fogscreen reconstruct: %s\n", model.error().message.c_str()), 1;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto format = a.ascii ? fog::scenes::PlyFormat::kAscii : fog::scenes::PlyFormat::kBinaryLittleEndian;
@@ -99,7 +84,7 @@ FOG_COMMAND(
       auto a = std::make_shared<ReconstructArgs>();
       sub.add_option("dataset", a->dataset, "acquisition data set folder")->required()->check(CLI::ExistingDirectory);
       sub.add_option("--flow", a->flow, "reconstruction flow (laser, stereo)")->capture_default_str();
-      sub.add_option("--out", a->out, "PLY file to write")->required();
+      sub.add_option("--out", a->out, "PLY file to write")->required()->check(fog::app::writable_file());
       sub.add_flag("--mesh", a->mesh,
                    "also build a mesh (laser: along the sweeps; stereo: over each panorama's depth grid)");
       sub.add_option("--params", a->params, "flow parameters as a JSON object (docs/reconstruction.md)")

@@ -196,11 +196,14 @@ FOG_COMMAND(render, "render", "Render every output of an installation off-screen
   sub.add_option("--scene", args->scene, "scene file (default: the installation's scene)");
   sub.add_option("--eye", args->eye, "tracked eye midpoint X,Y,Z in metres (screen frame)")
       ->delimiter(',')
-      ->expected(3);
-  sub.add_option("--out", args->out, "output folder")->required();
+      ->expected(3)
+      ->check(finite());
+  sub.add_option("--out", args->out, "output folder")->required()->check(writable_dir());
   sub.add_flag("--views", args->views, "also write front.png and back.png (what each side's viewer sees)");
   sub.add_option("--path", args->path, "timed eye path file: render a sequence instead of one frame");
-  sub.add_option("--fps", args->fps, "frames per second of a --path sequence")->capture_default_str();
+  sub.add_option("--fps", args->fps, "frames per second of a --path sequence")
+      ->capture_default_str()
+      ->check(finite_range(0.001, 1000));
   sub.add_option("--point-budget", args->point_budget, "points drawn per view for level-of-detail clouds")
       ->capture_default_str();
   return [args] { return run_render(*args); };

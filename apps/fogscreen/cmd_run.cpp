@@ -114,8 +114,10 @@ FOG_COMMAND(run, "run", "Run an installation live: output windows, head tracking
   auto a = std::make_shared<RunArgs>();
   sub.add_option("installation", a->installation, "installation file")->required();
   sub.add_flag("--preview", a->preview, "one preview window tiling every output instead of full-screen windows");
-  sub.add_option("--duration", a->duration_s, "stop after this many seconds (0 = until Esc or SIGTERM)");
-  sub.add_option("--screenshot", a->screenshot, "on exit, write the (first) window's last frame to this PNG");
+  sub.add_option("--duration", a->duration_s, "stop after this many seconds (0 = until Esc or SIGTERM)")
+      ->check(finite_range(0, 1e9));
+  sub.add_option("--screenshot", a->screenshot, "on exit, write the (first) window's last frame to this PNG")
+      ->check(writable_file());
   sub.add_flag("--hud", a->hud, "show the operator HUD at start (H toggles it)");
   sub.add_option("--point-budget", a->point_budget, "points drawn per view for level-of-detail clouds")
       ->capture_default_str();

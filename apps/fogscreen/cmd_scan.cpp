@@ -33,17 +33,27 @@ FOG_COMMAND(scan, "scan", "Stream an LMS200 laser scanner and print its scan rat
   sub.add_option("--port", o.port, "serial device, or usb:VID:PID[:SERIAL] of the RS-422 adapter")
       ->capture_default_str();
   sub.add_option("--baud", o.baud, "streaming rate: 9600, 19200, 38400, 500000")->capture_default_str();
-  sub.add_option("--fov", o.fov_deg, "field of view in degrees: 100 or 180")->capture_default_str();
+  sub.add_option("--fov", o.fov_deg, "field of view in degrees: 100 or 180")
+      ->capture_default_str()
+      ->check(fog::app::finite());
   sub.add_option("--resolution", o.resolution_deg, "degrees: 1 (75 Hz), 0.5 (37.5 Hz), 0.25 (100 deg only)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(fog::app::finite());
   sub.add_option("--units", o.units, "mm or cm")->capture_default_str();
   sub.add_flag("--dump", args->dump, "print every scan as text (range in metres, '-' where flagged)");
   sub.add_flag("--list-usb", args->list_usb, "list the USB serial adapters and their ttys, then exit");
-  sub.add_option("--seconds", args->seconds, "stop after this long (0 = until Ctrl-C)");
+  sub.add_option("--seconds", args->seconds, "stop after this long (0 = until Ctrl-C)")
+      ->check(fog::app::finite_range(0, 1e9));
   return [args]() {
     if (args->list_usb) {
-      for (const auto& t : fog::touch::list_usb_ttys()) {
+      const auto ttys = fog::touch::list_usb_ttys();
+      for (const auto& t : ttys) {
         std::printf("%s  %s\n", t.device.c_str(), fog::touch::to_string(t.adapter).c_str());
+      }
+      if (ttys.empty()) {
+        std::fprintf(stderr,
+                     "fogscreen scan: no USB serial adapter found (no tty in /sys/class/tty is a USB device)\n");
+        return fog::app::kExitFailed;
       }
       return 0;
     }

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "fog/core/progress.hpp"
 #include "fog/reconstruction/simulation.hpp"
 
 FOG_COMMAND(simulate_acquisition, "simulate-acquisition",
@@ -13,23 +14,29 @@ FOG_COMMAND(simulate_acquisition, "simulate-acquisition",
             [](CLI::App& sub) {
               auto out = std::make_shared<std::string>();
               auto o = std::make_shared<fog::reconstruction::SimulationOptions>();
-              sub.add_option("--out", *out, "data set folder to write")->required();
+              sub.add_option("--out", *out, "data set folder to write")->required()->check(fog::app::writable_dir());
               sub.add_option("--panoramas", o->panorama_count, "number of panoramas")->capture_default_str();
               sub.add_option("--size", o->panorama_size_px, "panorama width = height (pixels)")->capture_default_str();
-              sub.add_option("--speed", o->speed_mps, "cart speed (m/s)")->capture_default_str();
-              sub.add_option("--rate", o->laser_rate_hz, "laser sweep rate (Hz)")->capture_default_str();
-              sub.add_option("--noise", o->range_noise_m, "laser range noise, 1 sigma (m)")->capture_default_str();
+              sub.add_option("--speed", o->speed_mps, "cart speed (m/s)")
+                  ->capture_default_str()
+                  ->check(fog::app::finite_range(0.01, 10));
+              sub.add_option("--rate", o->laser_rate_hz, "laser sweep rate (Hz)")
+                  ->capture_default_str()
+                  ->check(fog::app::finite_range(0.1, 1000));
+              sub.add_option("--noise", o->range_noise_m, "laser range noise, 1 sigma (m)")
+                  ->capture_default_str()
+                  ->check(fog::app::finite_range(0, 1));
               sub.add_option("--fraction", o->path_fraction, "simulate only this fraction of the path (0..1]")
-                  ->capture_default_str();
+                  ->capture_default_str()
+                  ->check(fog::app::finite_range(1e-6, 1));
               sub.add_option("--seed", o->seed, "noise seed")->capture_default_str();
               sub.add_option("--threads", o->threads, "rendering threads (0 = all cores)")->capture_default_str();
               return [out, o]() {
                 auto start = std::chrono::steady_clock::now();
-                auto ds = fog::reconstruction::simulate_acquisition(*out, *o, [](double f, const std::string& stage) {
-                  std::fprintf(stderr, "\r[%-40s] %3d%% %-24s", std::string(static_cast<size_t>(f * 40), '#').c_str(),
-                               static_cast<int>(f * 100), stage.c_str());
-                });
-                std::fprintf(stderr, "\n");
+                fog::Progress progress("simulate-acquisition");
+                auto ds = fog::reconstruction::simulate_acquisition(
+                    *out, *o, [&progress](double f, const std::string& stage) { progress.update(f, stage); });
+                progress.finish();
                 if (!ds) {
                   std::fprintf(stderr, "fogscreen simulate-acquisition: %s\n", ds.error().message.c_str());
                   return 1;

@@ -96,23 +96,30 @@ FOG_COMMAND(
       auto a = std::make_shared<StereoMatchArgs>();
       sub.add_option("left", a->left, "left image (PNG/PGM/JPEG)")->required()->check(CLI::ExistingFile);
       sub.add_option("right", a->right, "right image")->required()->check(CLI::ExistingFile);
-      sub.add_option("--out", a->out, "disparity PNG, 16-bit, disparity x 256, 0 = unknown")->required();
+      sub.add_option("--out", a->out, "disparity PNG, 16-bit, disparity x 256, 0 = unknown")
+          ->required()
+          ->check(fog::app::writable_file());
       sub.add_option("--max-disparity", a->options.max_disparity, "number of disparity labels (0..N-1)")
           ->capture_default_str()
           ->check(CLI::Range(2, 1024));
       sub.add_option("--window-radius", a->options.window_radius, "SSD window radius (px)")->capture_default_str();
       sub.add_option("--smoothness", a->options.smoothness, "smoothness weight K (cost of a disparity jump)")
-          ->capture_default_str();
-      auto* truncation = sub.add_option("--truncation", a->options.truncation, "data cost cap")->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(0, 1e9));
+      auto* truncation = sub.add_option("--truncation", a->options.truncation, "data cost cap")
+                             ->capture_default_str()
+                             ->check(fog::app::finite_range(0, 1e9));
       auto* seed = sub.add_option("--seed", a->options.expansion.seed, "label order seed")->capture_default_str();
       sub.add_option("--smoothness-truncation", a->options.expansion.linear_truncation,
                      "labels over which the smoothness cost rises to K (0 = Potts)")
           ->capture_default_str();
       auto* edge_threshold =
           sub.add_option("--edge-threshold", a->options.edge_threshold, "intensity step counted as an edge")
-              ->capture_default_str();
+              ->capture_default_str()
+              ->check(fog::app::finite_range(0, 1e9));
       sub.add_option("--same-surface-factor", a->options.same_surface_factor, "K x factor away from edges")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(0, 1e9));
       sub.add_flag("!--no-subpixel", a->options.subpixel,
                    "integer disparities (score against integer ground truth like the tests)");
       sub.add_flag("--sgbm", a->sgbm, "run OpenCV StereoSGBM instead, for comparison");
@@ -121,18 +128,22 @@ FOG_COMMAND(
                    "--seed, --truncation and --edge-threshold apply when given, else its own defaults 1, 400, 16)");
       sub.add_option("--occlusion-cost", a->occlusion.occlusion_cost,
                      "--occlusions: K per occluded pixel (0 = automatic from the data costs)")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(0, 1e9));
       sub.add_option("--occlusion-lambda", a->occlusion.smoothness,
                      "--occlusions: smoothness lambda (0 = automatic, K / 5)")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(0, 1e9));
       sub.add_option("--occlusion-same-surface-factor", a->occlusion.same_surface_factor,
                      "--occlusions: lambda x factor where neither image has an edge")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(0, 1e9));
       sub.add_flag("--fill-occlusions", a->occlusion.fill_occlusions,
                    "--occlusions: occluded pixels take the smaller neighbouring disparity of their row");
       sub.add_option("--truth", a->truth, "ground-truth disparity image to score against");
       sub.add_option("--truth-scale", a->truth_scale, "ground-truth value per pixel of disparity")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(fog::app::finite_range(1e-6, 1e6));
       sub.add_option("--border", a->border_px, "pixels ignored along each edge when scoring")->capture_default_str();
       return [a, truncation, seed, edge_threshold] {
         a->truncation_given = truncation->count() > 0;

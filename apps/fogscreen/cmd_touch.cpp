@@ -169,15 +169,19 @@ FOG_COMMAND(touch, "touch", "Touch daemon: LMS200 scans -> touches -> TUIO / uin
   auto a = std::make_shared<Args>();
   sub.add_option("--installation", a->installation, "installation file (its `touch` section)")->required();
   sub.add_option("--port", a->port, "scanner port, overrides touch.scanner.port (an emulator pty works)");
-  sub.add_option("--tuio", a->tuio, "send TUIO to HOST:PORT (default from touch.tuio, 127.0.0.1:3333)");
+  sub.add_option("--tuio", a->tuio, "send TUIO to HOST:PORT (default from touch.tuio, 127.0.0.1:3333)")
+      ->check(fog::app::host_port());
   sub.add_flag("--tcp", a->tcp, "TUIO over TCP (listen on HOST:PORT) instead of UDP");
   sub.add_flag("--uinput", a->uinput, "also create a uinput multitouch device");
   sub.add_flag("--mouse", a->mouse, "uinput as a single-pointer mouse instead");
-  sub.add_option("--record", a->record, "record the raw scans to this file");
+  sub.add_option("--record", a->record, "record the raw scans to this file")->check(fog::app::writable_file());
   sub.add_option("--replay", a->replay, "read scans from a recording instead of the scanner");
-  sub.add_option("--events-out", a->events_out, "write the events (canonical bytes) here; replays run unpaced");
-  sub.add_option("--snapshots", a->snapshots, "write debug-view PNG snapshots to this folder");
-  sub.add_option("--duration", a->duration_s, "seconds to run (0 = until Ctrl-C)");
+  sub.add_option("--events-out", a->events_out, "write the events (canonical bytes) here; replays run unpaced")
+      ->check(fog::app::writable_file());
+  sub.add_option("--snapshots", a->snapshots, "write debug-view PNG snapshots to this folder")
+      ->check(fog::app::writable_dir());
+  sub.add_option("--duration", a->duration_s, "seconds to run (0 = until Ctrl-C)")
+      ->check(fog::app::finite_range(0, 1e9));
   sub.add_flag("--print", a->print, "print every event on stdout");
   return [a] { return run(*a); };
 });

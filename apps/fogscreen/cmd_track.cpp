@@ -199,17 +199,18 @@ FOG_COMMAND(track, "track", "Print filtered head samples (screen frame) from a t
   auto a = std::make_shared<TrackArgs>();
   sub.add_option("--installation", a->installation, "installation file (its `tracking` section and calibration)");
   sub.add_option("--source", a->source, "camera (face), camera-face, camera-marker, opentrack, vrpn, path, replay");
-  sub.add_option("--device", a->device, "camera: V4L2 device index");
+  sub.add_option("--device", a->device, "camera: V4L2 device index")->check(CLI::Range(0, 255));
   sub.add_option("--video", a->video, "camera: a video file instead of a live camera");
   sub.add_option("--intrinsics", a->intrinsics, "camera: OpenCV FileStorage intrinsics (fogscreen-calibrate camera)");
   sub.add_option("--host", a->host, "opentrack: bind address; vrpn: server address");
-  sub.add_option("--port", a->port, "opentrack (default 4242) / vrpn (default 3883) port");
+  sub.add_option("--port", a->port, "opentrack (default 4242) / vrpn (default 3883) port")->check(port());
   sub.add_option("--vrpn-tracker", a->vrpn_tracker, "vrpn: tracker device name (Tracker0)");
   sub.add_option("--path", a->path, "path: timed eye path file (docs/files.md)");
   sub.add_option("--replay", a->replay, "replay: head recording to replay");
   sub.add_flag("--json", a->json, "one JSON object per sample and line");
-  sub.add_option("--record", a->record, "record the filtered samples to this file (a head recording)");
-  sub.add_option("--duration", a->duration_s, "seconds to run (0 = until Ctrl-C)");
+  sub.add_option("--record", a->record, "record the filtered samples to this file (a head recording)")
+      ->check(writable_file());
+  sub.add_option("--duration", a->duration_s, "seconds to run (0 = until Ctrl-C)")->check(finite_range(0, 1e9));
   return [a] { return run_track(*a); };
 });
 
