@@ -1,0 +1,227 @@
+// The `fogscreen` command line as a user meets it (docs/cli.md): one test per row of the table in
+// issue #15 (exit code and message), the command modules found from the build tree, and the
+// progress helper that keeps '\r' out of log files.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "app_process.hpp"
+#include "fog/core/progress.hpp"
+#include "fog/test/support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace fog::test {
+namespace {
+
+const fs::path kContent = FOG_CONTENT_DIR;
+const fs::path kInstallation = kContent / "default" / "installation.json";
+constexpr auto kLimit = std::chrono::seconds(120);  // a bound for a hung process, not a timing
+
+struct Outcome {
+  int code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Outcome run_app(const std::vector<std::string>& args, const TempDir& dir, const std::string& name = "app.log") {
+  AppProcess app(args, dir / name);
+  Outcome o;
+  o.code = app.wait(kLimit);
+  o.output = app.log_text();
+  return o;
+}
+
+void expect_usage_error(const Outcome& o, const std::string& message) {
+  EXPECT_EQ(o.code, 2) << o.output;
+  EXPECT_NE(o.output.find(message), std::string::npos) << "expected \"" << message << "\" in:\n" << o.output;
+}
+
+const std::vector<std::string> kCommands = {
+    "demo", "emulate-lms200",       "info",         "localize", "reconstruct", "render", "run",
+    "scan", "simulate-acquisition", "stereo-match", "touch",    "track"};
+
+TEST(Cli, MisspeltSubcommandSuggestsTheClosest) {
+  TempDir dir;
+  expect_usage_error(run_app({"rendr"}, dir), "unknown sub-command 'rendr'; did you mean 'render'?");
+  expect_usage_error(run_app({"qwertyuiop"}, dir), "unknown sub-command 'qwertyuiop'");
+}
+
+TEST(Cli, HelpListsEveryCommandAndHelpsWithOne) {
+  TempDir dir;
+  const Outcome all = run_app({"help"}, dir);
+  EXPECT_EQ(all.code, 0) << all.output;
+  for (const auto& c : kCommands) {
+    EXPECT_NE(all.output.find("\n  " + c + " "), std::string::npos) << c << " missing from:\n" << all.output;
+  }
+  EXPECT_EQ(all.output.find("unavailable"), std::string::npos) << all.output;
+  const Outcome render = run_app({"help", "render"}, dir);
+  EXPECT_EQ(render.code, 0) << render.output;
+  EXPECT_NE(render.output.find("--eye"), std::string::npos) << render.output;
+  const Outcome scan = run_app({"scan", "--help"}, dir);
+  EXPECT_EQ(scan.code, 0) << scan.output;
+  EXPECT_NE(scan.output.find("--list-usb"), std::string::npos) << scan.output;
+  expect_usage_error(run_app({"help", "rendr"}, dir), "did you mean 'render'?");
+  // Every command's module loads and registers it (a table/module mismatch is a build error).
+  for (const auto& c : kCommands) {
+    const Outcome one = run_app({"help", c}, dir);
+    EXPECT_EQ(one.code, 0) << c << ":\n" << one.output;
+    EXPECT_NE(one.output.find("fogscreen " + c), std::string::npos) << one.output;
+  }
+}
+
+TEST(Cli, VersionPrintsTheVersion) {
+  TempDir dir;
+  const Outcome o = run_app({"--version"}, dir);
+  EXPECT_EQ(o.code, 0) << o.output;
+  EXPECT_TRUE(std::regex_search(o.output, std::regex("^fogscreen [0-9]+\\.[0-9]+\\.[0-9]+\n"))) << o.output;
+}
+
+TEST(Cli, UnknownOptionIsReportedAsSuchBeforeMissingOnes) {
+  TempDir dir;
+  expect_usage_error(run_app({"render", "--bogus"}, dir), "fogscreen render: error: unknown option '--bogus'");
+  expect_usage_error(run_app({"render", "--eys", "0,0,2", "--out", (dir / "o").string()}, dir),
+                     "unknown option '--eys'; did you mean '--eye'?");
+  expect_usage_error(run_app({"--log-levl", "debug", "info", "x.ply"}, dir),
+                     "unknown option '--log-levl'; did you mean '--log-level'?");
+  // A negative number is a value, not an option.
+  const Outcome negative = run_app({"render", "--eye", "-0.5,0,2"}, dir);
+  expect_usage_error(negative, "--out is required");
+}
+
+TEST(Cli, UsageErrorsExitWithTwo) {
+  TempDir dir;
+  expect_usage_error(run_app({}, dir), "a sub-command is required");
+  expect_usage_error(run_app({"render", "--eye", "0,0,2"}, dir), "--out is required");
+  expect_usage_error(run_app({"info"}, dir), "models is required");
+  expect_usage_error(run_app({"render", "--eye", "1,2", "--out", (dir / "o").string()}, dir), "--eye");
+  expect_usage_error(run_app({"render", "--fps", "fast", "--out", (dir / "o").string()}, dir), "--fps");
+  expect_usage_error(run_app({"info", "--json=maybe", "x.ply"}, dir), "--json");
+  expect_usage_error(run_app({"--log-level", "loud", "info", "x.ply"}, dir), "'loud' is not one of");
+  expect_usage_error(run_app({"info", "--help", "--bogus"}, dir), "unknown option '--bogus'");
+}
+
+TEST(Cli, PortsAreRangeChecked) {
+  TempDir dir;
+  expect_usage_error(run_app({"touch", "--installation", kInstallation.string(), "--tuio", "127.0.0.1:99999"}, dir),
+                     "the port must be 1..65535");
+  expect_usage_error(run_app({"touch", "--installation", kInstallation.string(), "--tuio", "127.0.0.1:0"}, dir),
+                     "the port must be 1..65535");
+  expect_usage_error(run_app({"track", "--source", "opentrack", "--port", "70000"}, dir),
+                     "\"70000\" is not a port (1..65535)");
+}
+
+TEST(Cli, UnresolvableTuioHostFailsAtStart) {
+  TempDir dir;
+  const Outcome o = run_app({"touch", "--installation", kInstallation.string(), "--port", "/dev/null", "--tuio",
+                             "nosuchhost.invalid:3333", "--duration", "30"},
+                            dir);
+  EXPECT_EQ(o.code, 1) << o.output;
+  EXPECT_NE(o.output.find("nosuchhost.invalid"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("cannot resolve host"), std::string::npos) << o.output;
+}
+
+TEST(Cli, NumbersMustBeFinite) {
+  TempDir dir;
+  expect_usage_error(run_app({"render", "--eye", "nan,0,2", "--out", (dir / "o").string()}, dir),
+                     "\"nan\" is not a finite number");
+  expect_usage_error(run_app({"render", "--eye", "0,inf,2", "--out", (dir / "o").string()}, dir),
+                     "\"inf\" is not a finite number");
+  expect_usage_error(run_app({"touch", "--installation", kInstallation.string(), "--duration", "-1"}, dir),
+                     "--duration");
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+TEST(Cli, ScanWithoutAnyScanExitsNonZero) {
+  TempDir dir;
+  const Outcome o = run_app({"scan", "--port", "/dev/null", "--seconds", "1"}, dir);
+  EXPECT_EQ(o.code, 3) << o.output;
+  EXPECT_NE(o.output.find("no scan was ever received"), std::string::npos) << o.output;
+}
+
+TEST(Cli, ListUsbSaysWhenItFoundNothing) {
+  TempDir dir;
+  const Outcome o = run_app({"scan", "--list-usb"}, dir);
+  if (o.code == 0) {
+    EXPECT_NE(o.output.find("/dev/"), std::string::npos) << "exit 0 must list an adapter:\n" << o.output;
+  } else {
+    EXPECT_EQ(o.code, 1) << o.output;
+    EXPECT_NE(o.output.find("no USB serial adapter found"), std::string::npos) << o.output;
+  }
+}
+
+TEST(Cli, OutputPathsAreCheckedBeforeTheWork) {
+  TempDir dir;
+  fs::create_directories(dir / "dataset");
+  expect_usage_error(run_app({"reconstruct", (dir / "dataset").string(), "--out", "/nonexistent/x.ply"}, dir),
+                     "--out: cannot write /nonexistent/x.ply: the folder /nonexistent does not exist");
+  expect_usage_error(run_app({"reconstruct", (dir / "dataset").string(), "--out", dir.path().string()}, dir),
+                     "is a folder, not a file");
+  write_text(dir / "file", "x");
+  expect_usage_error(run_app({"render", "--eye", "0,0,2", "--out", (dir / "file" / "frames").string()}, dir),
+                     "is not a folder");
+  expect_usage_error(run_app({"simulate-acquisition", "--out", (dir / "file" / "set").string()}, dir),
+                     "is not a folder");
+}
+
+TEST(Cli, ProgressInALogFileIsPlainLines) {
+  TempDir dir;
+  const Outcome o = run_app({"simulate-acquisition", "--out", (dir / "set").string(), "--panoramas", "2", "--size",
+                             "64", "--fraction", "0.02"},
+                            dir);
+  ASSERT_EQ(o.code, 0) << o.output;
+  EXPECT_EQ(o.output.find('\r'), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("simulate-acquisition ["), std::string::npos) << o.output;
+}
+
+std::string read_back(std::FILE* f) {
+  std::fflush(f);
+  std::rewind(f);
+  std::string out;
+  char buf[256];
+  while (size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+  return out;
+}
+
+TEST(Progress, PlainLinesOnAFileAtStageChangesAndTheEnd) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    // An interval no test run reaches: only stage changes and the end write lines.
+    Progress p("job", {.out = f, .plain_interval_s = 1e9});
+    for (int i = 0; i <= 50; ++i) p.update(i / 100.0, "first");
+    for (int i = 50; i <= 100; ++i) p.update(i / 100.0, "second");
+  }
+  const std::string text = read_back(f);
+  std::fclose(f);
+  EXPECT_EQ(text.find('\r'), std::string::npos);
+  EXPECT_EQ(text, Progress::format_line("job", 0.0, "first") + "\n" + Progress::format_line("job", 0.5, "second") +
+                      "\n" + Progress::format_line("job", 1.0, "second") + "\n");
+}
+
+TEST(Progress, BarOnATerminalIsRedrawnAndEndsTheLine) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  Progress p("job", {.out = f, .terminal = true});
+  p.update(0.25, "a");
+  p.update(0.25, "a");  // unchanged: not redrawn
+  p.update(std::nan(""), "a");
+  p.update(2.0, "a");
+  p.finish();
+  p.update(0.5, "after");  // after finish(): nothing
+  const std::string text = read_back(f);
+  std::fclose(f);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\r'), 3) << text;
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1);
+  EXPECT_NE(text.find("100%"), std::string::npos);
+  EXPECT_EQ(Progress::format_line("", 0.5, ""), "[" + std::string(20, '#') + std::string(20, ' ') + "]  50%");
+}
+
+}  // namespace
+}  // namespace fog::test
