@@ -5,7 +5,3 @@ fog_module(runtime)
 target_link_libraries(fog_runtime
   PUBLIC fog::core fog::scenes fog::tracking fog::touch fog::viewer
   PRIVATE fog::reconstruction fog::calibration fmt::fmt)
-# Where the bundled default installation is generated (scenes/CMakeLists.txt) and installed.
-target_compile_definitions(fog_runtime PRIVATE
-  FOG_BUILD_CONTENT_DIR="${CMAKE_BINARY_DIR}/content"
-  FOG_INSTALL_CONTENT_DIR="${CMAKE_INSTALL_FULL_DATADIR}/fogscreen/content")

@@ -6,10 +6,9 @@
 
 #include "command.hpp"
 #include "fog/core/config.hpp"
-#include "fog/runtime/site.hpp"
+#include "fog/scenes/installation.hpp"
 #include "fog/scenes/loaders.hpp"
 #include "fog/scenes/scene.hpp"
-#include "fog/viewer/placement_check.hpp"
 
 namespace {
 
@@ -53,7 +52,7 @@ fog::Json scene_entry(const std::string& file, const fog::scenes::Model& m, fog:
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const double size = fog::viewer::film_fit_size_m(hi - lo, inst);
+  const double size = fog::scenes::film_fit_size_m(hi - lo, inst);
   // Rounded down to three significant digits, so the entry reads well and still fits.
   // (Divided by an exact power of ten, so the number prints as its three digits.)
   const double digits = std::floor(std::log10(size)) - 2;
@@ -100,20 +99,20 @@ FOG_COMMAND(info, "info", "Describe model files (PLY, PCD, OBJ, glTF): counts, a
   sub.add_option("--up-axis", args->up_axis, "with --scene-entry: the file's up axis: x, -x, y, -y, z or -z")
       ->capture_default_str();
   return [args]() {
-    std::optional<fog::runtime::Site> site;
+    std::optional<fog::scenes::Installation> inst_file;
     if (args->scene_entry) {
       const std::filesystem::path inst =
-          args->installation.empty() ? fog::runtime::default_installation() : std::filesystem::path(args->installation);
+          args->installation.empty() ? fog::scenes::default_installation() : std::filesystem::path(args->installation);
       if (inst.empty()) {
         std::fprintf(stderr, "fogscreen info: no --installation given and no bundled default installation found\n");
         return 2;
       }
-      auto s = fog::runtime::load_site(inst);
+      auto s = fog::scenes::load_installation(inst);  // its other sections are not needed here
       if (!s) {
         std::fprintf(stderr, "fogscreen info: %s\n", s.error().message.c_str());
         return 2;
       }
-      site = std::move(*s);
+      inst_file = std::move(*s);
     }
     int rc = 0;
     for (const auto& f : args->files) {
@@ -126,7 +125,7 @@ FOG_COMMAND(info, "info", "Describe model files (PLY, PCD, OBJ, glTF): counts, a
         rc = 1;
         continue;
       }
-      if (site) {
+      if (inst_file) {
         auto entry = parse_entry_keys(f, *args);
         if (!entry) {
           std::fprintf(stderr, "fogscreen info: %s\n", entry.error().message.c_str());
@@ -137,7 +136,7 @@ FOG_COMMAND(info, "info", "Describe model files (PLY, PCD, OBJ, glTF): counts, a
           rc = 1;
           continue;
         }
-        std::printf("%s\n", scene_entry(f, *model, *entry, site->installation).dump().c_str());
+        std::printf("%s\n", scene_entry(f, *model, *entry, *inst_file).dump().c_str());
         for (const auto& w : model->warnings) std::fprintf(stderr, "fogscreen info: %s: %s\n", f.c_str(), w.c_str());
         continue;
       }

@@ -20,6 +20,8 @@
 #include "fog/runtime/site.hpp"
 #include "fog/scenes/loaders.hpp"
 #include "fog/touch/usb_adapter.hpp"
+#include "fog/viewer/placement_check.hpp"
+#include "fog/viewer/renderer.hpp"
 
 namespace fs = std::filesystem;
 
@@ -119,8 +121,9 @@ struct SceneRef {
 };
 
 struct ModelPass {
-  const CheckOptions* options = nullptr;  // null: only that the files exist
-  std::set<fs::path> loaded;              // a model named by several scenes is loaded once
+  const CheckOptions* options = nullptr;               // null: only that the files exist
+  const scenes::Installation* installation = nullptr;  // set: placement checked from its default eyes
+  std::set<fs::path> loaded;                           // a model named by several scenes is loaded once
   size_t models = 0;
 };
 
@@ -170,10 +173,18 @@ void check_model(const scenes::Scene& scene, size_t i, ModelPass& pass, std::vec
     return;
   }
   for (const auto& w : model->warnings) out.push_back({Severity::kWarning, m.path.string(), "", w});
-  // LEAD (after the merge): the viewer's placement warnings go here, once per model entry —
-  // beyond the far plane, outside every default view, a default eye inside the model — as
-  // Severity::kWarning problems with scene_file and entry, e.g.
-  //   for (auto& w : viewer::placement_warnings(installation, scene, i, *model)) out.push_back(...);
+  if (!pass.installation) return;
+  // Placed as `run` places it: beyond the far plane, outside every default view, a default eye
+  // inside it.
+  viewer::SceneContent content;
+  viewer::SceneModel placed;
+  placed.name = m.name;
+  placed.model_to_screen = m.placement(model->bounds, pass.installation->screen_height_m);
+  placed.model = std::make_shared<const scenes::Model>(std::move(*model));
+  content.models.push_back(std::move(placed));
+  for (auto& w : viewer::placement_warnings(content, *pass.installation)) {
+    out.push_back({Severity::kWarning, scene_file, entry, std::move(w)});
+  }
 }
 
 size_t check_scenes(const std::string& installation_file, const std::vector<SceneRef>& refs,
@@ -386,6 +397,7 @@ SiteReport check_site(const fs::path& installation, const CheckOptions& options)
     report.models_checked = pass.models;
     return report;
   }
+  pass.installation = &site->installation;
   report.scenes_checked = check_scenes(file, scene_refs(site->installation), site->installation.asset_paths, pass, out);
   report.models_checked = pass.models;
 

@@ -67,15 +67,6 @@ Result<Site> load_site(const fs::path& file, const SiteLoadOptions& options) {
   return site;
 }
 
-fs::path default_installation() {
-  for (const fs::path& dir : {fs::path(FOG_BUILD_CONTENT_DIR), fs::path(FOG_INSTALL_CONTENT_DIR)}) {
-    const fs::path candidate = dir / "default" / "installation.json";
-    std::error_code ec;
-    if (fs::exists(candidate, ec)) return candidate;
-  }
-  return {};
-}
-
 std::vector<std::string> calibration_warnings(const Site& site) {
   calibration::CalibrationCheckInput in;
   in.folder = site.folder();

@@ -1,5 +1,6 @@
 #include "fog/scenes/installation.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fog/core/file.hpp"
@@ -232,6 +233,47 @@ Result<Installation> load_installation(const std::filesystem::path& path, std::s
   auto text = read_file(path, kMaxConfigFileBytes);
   if (!text) return text.error();
   return parse_installation(*text, path, sections);
+}
+
+double film_fit_size_m(const Vec3& extent, const Installation& installation, double fraction) {
+  const double largest = extent.maxCoeff();
+  if (!(largest > 0) || !std::isfinite(largest)) return 0;
+  const Vec3 shape = extent / largest;
+  const double half_w = 0.5 * installation.screen_width_m * fraction;
+  const double half_h = 0.5 * installation.screen_height_m * fraction;
+  const std::array<Vec3, 2> eyes{installation.viewer.default_eye_front, installation.viewer.default_eye_back};
+  // Whether a centred box of largest extent s projects inside the shrunk film from both eyes.
+  auto fits = [&](double s) {
+    const Vec3 half = 0.5 * s * shape;
+    for (const Vec3& eye : eyes) {
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 c(k & 1 ? half.x() : -half.x(), k & 2 ? half.y() : -half.y(), k & 4 ? half.z() : -half.z());
+        const double dz = eye.z() - c.z();
+        // The corner must lie beyond the near plane, on the far side of the eye from the viewer.
+        if (eye.z() * dz <= installation.viewer.near_m * std::abs(eye.z())) return false;
+        const double t = eye.z() / dz;  // eye + (c - eye) t is on z = 0
+        const Vec3 p = eye + (c - eye) * t;
+        if (std::abs(p.x()) > half_w || std::abs(p.y()) > half_h) return false;
+      }
+    }
+    return true;
+  };
+  double lo = 0, hi = 2 * std::max(std::abs(eyes[0].z()), std::abs(eyes[1].z())) + 2 * std::max(half_w, half_h);
+  if (fits(hi)) return hi;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (fits(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+std::filesystem::path default_installation() {
+  for (const std::filesystem::path dir : {FOG_BUILD_CONTENT_DIR, FOG_INSTALL_CONTENT_DIR}) {
+    const std::filesystem::path candidate = dir / "default" / "installation.json";
+    std::error_code ec;
+    if (std::filesystem::exists(candidate, ec)) return candidate;
+  }
+  return {};
 }
 
 }  // namespace fog::scenes

@@ -15,6 +15,7 @@
 
 #include <opencv2/videoio.hpp>
 
+#include "fog/core/file.hpp"
 #include "fog/test/support.hpp"
 #include "fog/viewer/image.hpp"
 #include "app_process.hpp"
@@ -127,6 +128,10 @@ TEST(RuntimeRun, ReloadsTheSceneKeepsTheOldOneOnABadFileAndStopsOnSigterm) {
        {"installation.json", "scene.json", "room.ply", "sculpture.obj", "sculpture.mtl", "sculpture.png"}) {
     fs::copy_file(kContent / "default" / f, site / f);
   }
+  // Only the first scene: `run` refuses a site whose scenes[] names a file that is not there.
+  std::string inst = *read_file(site / "installation.json");
+  inst.replace(inst.find(R"("scenes": ["building.json"],)"), std::string(R"("scenes": ["building.json"],)").size(), "");
+  write_text(site / "installation.json", inst);
   const std::string good = R"({"version": 1, "name": "NAME", "models": [{"path": "sculpture.obj"}]})";
   auto scene = [&](const std::string& name) {
     std::string text = good;

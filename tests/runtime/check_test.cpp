@@ -110,7 +110,9 @@ TEST(Check, SectionErrorsAreReportedAllAtOnceWithTheirFields) {
   // Not stopped by the installation's own errors: its scenes are checked too.
   EXPECT_NE(find(r, "scenes[0]", "nothere.json: no such file"), nullptr) << text;
   for (const auto& p : r.problems) {
-    if (p.field != "scenes[0]") EXPECT_EQ(p.file, file.string()) << format_problem(p);
+    if (p.field != "scenes[0]") {
+      EXPECT_EQ(p.file, file.string()) << format_problem(p);
+    }
   }
   EXPECT_FALSE(r.clean());
 }

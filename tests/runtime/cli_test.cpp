@@ -43,8 +43,8 @@ void expect_usage_error(const Outcome& o, const std::string& message) {
 }
 
 const std::vector<std::string> kCommands = {
-    "demo", "emulate-lms200",       "info",         "localize", "reconstruct", "render", "run",
-    "scan", "simulate-acquisition", "stereo-match", "touch",    "track"};
+    "check", "demo", "emulate-lms200",       "info",         "localize", "reconstruct", "render",
+    "run",   "scan", "simulate-acquisition", "stereo-match", "touch",    "track"};
 
 TEST(Cli, MisspeltSubcommandSuggestsTheClosest) {
   TempDir dir;

@@ -237,7 +237,7 @@ TEST(LoadFastPaths, ObjInTwoChunksReadsAsFrontToBack) {
   }
   bool dropped_warning = false, material_warning = false;
   for (const auto& w : m->warnings) {
-    dropped_warning = dropped_warning || w.find("1 faces dropped") != std::string::npos;
+    dropped_warning = dropped_warning || w.find("dropped faces: 1 faces") != std::string::npos;
     material_warning = material_warning || w.find("\"half\" is not defined (1 use)") != std::string::npos;
   }
   EXPECT_TRUE(dropped_warning);

@@ -27,7 +27,7 @@ grep -q "no scan was ever received from the scanner" touch.out || fail "touch: n
 grep -q "TUIO could not be opened" tuio.out || fail "touch: TUIO failure not reported: $(cat tuio.out)"
 
 "$app" touch --installation installation.json --tuio "[::1]:0" --duration 1 > port.out 2>&1; rc=$?
-[ "$rc" -eq 1 ] || fail "touch --tuio [::1]:0: exit $rc, expected 1"
+[ "$rc" -eq 2 ] || fail "touch --tuio [::1]:0: exit $rc, expected 2 (a usage error)"
 grep -q "the port must be 1..65535" port.out || fail "touch: bad port not explained: $(cat port.out)"
 
 "$app" touch --installation installation.json --tuio "[::1]:3333" --duration 1 > v6.out 2>&1; rc=$?
@@ -37,4 +37,4 @@ else
   [ "$rc" -eq 3 ] || fail "touch --tuio [::1]:3333: exit $rc, expected 3 (parsed, TUIO open, no scanner)"
   grep -q -- "-> TUIO" v6.out || fail "touch --tuio [::1]:3333: TUIO not opened: $(cat v6.out)"
 fi
-echo "PASS: scan 3, touch 3, TUIO failure 1, bad port 1, [::1] accepted"
+echo "PASS: scan 3, touch 3, TUIO failure 1, bad port 2, [::1] accepted"

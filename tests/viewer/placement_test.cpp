@@ -108,7 +108,7 @@ TEST(ClipRange, FollowsTheSceneWithinTheLimits) {
 
 TEST(FilmFit, ACubeOfTheReturnedSizeJustFits) {
   const auto inst = installation();
-  const double s = film_fit_size_m(Vec3(1, 1, 1), inst, 1.0);
+  const double s = scenes::film_fit_size_m(Vec3(1, 1, 1), inst, 1.0);
   // Front eye 2.2 m from the film, 0.1 m up: the cube's near bottom edge reaches the film's bottom.
   EXPECT_GT(s, 1.0);
   EXPECT_LT(s, 1.3);
@@ -116,8 +116,8 @@ TEST(FilmFit, ACubeOfTheReturnedSizeJustFits) {
   c.models.push_back(box_model("cube", Vec3::Constant(-s / 2), Vec3::Constant(s / 2)));
   EXPECT_TRUE(placement_warnings(c, inst).empty()) << joined(placement_warnings(c, inst));
   // A flat panel may be wider than the cube.
-  EXPECT_GT(film_fit_size_m(Vec3(1, 0.2, 0.01), inst, 1.0), s);
-  EXPECT_EQ(film_fit_size_m(Vec3(0, 0, 0), inst), 0.0);
+  EXPECT_GT(scenes::film_fit_size_m(Vec3(1, 0.2, 0.01), inst, 1.0), s);
+  EXPECT_EQ(scenes::film_fit_size_m(Vec3(0, 0, 0), inst), 0.0);
 }
 
 // The real models with what their files are: units, the file's up axis.

@@ -184,35 +184,4 @@ std::vector<std::string> model_load_warnings(const SceneContent& content) {
   return out;
 }
 
-double film_fit_size_m(const Vec3& extent, const scenes::Installation& installation, double fraction) {
-  const double largest = extent.maxCoeff();
-  if (!(largest > 0) || !std::isfinite(largest)) return 0;
-  const Vec3 shape = extent / largest;
-  const double half_w = 0.5 * installation.screen_width_m * fraction;
-  const double half_h = 0.5 * installation.screen_height_m * fraction;
-  const std::array<Vec3, 2> eyes{installation.viewer.default_eye_front, installation.viewer.default_eye_back};
-  // Whether a centred box of largest extent s projects inside the shrunk film from both eyes.
-  auto fits = [&](double s) {
-    const BoxS box{-0.5 * s * shape, 0.5 * s * shape};
-    for (const Vec3& eye : eyes) {
-      for (const Vec3& c : box_corners(box)) {
-        const double dz = eye.z() - c.z();
-        // The corner must lie beyond the near plane, on the far side of the eye from the viewer.
-        if (eye.z() * dz <= installation.viewer.near_m * std::abs(eye.z())) return false;
-        const double t = eye.z() / dz;  // eye + (c - eye) t is on z = 0
-        const Vec3 p = eye + (c - eye) * t;
-        if (std::abs(p.x()) > half_w || std::abs(p.y()) > half_h) return false;
-      }
-    }
-    return true;
-  };
-  double lo = 0, hi = 2 * std::max(std::abs(eyes[0].z()), std::abs(eyes[1].z())) + 2 * std::max(half_w, half_h);
-  if (fits(hi)) return hi;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (fits(mid) ? lo : hi) = mid;
-  }
-  return lo;
-}
-
 }  // namespace fog::viewer

@@ -55,7 +55,7 @@ struct SiteLoadOptions {
 Result<Site> load_site(const std::filesystem::path& installation_file, const SiteLoadOptions& options = {});
 
 // The bundled default installation of the build tree, else of the install prefix; empty if neither.
-std::filesystem::path default_installation();
+using scenes::default_installation;
 
 // Calibration files that no longer fit the site's devices (another scanner, film size, tracking
 // source, camera size): one line each, naming the file and what to re-run. Never fails.

@@ -80,4 +80,12 @@ Result<Installation> load_installation(const std::filesystem::path& path, std::s
 Result<Installation> parse_installation(const std::string& text, const std::filesystem::path& path,
                                         std::span<const SectionParser> sections = {});
 
+// The largest extent (metres) at which a model whose upright bounding box has the proportions of
+// `extent` (any unit, all >= 0, not all 0), centred at S's origin, projects inside `fraction` of
+// the film (0..1] from both default eyes of `installation`. Used for `fogscreen info --scene-entry`.
+double film_fit_size_m(const Vec3& extent, const Installation& installation, double fraction = 0.9);
+
+// The bundled default installation of the build tree, else of the install prefix; empty if neither.
+std::filesystem::path default_installation();
+
 }  // namespace fog::scenes

@@ -46,9 +46,4 @@ std::vector<std::string> placement_warnings(const SceneContent& content, const s
 // as `model "NAME": kind: detail (N times)`, for the HUD and logs that do not name files.
 std::vector<std::string> model_load_warnings(const SceneContent& content);
 
-// The largest extent (metres) at which a model whose upright bounding box has the proportions of
-// `extent` (any unit, all >= 0, not all 0), centred at S's origin, projects inside `fraction` of
-// the film (0..1] from both default eyes of `installation`. Used for `fogscreen info --scene-entry`.
-double film_fit_size_m(const Vec3& extent, const scenes::Installation& installation, double fraction = 0.9);
-
 }  // namespace fog::viewer
