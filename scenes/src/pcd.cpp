@@ -21,6 +21,32 @@ struct Field {
   size_t offset = 0;  // within a binary record
 };
 
+// A back reference (control byte `ctrl` >= 32): its length and distance, reading the bytes after
+// the control byte at `ip`. False when the input ends inside the token.
+bool lzf_back_reference(unsigned ctrl, const uint8_t* in, size_t in_len, size_t& ip, size_t& len, size_t& back) {
+  len = ctrl >> 5;
+  if (len == 7) {
+    if (ip >= in_len) return false;
+    len += in[ip++];
+  }
+  if (ip >= in_len) return false;
+  back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
+  len += 2;
+  return true;
+}
+
+// Copies `len` bytes from `back` bytes behind `dst` to `dst`: whole 8-byte words when the source
+// lies at least a word back and `word_slack` says 8 bytes past the run may be written, otherwise
+// byte by byte (overlapping: each byte may be one just written).
+void lzf_copy_back(uint8_t* dst, size_t back, size_t len, bool word_slack) {
+  const uint8_t* src = dst - back;
+  if (back >= 8 && word_slack) {
+    for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
+  } else {
+    for (; len > 0; --len) *dst++ = *src++;
+  }
+}
+
 // LZF decompression (the liblzf format PCL uses) straight into `out`. Returns false on malformed
 // input. Away from the ends of both buffers, copies go in whole 8-byte words that may run past the
 // run's end (those bytes are written again by the next run): a literal run (at most 32 bytes) as
@@ -44,23 +70,12 @@ bool lzf_decompress(const uint8_t* in, size_t in_len, uint8_t* out, size_t out_l
       op += len;
       continue;
     }
-    size_t len = ctrl >> 5;
-    if (len == 7) {
-      if (ip >= in_len) return false;
-      len += in[ip++];
-    }
-    if (ip >= in_len) return false;
-    const size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
-    len += 2;
+    size_t len = 0, back = 0;
+    if (!lzf_back_reference(ctrl, in, in_len, ip, len, back)) return false;
     if (back > op || len > out_len - op) return false;
     uint8_t* dst = out + op;
-    const uint8_t* src = dst - back;
     op += len;
-    if (back >= 8 && out_len - op >= 8) {
-      for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
-    } else {
-      for (; len > 0; --len) *dst++ = *src++;  // overlapping: each byte may be one just written
-    }
+    lzf_copy_back(dst, back, len, out_len - op >= 8);
   }
   written = op;
   return true;
@@ -94,22 +109,11 @@ bool lzf_stream(const uint8_t* in, size_t in_len, size_t out_len, size_t& writte
       ip += len, op += len, wp += len;
       continue;
     }
-    size_t len = ctrl >> 5;
-    if (len == 7) {
-      if (ip >= in_len) return false;
-      len += in[ip++];
-    }
-    if (ip >= in_len) return false;
-    const size_t back = ((ctrl & 0x1f) << 8) + in[ip++] + 1;
-    len += 2;
+    size_t len = 0, back = 0;
+    if (!lzf_back_reference(ctrl, in, in_len, ip, len, back)) return false;
     if (back > op || len > out_len - op) return false;  // back <= op <= the history kept
-    const uint8_t* src = dst - back;
     op += len, wp += len;
-    if (back >= 8) {
-      for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
-    } else {
-      for (; len > 0; --len) *dst++ = *src++;  // overlapping: each byte may be one just written
-    }
+    lzf_copy_back(dst, back, len, true);  // the window has word slack after every token
   }
   hand_over();
   written = op;
