@@ -2,9 +2,9 @@
 # The main job on a fresh machine: installs the missing Debian packages, builds the release tree
 # (both only when needed, so a second run is fast), prints `fogscreen info` of the bundled models
 # and runs the demo exhibit: `fogscreen demo` on the bundled default installation with an emulated
-# LMS200 (a scripted finger taps the fog, which switches between the room with the sculpture and
-# the acquired building that the build simulated and reconstructed, then turns, pinches and turns
-# the model again from the back) and a simulated viewer who walks up to the film, moves side to
+# LMS200 (a scripted finger turns and pinches the room's sculpture, taps the fog to walk through
+# the acquired building that the build simulated and reconstructed, taps back and turns the
+# sculpture from the back) and a simulated viewer who walks up to the film, moves side to
 # side, walks through it and looks back. With a display it opens the preview window (Esc quits; arrows, +/-, R, H, Tab work);
 # without one it renders ~20 s off-screen into an MJPG video and PNG frames of both outputs in
 # ./fogscreen-demo/ (or the folder given as the first argument). Further arguments go to

@@ -21,11 +21,17 @@ EyePath demo_visitor_path() {
 
 std::vector<Stroke> demo_strokes() {
   return {
-      {{4.0, -0.75, 0.55}, {4.2, -0.75, 0.55}},
+      // The room's sculpture: turned, then pinched with two fingers.
       {{5.0, -0.12, 0.05}, {5.3, -0.12, 0.05}, {7.0, 0.22, 0.10}, {7.3, 0.22, 0.10}},
       {{8.0, -0.12, 0.0}, {10.0, -0.12, 0.0}},
-      {{8.1, 0.12, 0.0}, {8.4, 0.12, 0.0}, {9.6, 0.32, 0.0}, {10.0, 0.32, 0.0}},
-      {{15.0, 0.15, 0.05}, {15.3, 0.15, 0.05}, {16.6, -0.20, 0.05}, {16.9, -0.20, 0.05}},
+      {{8.1, 0.12, 0.0}, {8.4, 0.12, 0.0}, {9.6, 0.26, 0.0}, {10.0, 0.26, 0.0}},
+      // A tap on empty fog: the acquired building, whose corridor the visitor walks through the
+      // film into (a model around the viewer is never picked, so the next tap is on fog too). In the
+      // corner, clear of the pinched sculpture.
+      {{10.8, -0.92, -0.66}, {11.0, -0.92, -0.66}},
+      // From the back: a tap back to the room, then the sculpture turned from behind.
+      {{14.8, 0.60, 0.50}, {15.0, 0.60, 0.50}},
+      {{16.2, 0.15, 0.05}, {16.5, 0.15, 0.05}, {17.8, -0.20, 0.05}, {18.1, -0.20, 0.05}},
   };
 }
 

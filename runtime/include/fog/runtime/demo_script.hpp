@@ -1,7 +1,8 @@
 // The bundled demo's script: a simulated visitor who walks up to the film, moves side to side,
-// walks through it and looks back, and a scripted finger that taps the fog, turns the model,
-// pinches it and turns it again from the back, in a booth the emulated LMS200 measures. The
-// script repeats every kCycleS. Used by `fogscreen demo`, the examples and the runtime's tests.
+// walks through it and looks back, and a scripted finger that turns and pinches the sculpture,
+// taps the fog to walk through the acquired building, taps back and turns the sculpture from behind, in a booth the
+// emulated LMS200 measures. The script repeats every kCycleS. Used by `fogscreen demo`, the examples and the runtime's
+// tests.
 #pragma once
 
 #include <filesystem>
@@ -28,8 +29,9 @@ struct StrokeKey {
   double x_m, y_m;
 };
 using Stroke = std::vector<StrokeKey>;
-// The demo's strokes: a tap on empty fog, a drag that turns the sculpture, a two-finger pinch and a
-// drag from the back side.
+// The demo's strokes: a drag that turns the room's sculpture, a two-finger pinch, a tap on empty
+// fog (the acquired building, walked through), a tap from the back (the room again) and a drag
+// that turns the sculpture from the back.
 std::vector<Stroke> demo_strokes();
 // Strokes as emulator fingers in the scanner's frame, shifted to script cycle `cycle`.
 std::vector<touch::Finger> fingers_for(const std::vector<Stroke>& strokes, const touch::ScanToScreen& map,
