@@ -35,6 +35,6 @@ if grep -q "tuio udp ::1:3333" v6.out; then
   echo "note: no IPv6 loopback here; [::1] was parsed but could not be opened"
 else
   [ "$rc" -eq 3 ] || fail "touch --tuio [::1]:3333: exit $rc, expected 3 (parsed, TUIO open, no scanner)"
-  grep -q -- "-> TUIO" v6.out || fail "touch --tuio [::1]:3333: TUIO not opened: $(cat v6.out)"
+  grep -q -- "outputs: TUIO udp ::1:3333" v6.out || fail "touch --tuio [::1]:3333: TUIO not opened: $(cat v6.out)"
 fi
 echo "PASS: scan 3, touch 3, TUIO failure 1, bad port 2, [::1] accepted"

@@ -160,8 +160,9 @@ Status TouchRuntime::start() {
     stop();
     return s;
   }
-  log().info("touch: {} -> {}{}{}", d.source->describe(), d.tuio ? "TUIO " : "", d.uinput ? "uinput " : "",
-             d.recorder ? "recording" : "");
+  // Where the touches go (TUIO host:port, uinput node, recording) is the caller's start line
+  // (runtime::describe_touch_outputs), logged once it knows the bound port.
+  log().info("touch: reading {}", d.source->describe());
   return {};
 }
 
