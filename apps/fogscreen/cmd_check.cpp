@@ -3,6 +3,7 @@
 // would start cleanly (warnings are printed but pass unless --strict).
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "command.hpp"
 #include "fog/runtime/check.hpp"
@@ -30,11 +31,16 @@ int run_check(const CheckArgs& a) {
     return ok ? 0 : 1;
   }
   for (const auto& p : report.problems) std::printf("%s\n", runtime::format_problem(p).c_str());
-  std::printf("check: %s: %zu errors, %zu warnings (%zu scenes, %zu models checked): %s\n", a.installation.c_str(),
-              report.errors(), report.warnings(), report.scenes_checked, report.models_checked,
-              ok                ? "the site would start cleanly"
-              : report.errors() ? "the site would not start cleanly"
-                                : "warnings fail with --strict");
+  auto count = [](size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  std::printf(
+      "check: %s: %s, %s (%s, %s checked): %s\n", a.installation.c_str(),
+      count(report.errors(), "error", "errors").c_str(), count(report.warnings(), "warning", "warnings").c_str(),
+      count(report.scenes_checked, "scene", "scenes").c_str(), count(report.models_checked, "model", "models").c_str(),
+      ok                ? "the site would start cleanly"
+      : report.errors() ? "the site would not start cleanly"
+                        : "warnings fail with --strict");
   return ok ? 0 : 1;
 }
 

@@ -500,7 +500,7 @@ TEST(CheckCommand, PrintsOneLinePerProblemAndExitsZeroOnlyWhenClean) {
   const fs::path clean = s.write();
   auto r = run_check({clean.string()});
   EXPECT_EQ(r.rc, 0) << r.out;
-  EXPECT_NE(r.out.find("0 errors, 0 warnings (1 scenes, 1 models checked): the site would start cleanly"),
+  EXPECT_NE(r.out.find("0 errors, 0 warnings (1 scene, 1 model checked): the site would start cleanly"),
             std::string::npos)
       << r.out;
 
