@@ -965,8 +965,7 @@ class PlyParser {
       }
       idx.resize(write);
       if (!face_rgba_.empty()) face_rgba_.resize(write / 3 * 4);
-      if (skipped)
-        model_.add_warning("dropped faces", std::to_string(skipped) + " triangles with non-finite vertices");
+      if (skipped) model_.add_warning("dropped faces", std::to_string(skipped) + " triangles with non-finite vertices");
     }
     if (!face_rgba_.empty()) apply_face_colors();
     model_.format = "ply " + format_name_;
