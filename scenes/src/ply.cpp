@@ -226,10 +226,16 @@ struct AsciiCursor {
   const char* p;
   const char* end;
 
+  // Past the blanks before the next number; false at the row's end.
+  bool skip_blanks() {
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    return p < end;
+  }
+
   // For integer-typed properties, counts and indices: plain digits are read directly (from_chars
   // for doubles costs several times more); anything else ("1.0", "1e3", "nan") takes next().
   bool next_integer(double& out) {
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    skip_blanks();
     const char* q = p;
     const bool neg = q < end && *q == '-';
     q += neg;
@@ -247,8 +253,7 @@ struct AsciiCursor {
   // parse rounded to float costs more and rounds twice); what from_chars refuses (out of range,
   // other nan/inf spellings) takes next().
   bool next_float(float& out) {
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
-    if (p >= end) return false;
+    if (!skip_blanks()) return false;
     auto [q, ec] = std::from_chars(p, end, out);
     if (ec == std::errc() && q != p) {
       p = q;
@@ -262,8 +267,7 @@ struct AsciiCursor {
   }
 
   bool next(double& out) {
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
-    if (p >= end) return false;
+    if (!skip_blanks()) return false;
     auto [q, ec] = std::from_chars(p, end, out);
     if (ec == std::errc() && q != p) {
       p = q;
