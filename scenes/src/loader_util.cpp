@@ -14,6 +14,19 @@ void advise_huge_pages(void* p, size_t bytes) {
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
 }
 
+void populate_pages(void* p, size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+  constexpr uintptr_t kPage = 4096;
+  constexpr size_t kWorthIt = size_t{256} << 10;  // below this, the heap's pages are mostly there
+  if (!p || bytes < kWorthIt) return;
+  const auto begin = (reinterpret_cast<uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
+  const auto end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kPage - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);  // EINVAL: older kernel
+#else
+  (void)p, (void)bytes;
+#endif
+}
+
 Result<std::filesystem::path> resolve_inside(const std::filesystem::path& base_dir, std::string_view rel,
                                              const std::string& naming_file, bool allow_outside) {
   const std::filesystem::path base = base_dir.empty() ? std::filesystem::path(".") : base_dir;
