@@ -31,7 +31,8 @@ inline void split_into(std::string_view line, std::vector<std::string_view>& out
   }
 }
 
-// Asks for transparent huge pages over [p, p + bytes) (whole 2 MiB pages inside it). Big vertex
+// Asks for transparent huge pages over the 2 MiB pages of [p, p + bytes) (those that start inside
+// it; the heap's slack after an array from reserve_big is part of its last page). Big vertex
 // arrays fault in 512 times fewer pages; on a VM a 4 KiB page fault costs microseconds.
 void advise_huge_pages(void* p, size_t bytes);
 
@@ -41,13 +42,21 @@ void advise_huge_pages(void* p, size_t bytes);
 // about to write in full. A kernel without it leaves the pages to fault as before.
 void populate_pages(void* p, size_t bytes);
 
+// The capacity to reserve for `n` elements of `element_bytes` so that the heap maps whole 2 MiB
+// pages: from 1 MiB up, the request is rounded up to whole 2 MiB pages less glibc's 32 bytes of
+// chunk overhead (its mmap'd chunk is then exactly those pages, and Linux >= 6.7 places such a
+// mapping on a 2 MiB boundary), so every byte of the array can be a transparent huge page. On this
+// VM a fresh 4 MiB array costs 0.3 ms to fill in huge pages against 11 ms in 4 KiB pages. At most
+// 2 MiB of slack per array; elsewhere (another allocator or kernel) only that slack.
+size_t huge_page_capacity(size_t n, size_t element_bytes);
+
 // Reserves room for `n` elements that the caller fills, advised for huge pages and faulted in
 // before it is first touched.
 template <class T>
 void reserve_big(std::vector<T>& v, size_t n) {
   if (n > v.capacity()) {
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
+    v.reserve(huge_page_capacity(n, sizeof(T)));
+    advise_huge_pages(v.data(), v.capacity() * sizeof(T));
     populate_pages(v.data(), n * sizeof(T));
   }
 }

@@ -23,7 +23,8 @@ struct Field {
 
 // A back reference (control byte `ctrl` >= 32): its length and distance, reading the bytes after
 // the control byte at `ip`. False when the input ends inside the token.
-bool lzf_back_reference(unsigned ctrl, const uint8_t* in, size_t in_len, size_t& ip, size_t& len, size_t& back) {
+[[gnu::always_inline]] inline bool lzf_back_reference(unsigned ctrl, const uint8_t* in, size_t in_len, size_t& ip,
+                                                      size_t& len, size_t& back) {
   len = ctrl >> 5;
   if (len == 7) {
     if (ip >= in_len) return false;
@@ -35,16 +36,32 @@ bool lzf_back_reference(unsigned ctrl, const uint8_t* in, size_t in_len, size_t&
   return true;
 }
 
-// Copies `len` bytes from `back` bytes behind `dst` to `dst`: whole 8-byte words when the source
-// lies at least a word back and `word_slack` says 8 bytes past the run may be written, otherwise
-// byte by byte (overlapping: each byte may be one just written).
-void lzf_copy_back(uint8_t* dst, size_t back, size_t len, bool word_slack) {
+// Copies `len` bytes from `back` bytes behind `dst` to `dst` (overlapping: each byte may be one
+// just written). With `word_slack` (8 bytes past the run may be written) in whole 8-byte words:
+// a reference closer than 8 bytes (a run of one short pattern, e.g. the 4-byte NaN of an
+// organised cloud's missing points) first writes one period long enough to hold a word, after
+// which the run repeats itself from that distance. Otherwise byte by byte.
+[[gnu::always_inline]] inline void lzf_copy_back(uint8_t* dst, size_t back, size_t len, bool word_slack) {
   const uint8_t* src = dst - back;
-  if (back >= 8 && word_slack) {
-    for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
-  } else {
+  if (!word_slack) {
     for (; len > 0; --len) *dst++ = *src++;
+    return;
   }
+  if (back < 8) {
+    const size_t step = (8 + back - 1) / back * back;  // a multiple of the pattern, at least a word
+    const size_t head = std::min(len, step);
+    for (size_t k = 0; k < head; ++k) dst[k] = src[k];
+    if (len == head) return;
+    dst += step, len -= step, back = step;
+  }
+  // A run longer than its distance repeats: copy one distance's worth at a time, each time from
+  // twice as far back (still a multiple of the pattern), so no copy waits on the one before it.
+  while (len > back && back < 64) {
+    std::memcpy(dst, dst - back, back);
+    dst += back, len -= back, back *= 2;
+  }
+  src = dst - back;
+  for (size_t k = 0; k < len; k += 8) std::memcpy(dst + k, src + k, 8);
 }
 
 // LZF decompression (the liblzf format PCL uses) straight into `out`. Returns false on malformed

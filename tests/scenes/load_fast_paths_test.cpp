@@ -35,12 +35,13 @@ std::vector<uint8_t> lzf_reference(const std::string& in) {
 }
 
 // A valid LZF stream of exactly `bytes` output bytes mixing every token kind: literal runs of 1..32
-// bytes, references 1..8192 back (overlapping ones included) of 3..264 bytes.
+// bytes, references 1..8192 back (overlapping ones included) of 3..264 bytes, and long runs of a
+// short pattern (1..63 back, up to 264 bytes: the decoder's doubling copies).
 std::string random_lzf(size_t bytes, std::mt19937& rng) {
   std::string s;
   size_t produced = 0;
   while (produced < bytes) {
-    const unsigned kind = rng() % 4;
+    const unsigned kind = rng() % 5;
     const size_t left = bytes - produced;
     if (produced < 8 || kind == 0 || left < 3) {
       const size_t n = std::min<size_t>(left, 1 + rng() % 32);
@@ -50,8 +51,10 @@ std::string random_lzf(size_t bytes, std::mt19937& rng) {
       continue;
     }
     const size_t max_back = std::min<size_t>(produced, 8192);
-    const size_t back = kind == 1 ? 1 + rng() % std::min<size_t>(max_back, 8) : 1 + rng() % max_back;
-    const size_t len = std::min<size_t>(left, kind == 3 ? 3 + rng() % 262 : 3 + rng() % 12);
+    const size_t back = kind == 1   ? 1 + rng() % std::min<size_t>(max_back, 8)
+                        : kind == 4 ? 1 + rng() % std::min<size_t>(max_back, 63)
+                                    : 1 + rng() % max_back;
+    const size_t len = std::min<size_t>(left, kind >= 3 ? 3 + rng() % 262 : 3 + rng() % 12);
     const size_t l = len - 2, off = back - 1;
     s += static_cast<char>(((l < 7 ? l : 7) << 5) | (off >> 8));
     if (l >= 7) s += static_cast<char>(l - 7);
