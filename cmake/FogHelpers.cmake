@@ -9,11 +9,22 @@ function(fog_project_warnings target)
   endif()
 endfunction()
 
-# fog_module(<name> [NO_EXPORT]) builds fog_<name> (alias fog::<name>) from <name>/src/**.cpp with
-# public headers in <name>/include/fog/<name>/. Link dependencies are added by the caller.
+# fog_module(<name> [NO_EXPORT] [SOURCES files...] [EXCLUDE files...]) builds fog_<name> (alias
+# fog::<name>) with public headers in <folder>/include/fog/... . Without SOURCES: from
+# <folder>/src/**.cpp less the EXCLUDE files; with SOURCES: a second library of the same folder
+# from those files (both paths relative to the folder), sharing its include/ and src/, so that a
+# command that needs only part of a module does not load the rest (fog::tracking_camera beside
+# fog::tracking, fog::site beside fog::runtime). Link dependencies are added by the caller.
 function(fog_module name)
-  cmake_parse_arguments(ARG "NO_EXPORT" "" "" ${ARGN})
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+  cmake_parse_arguments(ARG "NO_EXPORT" "" "SOURCES;EXCLUDE" ${ARGN})
+  if(ARG_SOURCES)
+    set(sources ${ARG_SOURCES})
+  else()
+    file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+    foreach(_excluded IN LISTS ARG_EXCLUDE)
+      list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/${_excluded}")
+    endforeach()
+  endif()
   add_library(fog_${name} SHARED ${sources})
   add_library(fog::${name} ALIAS fog_${name})
   set_target_properties(fog_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME fog_${name}

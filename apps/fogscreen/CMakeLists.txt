@@ -3,17 +3,19 @@
 # out of the executable (docs/architecture.md, "Apps"): the executable holds main.cpp and the
 # commands that need only fog::scenes; the others are built into command modules (shared objects
 # loaded by main.cpp only when one of their commands is named):
-#   fogscreen-lms200.so  scan, emulate-lms200 (fog::touch)
+#   fogscreen-devices.so scan, emulate-lms200, touch, track (fog::site: the touch and tracking
+#                        libraries and the installation reader; a camera source opens OpenCV
+#                        only when one is configured)
 #   fogscreen-full.so    every other cmd_*.cpp (fog::runtime, calibration, reconstruction, OpenCV's
 #                        video writer in frame_sinks.cpp); a new cmd_<name>.cpp lands here
 set(FOG_APP_BUILTIN_COMMANDS info)
-set(FOG_APP_LMS200_COMMANDS scan emulate_lms200)
+set(FOG_APP_DEVICE_COMMANDS scan emulate_lms200 touch track)
 set(FOG_MODULE_DESTINATION ${CMAKE_INSTALL_LIBDIR}/fogscreen)
 file(RELATIVE_PATH _module_dir ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/fogscreen)
 
 file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 set(_builtin_sources)
-set(_lms200_sources)
+set(_device_sources)
 set(_full_sources)
 set(_places "")
 foreach(_source IN LISTS _command_sources)
@@ -23,9 +25,9 @@ foreach(_source IN LISTS _command_sources)
   if(_ident IN_LIST FOG_APP_BUILTIN_COMMANDS)
     list(APPEND _builtin_sources ${_source})
     set(_module "")
-  elseif(_ident IN_LIST FOG_APP_LMS200_COMMANDS)
-    list(APPEND _lms200_sources ${_source})
-    set(_module fogscreen-lms200)
+  elseif(_ident IN_LIST FOG_APP_DEVICE_COMMANDS)
+    list(APPEND _device_sources ${_source})
+    set(_module fogscreen-devices)
   else()
     list(APPEND _full_sources ${_source})
     set(_module fogscreen-full)
@@ -55,7 +57,8 @@ function(fog_command_module name)
   # Building `fogscreen` builds every command it can run (scripts, tests and installs name only it).
   add_dependencies(fogscreen ${name})
 endfunction()
-fog_command_module(fogscreen-lms200 SOURCES ${_lms200_sources} LIBS fog::touch)
+fog_command_module(fogscreen-devices SOURCES ${_device_sources} LIBS fog::site)
+add_dependencies(fogscreen-devices fog_tracking_camera)  # `track` with a camera opens it
 fog_command_module(fogscreen-full SOURCES frame_sinks.cpp ${_full_sources}
                    LIBS fog::runtime fog::calibration fog::reconstruction opencv_core opencv_imgproc opencv_videoio)
 

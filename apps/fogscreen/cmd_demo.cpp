@@ -15,6 +15,7 @@
 
 #include "command.hpp"
 #include "fog/core/log.hpp"
+#include "fog/runtime/check.hpp"
 #include "fog/runtime/demo_script.hpp"
 #include "fog/runtime/runtime.hpp"
 #include "fog/runtime/signals.hpp"
@@ -96,7 +97,7 @@ int fail(const std::string& message) {
 int run_demo(const DemoArgs& args) {
   const fs::path inst_path = runtime::default_installation();
   if (inst_path.empty()) return fail("no bundled default installation (build the fog_default_content target)");
-  auto site = runtime::load_site(inst_path, {.scenes = true});
+  auto site = runtime::load_site_with_scenes(inst_path);
   if (!site) return fail(site.error().message);
   if (!site->touch || !site->touch->placement) {
     return fail(inst_path.string() + ": touch.placement: the demo needs the scanner's placement to script its finger");

@@ -11,6 +11,7 @@
 #include "command.hpp"
 #include "fog/core/eye_path.hpp"
 #include "fog/core/log.hpp"
+#include "fog/runtime/check.hpp"
 #include "fog/runtime/scene_loader.hpp"
 #include "fog/runtime/site.hpp"
 #include "fog/scenes/installation.hpp"
@@ -88,7 +89,7 @@ int run_render(const RenderArgs& args) {
     return 1;
   }
   // The same reader and validation as `run`: a file render accepts, run accepts.
-  auto site = runtime::load_site(inst_path, {.scenes = true});
+  auto site = runtime::load_site_with_scenes(inst_path);
   if (!site) {
     log().error("{}", site.error().message);
     return 1;

@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "fog/core/log.hpp"
+#include "fog/runtime/check.hpp"
 #include "fog/runtime/runtime.hpp"
 #include "fog/runtime/signals.hpp"
 
@@ -23,7 +24,7 @@ struct RunArgs {
 };
 
 int run_live(const RunArgs& args) {
-  auto site = runtime::load_site(args.installation, {.scenes = true});
+  auto site = runtime::load_site_with_scenes(args.installation);
   if (!site) {
     log().error("{}", site.error().message);
     return 1;

@@ -11,7 +11,6 @@
 #include "command.hpp"
 #include "fog/core/log.hpp"
 #include "fog/core/strings.hpp"
-#include "fog/runtime/devices.hpp"
 #include "fog/runtime/site.hpp"
 #include "fog/touch/recording.hpp"
 #include "fog/touch/touch_config.hpp"
@@ -121,7 +120,7 @@ int run(const Args& a) {
     std::fprintf(stderr, "fogscreen touch: %s\n", s.error().message.c_str());
     return 1;
   }
-  log().info("touch: outputs: {}", runtime::describe_touch_outputs(config, rt));
+  log().info("touch: outputs: {}", touch::describe_outputs(config, rt));
   const Time t0 = now();
   Time last_status = t0;
   auto drain = [&] {

@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "fog/calibration/calibration_check.hpp"
 #include "fog/core/config.hpp"
 #include "fog/reconstruction/acquisition.hpp"
 #include "fog/reconstruction/flows.hpp"
@@ -378,6 +379,27 @@ void check_monitors(const Site& site, const CheckOptions& options, std::vector<P
 size_t check_scene_files(const scenes::Installation& installation, std::vector<Problem>& out) {
   ModelPass pass;
   return check_scenes(installation.file.string(), scene_refs(installation), installation.asset_paths, pass, out);
+}
+
+Result<Site> load_site_with_scenes(const fs::path& file) {
+  auto site = load_site(file);
+  if (!site) return site;
+  std::vector<Problem> problems;
+  check_scene_files(site->installation, problems);
+  if (problems.empty()) return site;
+  std::string message;
+  for (const auto& p : problems) message += (message.empty() ? "" : "\n") + format_problem(p);
+  return Error(message);
+}
+
+std::vector<std::string> calibration_warnings(const Site& site) {
+  calibration::CalibrationCheckInput in;
+  in.folder = site.folder();
+  in.touch = site.touch ? &*site.touch : nullptr;
+  in.tracking = site.has_tracker() ? &*site.tracking : nullptr;
+  std::vector<std::string> out;
+  for (const auto& w : calibration::check_calibrations(in)) out.push_back(w.file + ": " + w.message);
+  return out;
 }
 
 SiteReport check_site(const fs::path& installation, const CheckOptions& options) {

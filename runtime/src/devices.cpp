@@ -30,34 +30,6 @@ Result<DeviceSetup> make_site_devices(const Site& site) {
   return setup;
 }
 
-std::string describe_touch_outputs(const touch::TouchConfig& config, const touch::TouchRuntime& runtime) {
-  const auto st = runtime.stats();
-  std::vector<std::string> parts;
-  if (config.tuio.enabled) {
-    const std::string proto = config.tuio.tcp ? "tcp (listening on)" : "udp";
-    parts.push_back(st.tuio
-                        ? fmt::format("TUIO {} {}:{}", proto, config.tuio.host, runtime.tuio_port())
-                        : fmt::format("TUIO {} {}:{} not open (see above)", proto, config.tuio.host, config.tuio.port));
-  }
-  if (config.uinput.enabled) {
-    const char* kind = config.uinput.mouse ? "mouse" : "multitouch";
-    parts.push_back(st.uinput
-                        ? fmt::format("uinput {} \"{}\" ({})", kind, config.uinput.name, config.uinput.device_path)
-                        : fmt::format("uinput {} not open (see above)", kind));
-  }
-  if (!config.record_file.empty()) {
-    parts.push_back(st.recording ? "recording " + config.record_file.string()
-                                 : "recording " + config.record_file.string() + " not open (see above)");
-  }
-  if (!config.debug_view.snapshot_dir.empty()) {
-    parts.push_back("debug snapshots to " + config.debug_view.snapshot_dir.string());
-  }
-  if (parts.empty()) return "none";
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
-  return out;
-}
-
 Result<std::unique_ptr<Devices>> Devices::create(DeviceSetup setup) {
   std::unique_ptr<Devices> d(new Devices());
   d->setup_ = std::move(setup);
@@ -104,7 +76,7 @@ void Devices::start() {
   if (touch_) {
     if (Status s = touch_->start(); !s) log().error("touch: {} (running without touch)", s.error().message);
     for (const auto& e : touch_->output_errors()) log().warn("touch: {}", e);
-    if (setup_.touch) log().info("touch: outputs: {}", describe_touch_outputs(*setup_.touch, *touch_));
+    if (setup_.touch) log().info("touch: outputs: {}", touch::describe_outputs(*setup_.touch, *touch_));
   }
   if (tracker_) {
     auto try_start = [this]() -> bool {

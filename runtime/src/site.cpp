@@ -1,8 +1,5 @@
 #include "fog/runtime/site.hpp"
 
-#include "fog/calibration/calibration_check.hpp"
-#include "fog/runtime/check.hpp"
-
 namespace fs = std::filesystem;
 
 namespace fog::runtime {
@@ -20,7 +17,7 @@ void parse_runtime_section(JsonObject& s, RuntimeConfig& out) {
   s.finish();
 }
 
-Result<Site> load_site(const fs::path& file, const SiteLoadOptions& options) {
+Result<Site> load_site(const fs::path& file) {
   // Which optional sections are present decides which parsers run (a parser sees an absent
   // section as an empty object, and touch would then ask for a placement).
   auto json = read_json_file(file);
@@ -55,26 +52,7 @@ Result<Site> load_site(const fs::path& file, const SiteLoadOptions& options) {
     site.touch = std::move(touch_config);
   }
   if (has_tracking) site.tracking = std::move(tracking_config);
-  if (options.scenes) {
-    std::vector<Problem> problems;
-    check_scene_files(site.installation, problems);
-    if (!problems.empty()) {
-      std::string message;
-      for (const auto& p : problems) message += (message.empty() ? "" : "\n") + format_problem(p);
-      return Error(message);
-    }
-  }
   return site;
-}
-
-std::vector<std::string> calibration_warnings(const Site& site) {
-  calibration::CalibrationCheckInput in;
-  in.folder = site.folder();
-  in.touch = site.touch ? &*site.touch : nullptr;
-  in.tracking = site.has_tracker() ? &*site.tracking : nullptr;
-  std::vector<std::string> out;
-  for (const auto& w : calibration::check_calibrations(in)) out.push_back(w.file + ": " + w.message);
-  return out;
 }
 
 }  // namespace fog::runtime

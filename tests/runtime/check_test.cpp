@@ -118,9 +118,9 @@ TEST(Check, SectionErrorsAreReportedAllAtOnceWithTheirFields) {
 }
 
 TEST(Check, RenderRefusesWhatRunRefuses) {
-  // `run`, `render` and `demo` read with {.scenes = true}; `touch` and `track` without.
+  // `run`, `render` and `demo` read with load_site_with_scenes; `touch` and `track` with load_site.
   auto refused = [](const fs::path& f, const std::string& text) {
-    auto shown = load_site(f, {.scenes = true});
+    auto shown = load_site_with_scenes(f);
     ASSERT_FALSE(shown.ok()) << f;
     EXPECT_NE(shown.error().message.find(text), std::string::npos) << shown.error().message;
   };
@@ -149,7 +149,7 @@ TEST(Check, RenderRefusesWhatRunRefuses) {
   }
   {
     SiteDir s;
-    EXPECT_TRUE(load_site(s.write(), {.scenes = true}).ok());
+    EXPECT_TRUE(load_site_with_scenes(s.write()).ok());
   }
 }
 
@@ -467,7 +467,7 @@ TEST(OperatorLogs, TheTouchStartLineNamesEveryOutput) {
   auto connected = std::make_shared<std::atomic<bool>>(false);
   auto rt = touch::TouchRuntime::create(*site->touch, std::make_unique<DownScanner>(connected), {});
   ASSERT_TRUE(rt.ok()) << rt.error().message;
-  const std::string line = describe_touch_outputs(*site->touch, **rt);
+  const std::string line = touch::describe_outputs(*site->touch, **rt);
   EXPECT_NE(line.find("TUIO udp 127.0.0.1:3334"), std::string::npos) << line;
   EXPECT_NE(line.find("uinput multitouch not open"), std::string::npos) << line;
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <regex>
 #include <string>
@@ -73,6 +74,31 @@ TEST(Cli, HelpListsEveryCommandAndHelpsWithOne) {
     EXPECT_EQ(one.code, 0) << c << ":\n" << one.output;
     EXPECT_NE(one.output.find("fogscreen " + c), std::string::npos) << one.output;
   }
+}
+
+// Start-up loads only what a command uses (docs/architecture.md, "Apps"): the light commands load
+// neither GL nor OpenCV's video stack nor the reconstruction code. The dynamic loader's own trace
+// (LD_DEBUG=libs, inherited by the child) lists every library the process initialises.
+TEST(Cli, LightCommandsLoadNoGlVideoOrReconstruction) {
+  TempDir dir;
+  ASSERT_EQ(::setenv("LD_DEBUG", "libs", 1), 0);
+  auto loaded = [](const Outcome& o, const std::string& library) {
+    return std::regex_search(o.output, std::regex("calling init: [^\\n]*/" + library));
+  };
+  const std::vector<std::string> heavy = {
+      "libOSMesa",           "libglfw",       "libopencv_videoio",    "libopencv_imgcodecs",
+      "libopencv_objdetect", "libfog_viewer", "libfog_reconstruction"};
+  for (const std::string command : {"info", "scan", "touch", "track"}) {
+    const Outcome o = run_app({command, "--help"}, dir, command + ".log");
+    EXPECT_EQ(o.code, 0) << o.output;
+    for (const auto& library : heavy) EXPECT_FALSE(loaded(o, library)) << command << " loads " << library;
+  }
+  // The trace does show them where they are used.
+  const Outcome run = run_app({"run", "--help"}, dir, "run.log");
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_TRUE(loaded(run, "libfog_viewer")) << run.output.substr(0, 2000);
+  EXPECT_TRUE(loaded(run, "libopencv_videoio"));
+  ::unsetenv("LD_DEBUG");
 }
 
 TEST(Cli, VersionPrintsTheVersion) {

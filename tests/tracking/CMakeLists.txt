@@ -3,12 +3,13 @@
 fog_test(tracking_test
   SOURCES tracker_calibration_test.cpp head_filter_test.cpp tracking_config_test.cpp codec_test.cpp
           camera_test.cpp recording_test.cpp
-  LIBS fog::tracking opencv_core opencv_imgproc opencv_aruco opencv_imgcodecs opencv_videoio
+  LIBS fog::tracking fog::tracking_camera opencv_core opencv_imgproc opencv_aruco opencv_imgcodecs opencv_videoio
   LABELS unit TIMEOUT 120)
 fog_test(tracking_network_test
   SOURCES network_test.cpp hostile_network_test.cpp
   LIBS fog::tracking
   LABELS integration TIMEOUT 120)
+add_dependencies(tracking_network_test fog_tracking_camera)
 
 foreach(parser opentrack vrpn_stream head_recording tracker_calibration)
   fog_fuzzer(fuzz_tracking_${parser} SOURCES fuzz/fuzz_${parser}.cpp LIBS fog::tracking

@@ -102,6 +102,18 @@ TEST(MarkerTracker, IgnoresOtherIdsAndEmptyFrames) {
   EXPECT_FALSE(MarkerTracker::create(cfg, scene.k));
 }
 
+// The names the config accepts (fog::tracking, no OpenCV) are exactly those the camera library
+// builds a dictionary for.
+TEST(MarkerTracker, EveryConfigDictionaryNameBuildsADictionary) {
+  test::MarkerScene scene;
+  for (const auto& name : marker_dictionary_names()) {
+    MarkerConfig cfg;
+    cfg.dictionary = name;
+    EXPECT_TRUE(MarkerTracker::create(cfg, scene.k)) << name;
+  }
+  EXPECT_EQ(marker_dictionary_names().size(), 21u);
+}
+
 TEST(MarkerTracker, AprilTagDictionaryWorks) {
   test::MarkerScene scene;
   scene.dictionary = cv::aruco::DICT_APRILTAG_36h11;

@@ -2,11 +2,15 @@
 // the VRPN TCP protocol, including malformed packets and a server that drops and comes back.
 #include <gtest/gtest.h>
 
+#include <link.h>
+
 #include <condition_variable>
+#include <string>
 #include <mutex>
 
 #include "sample_collector.hpp"
 #include "fog/tracking/opentrack.hpp"
+#include "fog/tracking/tracking_config.hpp"
 #include "fog/tracking/vrpn.hpp"
 
 namespace fog::tracking {
@@ -144,6 +148,40 @@ TEST(VrpnTcp, StartsBeforeTheServerAndConnectsWhenItAppears) {
   ASSERT_TRUE((*server)->send_pose({0, {0, 1, 2}, {0, 0, 0, 1}}));
   EXPECT_EQ(c.wait_for(1).size(), 1u);
   source->stop();
+}
+
+bool library_loaded(const std::string& name) {
+  struct Search {
+    std::string name;
+    bool found = false;
+  } search{name};
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        auto* s = static_cast<Search*>(data);
+        if (info->dlpi_name && std::string(info->dlpi_name).find(s->name) != std::string::npos) s->found = true;
+        return 0;
+      },
+      &search);
+  return search.found;
+}
+
+// This binary links fog::tracking only: OpenCV comes in with the first camera source, through
+// fog::tracking_camera, and not before (docs/architecture.md, "Apps").
+TEST(CameraLibrary, OpensOnTheFirstCameraSourceOnly) {
+  TrackingConfig path;
+  path.source = "opentrack";
+  ASSERT_TRUE(make_head_source(path, "."));
+  EXPECT_FALSE(library_loaded("libopencv_videoio"));
+  EXPECT_FALSE(library_loaded("libfog_tracking_camera"));
+  TrackingConfig camera;
+  camera.source = "camera-face";
+  camera.camera.video_file = "no-such-video.avi";
+  auto source = make_head_source(camera, "/nonexistent");
+  ASSERT_FALSE(source);  // the camera library's own check of the file
+  EXPECT_NE(source.error().message.find("no-such-video.avi: video file not found"), std::string::npos)
+      << source.error().message;
+  EXPECT_TRUE(library_loaded("libfog_tracking_camera"));
+  EXPECT_TRUE(library_loaded("libopencv_videoio"));
 }
 
 }  // namespace

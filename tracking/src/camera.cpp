@@ -58,15 +58,6 @@ cv::Matx33d camera_matrix(const CameraIntrinsics& k) { return {k.fx, 0, k.cx, 0,
 
 }  // namespace
 
-const std::vector<std::string>& marker_dictionary_names() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n;
-    for (auto& [name, id] : dictionaries()) n.push_back(name);
-    return n;
-  }();
-  return names;
-}
-
 Result<CameraIntrinsics> load_camera_intrinsics(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) return Error(path.string() + ": camera intrinsics file not found");
   cv::FileStorage fs;

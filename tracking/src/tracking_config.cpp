@@ -1,5 +1,6 @@
 #include "fog/tracking/tracking_config.hpp"
 
+#include "camera_loader.hpp"
 #include "fog/core/eye_path.hpp"
 #include "fog/tracking/camera.hpp"
 #include "fog/tracking/opentrack.hpp"
@@ -121,7 +122,7 @@ Result<HeadFilterOptions> resolve_filter_options(const TrackingConfig& c, const 
 }
 
 Result<std::unique_ptr<HeadSource>> make_head_source(const TrackingConfig& c, const std::filesystem::path& base) {
-  if (c.source == "camera-face" || c.source == "camera-marker") return make_camera_source(c, base);
+  if (c.source == "camera-face" || c.source == "camera-marker") return load_camera_source(c, base);
   if (c.source == "opentrack") {
     return make_opentrack_source(c.opentrack.host, c.opentrack.port ? c.opentrack.port : kOpentrackDefaultPort);
   }

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+
+#include <stb_image_write.h>
 
 #include "fog/core/file.hpp"
 
@@ -88,16 +90,17 @@ DebugImage render_debug_view(const Scan& scan, const TouchFrame& frame, const To
 }
 
 Status write_debug_png(const DebugImage& image, const std::filesystem::path& path) {
-  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  std::vector<uint8_t> png;
-  try {
-    if (!cv::imencode(".png", bgr, png)) return Error(path.string() + ": PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return Error(path.string() + ": PNG encoding failed: " + e.what());
-  }
-  return write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  // stb's encoder rather than OpenCV's imgcodecs: that one library would pull 120 shared
+  // libraries (TIFF, OpenEXR, GDAL, ...) into every touch and scan process.
+  if (image.width <= 0 || image.height <= 0 || image.rgb.size() != size_t(image.width) * size_t(image.height) * 3)
+    return Error(path.string() + ": PNG encoding failed: the image is empty or its size disagrees with its pixels");
+  std::string png;
+  const auto append = [](void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<size_t>(size));
+  };
+  if (!stbi_write_png_to_func(append, &png, image.width, image.height, 3, image.rgb.data(), image.width * 3))
+    return Error(path.string() + ": PNG encoding failed");
+  return write_file_atomic(path, png);
 }
 
 }  // namespace fog::touch

@@ -1,5 +1,7 @@
 #include "fog/touch/touch_runtime.hpp"
 
+#include <fmt/format.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -161,7 +163,7 @@ Status TouchRuntime::start() {
     return s;
   }
   // Where the touches go (TUIO host:port, uinput node, recording) is the caller's start line
-  // (runtime::describe_touch_outputs), logged once it knows the bound port.
+  // (describe_outputs), logged once it knows the bound port.
   log().info("touch: reading {}", d.source->describe());
   return {};
 }
@@ -197,6 +199,34 @@ TouchRuntimeStats TouchRuntime::stats() const {
   s.uinput = d.uinput != nullptr;
   s.source = d.source->stats();
   return s;
+}
+
+std::string describe_outputs(const TouchConfig& config, const TouchRuntime& runtime) {
+  const auto st = runtime.stats();
+  std::vector<std::string> parts;
+  if (config.tuio.enabled) {
+    const std::string proto = config.tuio.tcp ? "tcp (listening on)" : "udp";
+    parts.push_back(st.tuio
+                        ? fmt::format("TUIO {} {}:{}", proto, config.tuio.host, runtime.tuio_port())
+                        : fmt::format("TUIO {} {}:{} not open (see above)", proto, config.tuio.host, config.tuio.port));
+  }
+  if (config.uinput.enabled) {
+    const char* kind = config.uinput.mouse ? "mouse" : "multitouch";
+    parts.push_back(st.uinput
+                        ? fmt::format("uinput {} \"{}\" ({})", kind, config.uinput.name, config.uinput.device_path)
+                        : fmt::format("uinput {} not open (see above)", kind));
+  }
+  if (!config.record_file.empty()) {
+    parts.push_back(st.recording ? "recording " + config.record_file.string()
+                                 : "recording " + config.record_file.string() + " not open (see above)");
+  }
+  if (!config.debug_view.snapshot_dir.empty()) {
+    parts.push_back("debug snapshots to " + config.debug_view.snapshot_dir.string());
+  }
+  if (parts.empty()) return "none";
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
 }
 
 }  // namespace fog::touch

@@ -2,8 +2,8 @@
 // installation and its sections, every scene of `scene` and `scenes[]` and every model they name
 // (loaded with the real loaders), the calibration files against the devices they were made for,
 // the scanner's port, uinput, the TUIO and tracker addresses, and the monitors outputs name.
-// The device-free part (check_scene_files) is also what load_site(path, {.scenes = true}) runs for
-// `run`, `render` and `demo`, so render refuses what run refuses.
+// The device-free part (check_scene_files) is also what load_site_with_scenes() runs for `run`,
+// `render` and `demo`, so render refuses what run refuses.
 #pragma once
 
 #include <cstddef>
@@ -74,6 +74,15 @@ SiteReport check_site(const std::filesystem::path& installation, const CheckOpti
 // every model file it names present (a data set folder: readable as a data set). Appends to `out`;
 // returns the number of scene files read.
 size_t check_scene_files(const scenes::Installation& installation, std::vector<Problem>& out);
+
+// load_site() (site.hpp) and then check_scene_files(): how `run`, `render` and `demo` read a
+// site, so a site one of them starts the others start. The error lists every scene problem, one
+// "file: field: message" line each. Thread-safe (reads files only).
+Result<Site> load_site_with_scenes(const std::filesystem::path& installation_file);
+
+// Calibration files that no longer fit the site's devices (another scanner, film size, tracking
+// source, camera size): one line each, naming the file and what to re-run. Never fails.
+std::vector<std::string> calibration_warnings(const Site& site);
 
 // The report as one JSON object: {"installation", "ok", "errors", "warnings", "scenes_checked",
 // "models_checked", "problems": [{"severity", "file", "field", "message"}]}.

@@ -52,12 +52,6 @@ struct DeviceSetup {
 // The head source and LMS200 the site's `tracking` and `touch` sections name (frame_clock off).
 Result<DeviceSetup> make_site_devices(const Site& site);
 
-// Every touch output and where it goes, for the start line of `fogscreen touch` and `run`:
-// "TUIO udp 127.0.0.1:3333, uinput multitouch \"fogscreen touch\" (/dev/uinput), recording
-// scans.rec"; an output asked for but not open says so ("uinput not open (see above)"); "none"
-// without outputs. Call after TouchRuntime::create (the TUIO port is the one actually used).
-std::string describe_touch_outputs(const touch::TouchConfig& config, const touch::TouchRuntime& runtime);
-
 class Devices {
  public:
   // Builds the touch runtime (its outputs open now). A touch runtime that cannot be built (an

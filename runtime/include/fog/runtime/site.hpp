@@ -2,7 +2,10 @@
 // viewer, outputs, scenes, tracking, touch, runtime) validated in one pass and every relative path
 // resolved against the file's folder. `run`, `demo`, `render`, `touch`, `track`, `check` and the
 // calibration tools all read an installation through load_site(), so a section one of them accepts
-// the others accept; the commands that show scenes also check every scene file (SiteLoadOptions).
+// the others accept; the commands that show scenes read it with check.hpp's
+// load_site_with_scenes(), which also checks every scene file.
+// Library fog::site: the config readers only (no GL, OpenCV or reconstruction), so that the touch
+// and tracking tools start light; the rest of fog/runtime/ is fog::runtime.
 #pragma once
 
 #include <filesystem>
@@ -41,24 +44,12 @@ struct Site {
   std::filesystem::path folder() const { return installation.file.parent_path(); }
 };
 
-struct SiteLoadOptions {
-  // Also read every scene file of `scene` and `scenes[]` and check that every model file (or data
-  // set) they name is there (check.hpp's check_scene_files; models are not loaded). `run`,
-  // `render` and `demo` ask for it, so a site one of them starts the others start; the touch and
-  // tracking tools, which show no scene, do not.
-  bool scenes = false;
-};
-
 // Reads and validates the whole installation (every problem of the file reported at once, each
 // naming the file and the field). Thread-safe (reads files only). `fogscreen check` (check.hpp)
 // goes further: models loaded, calibration against the devices, ports, hosts, monitors.
-Result<Site> load_site(const std::filesystem::path& installation_file, const SiteLoadOptions& options = {});
+Result<Site> load_site(const std::filesystem::path& installation_file);
 
 // The bundled default installation of the build tree, else of the install prefix; empty if neither.
 using scenes::default_installation;
-
-// Calibration files that no longer fit the site's devices (another scanner, film size, tracking
-// source, camera size): one line each, naming the file and what to re-run. Never fails.
-std::vector<std::string> calibration_warnings(const Site& site);
 
 }  // namespace fog::runtime

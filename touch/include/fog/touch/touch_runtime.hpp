@@ -66,4 +66,10 @@ class TouchRuntime {
   std::unique_ptr<Impl> impl_;
 };
 
+// Every touch output and where it goes, for the start line of `fogscreen touch` and `run`:
+// "TUIO udp 127.0.0.1:3333, uinput multitouch \"fogscreen touch\" (/dev/uinput), recording
+// scans.rec"; an output asked for but not open says so ("uinput not open (see above)"); "none"
+// without outputs. Call after TouchRuntime::create (the TUIO port is the one actually used).
+std::string describe_outputs(const TouchConfig& config, const TouchRuntime& runtime);
+
 }  // namespace fog::touch

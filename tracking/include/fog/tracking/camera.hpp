@@ -2,6 +2,8 @@
 // the intrinsics and a face-width prior), or a fiducial marker (ArUco/AprilTag, solvePnP) worn on
 // a cap or glasses. Positions are in the camera frame (OpenCV: x right, y down, z out of the lens);
 // the tracker->S transform puts them in S. Frames come from a V4L2 camera or a video file.
+// Library: fog::tracking_camera (OpenCV), which make_head_source() opens on first use; link it to
+// call these directly. marker_dictionary_names() alone is in fog::tracking.
 #pragma once
 
 #include <array>
