@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "fog/core/big_arrays.hpp"  // reserve_big, resize_big
 #include "fog/core/result.hpp"
 #include "fog/scenes/model.hpp"
 
@@ -29,44 +30,6 @@ inline void split_into(std::string_view line, std::vector<std::string_view>& out
     while (i < n && !blank(line[i])) ++i;
     if (i > start) out.push_back(line.substr(start, i - start));
   }
-}
-
-// Asks for transparent huge pages over the 2 MiB pages of [p, p + bytes) (those that start inside
-// it; the heap's slack after an array from reserve_big is part of its last page). Big vertex
-// arrays fault in 512 times fewer pages; on a VM a 4 KiB page fault costs microseconds.
-void advise_huge_pages(void* p, size_t bytes);
-
-// Faults in the whole pages of [p, p + bytes) for writing in one system call
-// (MADV_POPULATE_WRITE, Linux 5.14) instead of one fault per page on first touch: on this VM
-// that is 10x faster for a 5 MB array (1.6 ms against 17 ms). Only for memory the caller is
-// about to write in full. A kernel without it leaves the pages to fault as before.
-void populate_pages(void* p, size_t bytes);
-
-// The capacity to reserve for `n` elements of `element_bytes` so that the heap maps whole 2 MiB
-// pages: from 1 MiB up, the request is rounded up to whole 2 MiB pages less glibc's 32 bytes of
-// chunk overhead (its mmap'd chunk is then exactly those pages, and Linux >= 6.7 places such a
-// mapping on a 2 MiB boundary), so every byte of the array can be a transparent huge page. On this
-// VM a fresh 4 MiB array costs 0.3 ms to fill in huge pages against 11 ms in 4 KiB pages. At most
-// 2 MiB of slack per array; elsewhere (another allocator or kernel) only that slack.
-size_t huge_page_capacity(size_t n, size_t element_bytes);
-
-// Reserves room for `n` elements that the caller fills, advised for huge pages and faulted in
-// before it is first touched.
-template <class T>
-void reserve_big(std::vector<T>& v, size_t n) {
-  if (n > v.capacity()) {
-    v.reserve(huge_page_capacity(n, sizeof(T)));
-    advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-    populate_pages(v.data(), n * sizeof(T));
-  }
-}
-
-// Resizes `v` to `n` elements, the new storage advised for huge pages and faulted in before it
-// is first touched.
-template <class T>
-void resize_big(std::vector<T>& v, size_t n) {
-  reserve_big(v, n);
-  v.resize(n);
 }
 
 // How many threads a loader splits `items` of work over: 1 below `min_per_thread` items per

@@ -1,7 +1,5 @@
 #include "fog/viewer/lod.hpp"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -10,6 +8,7 @@
 #include <queue>
 #include <thread>
 
+#include "fog/core/big_arrays.hpp"
 #include "fog/core/file.hpp"
 
 namespace fog::viewer {
@@ -124,18 +123,6 @@ class Builder {
   int last_step_ = -1;
 };
 
-// Sizes a big work array with transparent huge pages advised before its first touch: on a VM each
-// 4 KiB page fault costs microseconds, and a 20 M-point build touches 700 MB of them.
-template <class T>
-void resize_huge(std::vector<T>& v, size_t n) {
-  v.reserve(n);
-  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-  const auto p = reinterpret_cast<uintptr_t>(v.data());
-  const uintptr_t begin = (p + kHuge - 1) & ~(kHuge - 1), end = (p + n * sizeof(T)) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
-  v.resize(n);
-}
-
 unsigned build_threads(size_t n) {
   const unsigned hw = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
   return n < 200000 ? 1u : hw;
@@ -197,7 +184,7 @@ PointLod PointLod::build(std::span<const float> positions, const LodOptions& opt
 
   const unsigned threads = build_threads(n);
   std::vector<Item> items;
-  resize_huge(items, n);
+  resize_big(items, n);
   const double cells = double(1u << kMortonBits);
   const double to_cells = cells / (2.0 * half);
   const std::array<double, 3> origin{center[0] - half, center[1] - half, center[2] - half};
@@ -219,7 +206,7 @@ PointLod PointLod::build(std::span<const float> positions, const LodOptions& opt
   // sorted on its own (small, cache-friendly, spread over the threads). The result does not depend
   // on the number of threads.
   std::vector<Item> scratch;
-  resize_huge(scratch, n);
+  resize_big(scratch, n);
   {
     constexpr int kBucketBits = 12;
     constexpr size_t kBuckets = size_t{1} << kBucketBits;
@@ -292,7 +279,7 @@ PointLod PointLod::build(std::span<const float> positions, const LodOptions& opt
     for (size_t k = 1; k < subtrees[c].size(); ++k) lod.nodes_.push_back(shift(subtrees[c][k]));
     subtrees[c] = {};
   }
-  resize_huge(lod.order_, n);
+  resize_big(lod.order_, n);
   parallel_parts(n, threads, [&](unsigned, size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) lod.order_[i] = items[i].index;
   });
