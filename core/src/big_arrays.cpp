@@ -1,5 +1,6 @@
 #include "fog/core/big_arrays.hpp"
 
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -14,26 +15,42 @@ constexpr int kMadvCollapse = MADV_COLLAPSE;
 constexpr int kMadvCollapse = 25;  // Linux 6.1's value; glibc 2.36's headers do not name it yet
 #endif
 
+constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+
 }  // namespace
 
 void advise_huge_pages(void* p, size_t bytes) {
-  constexpr uintptr_t kHuge = uintptr_t{2} << 20, kPage = 4096;
-  if (!p || bytes < kHuge / 2) return;
-  // From the 2 MiB page p lies in when the mapping starts on it (reserve_big's arrays), else the next.
   const auto start = reinterpret_cast<uintptr_t>(p);
-  const bool from_its_page = (start & (kHuge - 1)) < kPage;
-  const auto first = (start & ~(kHuge - 1)) + (from_its_page ? 0 : kHuge);
-  const auto end = (start + bytes + kHuge - 1) & ~(kHuge - 1);
-  if (end <= first) return;
-  ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);  // advice only
-  // The heap wrote its chunk header into the first 4 KiB page before this advice, so that 2 MiB
-  // page would stay in 4 KiB pages: collapse it now (Linux 6.1; 0.5 ms against 5 ms of small
-  // page faults for it here). Failure (older kernel, no free huge page) leaves it as it was.
-  if (from_its_page) ::madvise(reinterpret_cast<void*>(first), kHuge, kMadvCollapse);
+  const auto first = (start + kHuge - 1) & ~(kHuge - 1), end = (start + bytes) & ~(kHuge - 1);
+  if (p && end > first) ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);  // advice only
+}
+
+void prepare_big_array(void* p, size_t capacity_bytes, size_t used_bytes) {
+  if (!p) return;
+  const auto start = reinterpret_cast<uintptr_t>(p);
+  // Whether the array is a mapping of its own made of whole 2 MiB pages (huge_page_capacity's
+  // request, which glibc serves by mmap while the request is over its mmap threshold): its chunk
+  // starts on a 2 MiB boundary (the 16 bytes of header before p) and ends on one. A request the
+  // heap served from its arena (a threshold raised by earlier frees) fails this, and then only the
+  // 2 MiB pages wholly inside the array are advised: the heap's neighbours are left alone.
+  const size_t usable = ::malloc_usable_size(p);  // sanitizers answer with the size asked for
+  const bool own_huge_pages = (start & (kHuge - 1)) == 16 && usable >= capacity_bytes && usable >= kHuge / 2 &&
+                              ((start + usable) & (kHuge - 1)) == 0;
+  if (own_huge_pages) {
+    const uintptr_t first = start - 16;
+    ::madvise(reinterpret_cast<void*>(first), start + usable - first, MADV_HUGEPAGE);  // advice only
+    // The heap wrote the chunk header into the first 4 KiB page before the advice, so that 2 MiB
+    // page would stay in 4 KiB pages: collapse it now (Linux 6.1; 0.5 ms here against 5 ms of
+    // small page faults). Failure (older kernel, no free huge page) leaves it as it was.
+    ::madvise(reinterpret_cast<void*>(first), kHuge, kMadvCollapse);
+  } else {
+    advise_huge_pages(p, capacity_bytes);
+  }
+  populate_pages(p, used_bytes);
 }
 
 size_t huge_page_capacity(size_t n, size_t element_bytes) {
-  constexpr size_t kHuge = size_t{2} << 20, kChunkOverhead = 32, kFrom = size_t{1} << 20;
+  constexpr size_t kChunkOverhead = 32, kFrom = size_t{1} << 20;
   if (element_bytes == 0 || n > SIZE_MAX / element_bytes / 2) return n;
   const size_t bytes = n * element_bytes;
   if (bytes < kFrom) return n;

@@ -10,10 +10,15 @@
 
 namespace fog {
 
-// Asks for transparent huge pages over the 2 MiB pages of [p, p + bytes) (those that start inside
-// it; the heap's slack after an array from reserve_big is part of its last page), and collapses
-// the first one when the heap has already touched it (MADV_COLLAPSE, Linux 6.1).
+// Asks for transparent huge pages over the 2 MiB pages wholly inside [p, p + bytes).
 void advise_huge_pages(void* p, size_t bytes);
+
+// What reserve_big does to a fresh array of `capacity_bytes` at `p` that the caller fills up to
+// `used_bytes`: when it is a mapping of its own in whole 2 MiB pages (huge_page_capacity), all of
+// it advised for huge pages and the first collapsed into one (MADV_COLLAPSE, Linux 6.1; the heap
+// touched it before the advice); otherwise (the heap served it from its arena) only the 2 MiB
+// pages inside it. Then populate_pages over the used bytes.
+void prepare_big_array(void* p, size_t capacity_bytes, size_t used_bytes);
 
 // Faults in the whole pages of [p, p + bytes) for writing in one system call
 // (MADV_POPULATE_WRITE, Linux 5.14) instead of one fault per page on first touch: on this VM
@@ -34,8 +39,7 @@ template <class T>
 void reserve_big(std::vector<T>& v, size_t n) {
   if (n > v.capacity()) {
     v.reserve(huge_page_capacity(n, sizeof(T)));
-    advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-    populate_pages(v.data(), n * sizeof(T));
+    prepare_big_array(v.data(), v.capacity() * sizeof(T), n * sizeof(T));
   }
 }
 
