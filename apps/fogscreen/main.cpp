@@ -94,8 +94,37 @@ std::optional<std::string> unknown_option(const CLI::App& sub, const std::vector
   return std::nullopt;
 }
 
-int run_command(const fog::app::CommandPlace& place, const std::string& log_level, const std::vector<std::string>& args,
-                bool help_only) {
+// "--up-axis -y": a value that starts with '-' but is none of the command's options goes with the
+// option before it when that option takes a value (CLI11 would take "-y" for an unknown flag).
+std::vector<std::string> join_dash_values(const CLI::App& sub, std::vector<std::string> args) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--") {
+      out.insert(out.end(), args.begin() + static_cast<std::ptrdiff_t>(i), args.end());
+      break;
+    }
+    const CLI::Option* o = a.size() > 2 && a.rfind("--", 0) == 0 && a.find('=') == std::string::npos
+                               ? sub.get_option_no_throw(a)
+                               : nullptr;
+    if (o && o->get_items_expected_min() >= 1 && i + 1 < args.size()) {
+      const std::string& next = args[i + 1];
+      const bool dash_value =
+          next.size() >= 2 && next[0] == '-' && next != "--" &&
+          !sub.get_option_no_throw(next[1] == '-' ? next.substr(0, next.find('=')) : next.substr(0, 2));
+      if (dash_value) {
+        out.push_back(a + "=" + next);
+        ++i;
+        continue;
+      }
+    }
+    out.push_back(a);
+  }
+  return out;
+}
+
+int run_command(const fog::app::CommandPlace& place, const std::string& log_level,
+                const std::vector<std::string>& given_args, bool help_only) {
   const std::string name(place.name);
   auto commands = fog::app::commands_of(place);
   if (!commands) {
@@ -118,6 +147,7 @@ int run_command(const fog::app::CommandPlace& place, const std::string& log_leve
     return kExitOk;
   }
   const std::string hint = "Run 'fogscreen help " + name + "' for its options.";
+  const std::vector<std::string> args = join_dash_values(*sub, given_args);
   if (auto unknown = unknown_option(*sub, args)) {
     std::fprintf(stderr, "fogscreen %s: error: %s\n%s\n", name.c_str(), unknown->c_str(), hint.c_str());
     return kExitUsage;

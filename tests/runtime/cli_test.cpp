@@ -152,6 +152,20 @@ TEST(Cli, UnresolvableTuioHostFailsAtStart) {
   EXPECT_NE(o.output.find("cannot resolve host"), std::string::npos) << o.output;
 }
 
+// A value that starts with '-' and is none of the command's options is the option's value.
+TEST(Cli, ValuesMayStartWithADash) {
+  TempDir dir;
+  const std::string model = (kContent / "default" / "room.ply").string();
+  const Outcome o = run_app({"info", "--scene-entry", "--up-axis", "-y", model}, dir);
+  EXPECT_EQ(o.code, 0) << o.output;
+  EXPECT_NE(o.output.find("\"up_axis\":\"-y\""), std::string::npos) << o.output;
+  const Outcome bad = run_app({"info", "--scene-entry", "--up-axis", "-q", model}, dir);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("up_axis"), std::string::npos) << bad.output;
+  // An option of the command after a value-taking one is still that option.
+  expect_usage_error(run_app({"render", "--eye", "--out", (dir / "o").string()}, dir), "--eye");
+}
+
 TEST(Cli, NumbersMustBeFinite) {
   TempDir dir;
   expect_usage_error(run_app({"render", "--eye", "nan,0,2", "--out", (dir / "o").string()}, dir),
