@@ -16,6 +16,7 @@ constexpr int kMadvCollapse = 25;  // Linux 6.1's value; glibc 2.36's headers do
 #endif
 
 constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+constexpr size_t kCollapseUpTo = size_t{16} << 20;
 
 }  // namespace
 
@@ -41,12 +42,16 @@ void prepare_big_array(void* p, size_t capacity_bytes, size_t used_bytes) {
     ::madvise(reinterpret_cast<void*>(first), start + usable - first, MADV_HUGEPAGE);  // advice only
     // The heap wrote the chunk header into the first 4 KiB page before the advice, so that 2 MiB
     // page would stay in 4 KiB pages: collapse it now (Linux 6.1; 0.5 ms here against 5 ms of
-    // small page faults). Failure (older kernel, no free huge page) leaves it as it was.
-    ::madvise(reinterpret_cast<void*>(first), kHuge, kMadvCollapse);
+    // small page faults). Failure (older kernel, no free huge page) leaves it as it was. Only for
+    // arrays up to 16 MiB, where that page is a large part of the whole: a collapse compacts
+    // memory synchronously when no huge page is free, which stalled big loads by 250 ms.
+    if (usable <= kCollapseUpTo) ::madvise(reinterpret_cast<void*>(first), kHuge, kMadvCollapse);
+    // Not populated: it faults once per 2 MiB, and the loaders that fill big arrays on both cores
+    // fault (and zero) them on both cores; populating here did it on one (10 M points: 2x slower).
   } else {
     advise_huge_pages(p, capacity_bytes);
+    populate_pages(p, used_bytes);
   }
-  populate_pages(p, used_bytes);
 }
 
 size_t huge_page_capacity(size_t n, size_t element_bytes) {

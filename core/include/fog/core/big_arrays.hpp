@@ -17,7 +17,7 @@ void advise_huge_pages(void* p, size_t bytes);
 // `used_bytes`: when it is a mapping of its own in whole 2 MiB pages (huge_page_capacity), all of
 // it advised for huge pages and the first collapsed into one (MADV_COLLAPSE, Linux 6.1; the heap
 // touched it before the advice); otherwise (the heap served it from its arena) only the 2 MiB
-// pages inside it. Then populate_pages over the used bytes.
+// pages inside it, and populate_pages over the used bytes.
 void prepare_big_array(void* p, size_t capacity_bytes, size_t used_bytes);
 
 // Faults in the whole pages of [p, p + bytes) for writing in one system call
