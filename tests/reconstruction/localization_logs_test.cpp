@@ -82,24 +82,26 @@ void check_log(const LogCase& c) {
 }
 
 // Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad), Kuemmerle-style relative 1 m (mean m)}, measured (RelWithDebInfo,
-// correlative tracker with free-space consistency) with margin. The prefixes localise to about 0.1-0.2 m, the whole
-// logs to 0.1-0.4 m (csail's residual is a slow bend of a long loop-free stretch, scans 150-220, not a broken step);
-// see docs/reconstruction.md. The figures are printed. Measured prefix (150 scans): intel 0.086 m, 0.084 m / 0.53 deg,
-// 0.088 m / 0.47 deg;
-//   aces 0.194 m, 0.048 m / 0.50 deg, 0.058 m / 0.73 deg; csail 0.136 m, 0.061 m / 1.39 deg, 0.128 m / 1.66 deg.
-// Measured whole logs: intel 0.116 m, 0.091 m / 2.08 deg, 0.139 m / 2.14 deg;
-//   aces 0.116 m, 0.061 m / 0.50 deg, 0.080 m / 0.62 deg; csail 0.386 m, 0.089 m / 1.84 deg, 0.163 m / 1.76 deg.
-// Kuemmerle-style, pose pairs 1 m apart (mean +- std): prefixes intel 0.042 +- 0.072 m, aces 0.040 +-
-//   0.027 m, csail 0.040 +- 0.046 m; whole logs intel 0.051 +- 0.076 m, aces 0.048 +- 0.038 m,
-//   csail 0.049 +- 0.074 m (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m;
-//   Cartographer: 0.023 / 0.038 / 0.032 m, on their own relation sets).
-// (Before the free-space check and the 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.)
+// correlative tracker in its own frame, submap closures with confirmed large corrections) with margin; see
+// docs/reconstruction.md. The figures are printed.
+// Measured whole logs: intel 0.074 m, 0.077 m / 0.78 deg, 0.089 m / 0.93 deg;
+//   aces 0.084 m, 0.059 m / 0.46 deg, 0.073 m / 0.54 deg; csail 0.149 m, 0.070 m / 1.69 deg, 0.121 m / 1.45 deg.
+// Measured prefix (150 scans): intel 0.210 m, 0.184 m / 0.62 deg, 0.233 m / 0.67 deg;
+//   aces 0.194 m, 0.048 m / 0.50 deg, 0.058 m / 0.73 deg; csail 0.352 m, 0.055 m / 1.25 deg, 0.125 m / 1.55 deg
+//   (the intel and csail prefixes end before the whole log's later closures repair them: without submap closures
+//   0.090 m and 0.136 m).
+// Kuemmerle-style, pose pairs 1 m apart (mean +- std): whole logs intel 0.048 +- 0.061 m, aces 0.047 +- 0.036 m,
+//   csail 0.038 +- 0.058 m; prefixes intel 0.087 +- 0.162 m, aces 0.040 +- 0.027 m, csail 0.038 +- 0.041 m
+//   (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m; Cartographer: 0.023 / 0.038 / 0.032 m, on
+//   their own relation sets).
+// (Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space check and the 1.2 rad
+// heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.)
 const LogCase kIntel{
-    "intel-corrected.log.gz", 150, {0.25, 0.2, 0.02, 0.25, 0.02, 0.06}, {0.3, 0.2, 0.07, 0.3, 0.07, 0.07}};
+    "intel-corrected.log.gz", 150, {0.3, 0.25, 0.02, 0.3, 0.02, 0.12}, {0.12, 0.12, 0.03, 0.15, 0.03, 0.065}};
 const LogCase kAces{
-    "aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03, 0.06}, {0.3, 0.1, 0.015, 0.15, 0.02, 0.065}};
+    "aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03, 0.06}, {0.13, 0.1, 0.015, 0.15, 0.02, 0.065}};
 const LogCase kCsail{
-    "csail-corrected.log.gz", 150, {0.4, 0.15, 0.04, 0.3, 0.05, 0.06}, {0.6, 0.15, 0.06, 0.3, 0.06, 0.07}};
+    "csail-corrected.log.gz", 150, {0.45, 0.15, 0.04, 0.3, 0.05, 0.06}, {0.25, 0.15, 0.06, 0.3, 0.06, 0.06}};
 
 TEST(FOG_LOGS_SUITE, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");
@@ -117,8 +119,8 @@ TEST(FOG_LOGS_SUITE, Csail) {
 }
 
 #if !FOG_FULL_LOGS
-// The submap closures and the deferred background optimisation (both off by default): they run,
-// close loops, and two runs give the same poses (the worker's result is taken up at a point fixed
+// The submap closures (on by default) with the deferred background optimisation (off by default): they
+// run, close loops, and two runs give the same poses (the worker's result is taken up at a point fixed
 // by the data, not by timing).
 TEST(FOG_LOGS_SUITE, SubmapClosuresWithBackgroundOptimisationAreReproducible) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");

@@ -45,21 +45,26 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   info(2, 2) = 1.0 / (o.edge_sigma_rad * o.edge_sigma_rad);
   LocalizationResult result;
 
+  // Two frames, as in Hess et al. 2016: the tracker's own (local) frame, in which every node keeps
+  // the pose the scan-to-map matching gave it (never moved by the optimisation, so tracking does
+  // not depend on the graph), and the map (global) frame of the optimised graph.
+  std::vector<Pose2> local_nodes;
   auto world_of = [&](size_t i) { return graph.nodes[static_cast<size_t>(anchor[i])].compose(relative[i]); };
-  auto local_map = [&](int first_node, int last_node) {
+  auto local_of = [&](size_t i) { return local_nodes[static_cast<size_t>(anchor[i])].compose(relative[i]); };
+  auto local_map = [&](int first_node, int last_node, const std::vector<Pose2>& at_nodes) {
     std::vector<Vec2> pts;
-    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(graph.nodes.size()); ++k) {
-      auto t = transformed(scans[key_scan[static_cast<size_t>(k)]].points, graph.nodes[static_cast<size_t>(k)]);
+    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(at_nodes.size()); ++k) {
+      auto t = transformed(scans[key_scan[static_cast<size_t>(k)]].points, at_nodes[static_cast<size_t>(k)]);
       pts.insert(pts.end(), t.begin(), t.end());
     }
     return pts;
   };
 
-  auto local_segments = [&](int first_node, int last_node) {
+  auto local_segments = [&](int first_node, int last_node, const std::vector<Pose2>& at_nodes) {
     std::vector<std::pair<Vec2, Vec2>> segs;
-    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(graph.nodes.size()); ++k) {
+    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(at_nodes.size()); ++k) {
       const auto& pts = scans[key_scan[static_cast<size_t>(k)]].points;
-      const Pose2& at = graph.nodes[static_cast<size_t>(k)];
+      const Pose2& at = at_nodes[static_cast<size_t>(k)];
       for (size_t j = 1; j < pts.size(); ++j) {
         const double gap = (pts[j] - pts[j - 1]).norm();
         const double range = std::min(pts[j].norm(), pts[j - 1].norm());
@@ -70,6 +75,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     return segs;
   };
   graph.nodes.push_back(Pose2{});
+  local_nodes.push_back(Pose2{});
   key_scan.push_back(0);
   anchor[0] = 0;
   std::unique_ptr<NdtPyramid> tracker;
@@ -86,7 +92,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     for (size_t j = 0; j < scan.size(); j += 2) placed.push_back(pose.apply(scan[j]));
     FreeSpaceScore total;
     for (int k : free_nodes) {
-      const FreeSpaceScore s = node_free[static_cast<size_t>(k)].score(placed, graph.nodes[static_cast<size_t>(k)]);
+      const FreeSpaceScore s = node_free[static_cast<size_t>(k)].score(placed, local_nodes[static_cast<size_t>(k)]);
       total.checked += s.checked;
       total.violations += s.violations;
     }
@@ -114,11 +120,12 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     Submap sm;
     sm.first = first;
     sm.last = last;
-    const Pose2 to_local = graph.nodes[static_cast<size_t>(first)].inverse();
-    const auto world_pts = local_map(first, last);
+    const Pose2 to_local = local_nodes[static_cast<size_t>(first)].inverse();
+    const auto world_pts = local_map(first, last, local_nodes);
     std::vector<Vec2> pts = transformed(world_pts, to_local);
     std::vector<std::pair<Vec2, Vec2>> segs;
-    for (const auto& [a, b] : local_segments(first, last)) segs.emplace_back(to_local.apply(a), to_local.apply(b));
+    for (const auto& [a, b] : local_segments(first, last, local_nodes))
+      segs.emplace_back(to_local.apply(a), to_local.apply(b));
     sm.field = std::make_unique<CorrelativeGrid>(pts, o.correlative, segs);
     sm.ndt = std::make_unique<NdtPyramid>(pts, ndt);
     const size_t keep = std::max<size_t>(1, o.free_space_points);
@@ -126,18 +133,27 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     for (double j = 0; j < static_cast<double>(pts.size()); j += stride)
       sm.thinned.push_back(pts[static_cast<size_t>(j)]);
     for (int k = first; k <= last; ++k) {
-      const Pose2 p = to_local.compose(graph.nodes[static_cast<size_t>(k)]);
+      const Pose2 p = to_local.compose(local_nodes[static_cast<size_t>(k)]);
       sm.centres.emplace_back(p.x, p.y);
       sm.poses.push_back(p);
     }
     submaps.push_back(std::move(sm));
   };
+  // Large submap corrections waiting for a consistent second one.
+  struct Unconfirmed {
+    int node = 0;
+    Pose2 implied;  // the node's map pose the closure implies
+    PoseEdge edge;
+    bool added = false;
+  };
+  std::vector<Unconfirmed> unconfirmed;
   // Loop closures of node `node` (scan `i`): the finished submaps with a node within loop_radius_m
   // of its estimate, and whose last node is at least loop_min_separation nodes back, nearest first
   // (at most loop_candidates); the branch-and-bound maximum of the window around the estimate must
   // score at least loop_min_score, have no second distinct peak within loop_ambiguity_drop (on
   // dense data, when it corrects by more than loop_check_correction_m), see through at most
-  // loop_max_free_space of the submap and correct by at most loop_max_correction_m.
+  // submap_max_free_space of the submap and correct by at most submap_max_correction_m (or up to
+  // submap_confirmed_correction_m when another node's closure confirms it).
   auto close_submap_loops = [&](int node, size_t i) {
     const Pose2 pose = graph.nodes[static_cast<size_t>(node)];
     const auto& pts = scans[i].points;
@@ -162,7 +178,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       if (peaks.empty() || peaks.front().score < o.submap_min_score) continue;
       const CorrelativeMatch& best = peaks.front();
       const double correction = std::hypot(best.pose.x - guess.x, best.pose.y - guess.y);
-      if (correction > o.submap_max_correction_m) continue;
+      if (correction > o.submap_confirmed_correction_m) continue;
       if (peaks.size() > 1) continue;
       if (!check) check = std::make_unique<FreeSpaceCheck>(pts, o.free_space);
       const double seen_through = check->score(sm.thinned, best.pose).fraction;
@@ -187,9 +203,40 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
           std::hypot(m.pose.x - best.pose.x, m.pose.y - best.pose.y) <= o.ndt_max_shift_m &&
           std::abs(wrap_angle(m.pose.theta - best.pose.theta)) <= o.ndt_max_shift_rad)
         found = m.pose;
-      graph.edges.push_back({sm.first, node, found, info, true});
-      ++result.loop_closures;
-      ++loop_edges_pending;
+      const PoseEdge edge{sm.first, node, found, info, true};
+      if (correction <= o.submap_max_correction_m) {
+        graph.edges.push_back(edge);
+        ++result.loop_closures;
+        ++loop_edges_pending;
+        continue;
+      }
+      // A large correction needs a second one from another recent node that agrees with it (its
+      // implied map pose moved by the tracked motion in between): a corridor alias rarely repeats
+      // the same shift from two places.
+      const Pose2 implied = frame.compose(found);
+      bool confirmed = false;
+      for (auto& u : unconfirmed) {
+        if (u.node == node || node - u.node > o.submap_confirm_nodes) continue;
+        const Pose2 predicted = u.implied.compose(
+            between(local_nodes[static_cast<size_t>(u.node)], local_nodes[static_cast<size_t>(node)]));
+        if (std::hypot(predicted.x - implied.x, predicted.y - implied.y) > o.submap_confirm_m ||
+            std::abs(wrap_angle(predicted.theta - implied.theta)) > o.submap_confirm_rad)
+          continue;
+        confirmed = true;
+        if (!u.added) {
+          graph.edges.push_back(u.edge);
+          ++result.loop_closures;
+          ++loop_edges_pending;
+          u.added = true;
+        }
+      }
+      std::erase_if(unconfirmed, [&](const Unconfirmed& u) { return node - u.node > o.submap_confirm_nodes; });
+      unconfirmed.push_back({node, implied, edge, confirmed});
+      if (confirmed) {
+        graph.edges.push_back(edge);
+        ++result.loop_closures;
+        ++loop_edges_pending;
+      }
     }
   };
   // Background optimisation: a copy of the graph is optimised in a worker thread while tracking
@@ -220,16 +267,15 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     const Pose2 correction = snapshot.nodes[n0 - 1].compose(graph.nodes[n0 - 1].inverse());
     for (size_t k = 0; k < graph.nodes.size(); ++k)
       graph.nodes[k] = k < n0 ? snapshot.nodes[k] : correction.compose(graph.nodes[k]);
-    tracker_stale = true;
   };
 
   for (size_t i = 1; i < total; ++i) {
     const int last_node = static_cast<int>(graph.nodes.size()) - 1;
     if (tracker_stale) {
-      auto pts = local_map(last_node - o.local_map_keyframes + 1, last_node);
+      auto pts = local_map(last_node - o.local_map_keyframes + 1, last_node, local_nodes);
       tracker = std::make_unique<NdtPyramid>(pts, ndt);
-      correlative = std::make_unique<CorrelativeGrid>(pts, o.correlative,
-                                                      local_segments(last_node - o.local_map_keyframes + 1, last_node));
+      correlative = std::make_unique<CorrelativeGrid>(
+          pts, o.correlative, local_segments(last_node - o.local_map_keyframes + 1, last_node, local_nodes));
       // The local map thinned evenly for the free-space check.
       free_map.clear();
       const size_t keep = std::max<size_t>(1, o.free_space_points);
@@ -240,7 +286,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       for (int k = std::max(0, last_node - o.local_map_keyframes + 1); k <= last_node; ++k) free_nodes.push_back(k);
       tracker_stale = false;
     }
-    Pose2 previous = world_of(i - 1);
+    Pose2 previous = local_of(i - 1);
     Pose2 guess = previous.compose(velocity);
     Pose2 pose = guess;
     if (!scans[i].points.empty()) {
@@ -295,13 +341,15 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     }
     velocity = between(previous, pose);
     anchor[i] = last_node;
-    relative[i] = between(graph.nodes[static_cast<size_t>(last_node)], pose);
+    relative[i] = between(local_nodes[static_cast<size_t>(last_node)], pose);
 
     const Pose2& rel = relative[i];
     bool key = std::hypot(rel.x, rel.y) >= o.keyframe_distance_m || std::abs(rel.theta) >= o.keyframe_angle_rad;
     if (key && !scans[i].points.empty()) {
       const int node = static_cast<int>(graph.nodes.size());
-      graph.nodes.push_back(pose);
+      local_nodes.push_back(pose);
+      // The map-frame estimate: the last node's optimised pose moved by the tracked motion.
+      graph.nodes.push_back(graph.nodes[static_cast<size_t>(last_node)].compose(rel));
       key_scan.push_back(i);
       node_free.emplace_back(scans[i].points, o.free_space);
       graph.edges.push_back({last_node, node, rel, info, false});
@@ -316,21 +364,22 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
         finish_submap(submap_first, node);
         submap_first = node + 1;
       }
+      const Pose2 estimate = graph.nodes[static_cast<size_t>(node)];
       // Loop closure: earlier nodes close by (by the current estimate), nearest first.
       std::vector<std::pair<double, int>> candidates;
       for (int k = 0; k + o.loop_min_separation <= node; ++k) {
         const auto& p = graph.nodes[static_cast<size_t>(k)];
-        double d = std::hypot(p.x - pose.x, p.y - pose.y);
+        double d = std::hypot(p.x - estimate.x, p.y - estimate.y);
         if (d <= o.loop_radius_m) candidates.push_back({d, k});
       }
       std::sort(candidates.begin(), candidates.end());
       if (static_cast<int>(candidates.size()) > o.loop_candidates)
         candidates.resize(static_cast<size_t>(o.loop_candidates));
       for (const auto& [dist, k] : candidates) {
-        const auto ref_pts = local_map(k - kLoopNeighbourhood, k + kLoopNeighbourhood);
+        const auto ref_pts = local_map(k - kLoopNeighbourhood, k + kLoopNeighbourhood, graph.nodes);
         NdtPyramid ref(ref_pts, ndt);
-        NdtMatch fine = ref.search(scans[i].points, pose, kLoopWindow);
-        double correction = std::hypot(fine.pose.x - pose.x, fine.pose.y - pose.y);
+        NdtMatch fine = ref.search(scans[i].points, estimate, kLoopWindow);
+        double correction = std::hypot(fine.pose.x - estimate.x, fine.pose.y - estimate.y);
         if (!(fine.score_per_point >= o.loop_min_score && fine.overlap >= o.loop_min_overlap &&
               correction <= o.loop_max_correction_m))
           continue;
@@ -342,10 +391,10 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
         bool agree = true;
         if (dense && o.loop_agree_m > 0 && correction > o.loop_check_correction_m) {
           const CorrelativeGrid field(ref_pts, o.correlative,
-                                      local_segments(k - kLoopNeighbourhood, k + kLoopNeighbourhood));
+                                      local_segments(k - kLoopNeighbourhood, k + kLoopNeighbourhood, graph.nodes));
           const std::vector<CorrelativeMatch> peaks = field.search_peaks(
-              scans[i].points, pose, CorrelativeWindow{kLoopWindow.half_width_m, kLoopWindow.half_angle_rad}, nullptr,
-              2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
+              scans[i].points, estimate, CorrelativeWindow{kLoopWindow.half_width_m, kLoopWindow.half_angle_rad},
+              nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
           const CorrelativeMatch cm = peaks.empty() ? CorrelativeMatch{} : peaks.front();
           agree = peaks.size() == 1 && std::hypot(cm.pose.x - fine.pose.x, cm.pose.y - fine.pose.y) <= o.loop_agree_m &&
                   std::abs(wrap_angle(cm.pose.theta - fine.pose.theta)) <= o.loop_agree_rad;
@@ -381,7 +430,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   if (o.refine_against_map && graph.nodes.size() > 1) {
     NdtOptions map_options = ndt;
     map_options.cell_sizes_m = {2 * o.map_cell_size_m, o.map_cell_size_m};
-    NdtPyramid map(local_map(0, static_cast<int>(graph.nodes.size()) - 1), map_options);
+    NdtPyramid map(local_map(0, static_cast<int>(graph.nodes.size()) - 1, graph.nodes), map_options);
     for (size_t i = 0; i < total; ++i) {
       // Prior: the previous scan's localised pose moved by the mapped relative motion.
       Pose2 prior = i == 0 ? mapped[0] : final_poses[i - 1].compose(between(mapped[i - 1], mapped[i]));

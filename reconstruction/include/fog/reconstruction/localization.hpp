@@ -206,7 +206,7 @@ struct LocalizationOptions {
   double max_range_m = 40.0;         // farther returns are too sparse to match (and 81.91 = none)
   double keyframe_distance_m = 0.4;  // a scan becomes a graph node after this much travel
   double keyframe_angle_rad = 0.35;  // or this much turning (20 deg)
-  int local_map_keyframes = 8;       // scan-to-map odometry against the last N nodes
+  int local_map_keyframes = 8;       // scan-to-map odometry against the last N nodes (tracker's frame)
   // Tracking: a correlative search (global maximum of the window, with a constant-velocity motion
   // prior) around the constant-velocity prediction, then NDT from there on the finest grid; the NDT
   // pose is kept only when it stays within ndt_max_shift of the correlative one (NDT slides along
@@ -263,33 +263,42 @@ struct LocalizationOptions {
   double loop_check_correction_m = 0.25;
   size_t loop_check_min_scans = 3;
   // Submap closures (Hess et al. 2016), in addition: every submap_keyframes consecutive nodes form
-  // a submap; when finished, its key scans (in its first node's frame) become a correlative field
-  // and NDT grids. Each new node is searched (branch and bound: the window's exact maximum, with
-  // the tracker's prior toward the estimate) against the finished submaps with a node within
-  // loop_radius_m of its estimate and the last node at least loop_min_separation nodes back, the
-  // nearest submap_candidates first. A match is kept when it scores at least submap_min_score
-  // (mean field value), corrects the estimate by at most submap_max_correction_m (larger
-  // corrections are left to the node closures above: on intel a third of the submap matches
-  // correcting by more were corridor aliases), sees through at most submap_max_free_space of the
-  // submap's points and puts at most that fraction of its own points into the free space the
-  // submap's key scans saw (FreeSpaceCheck), and has no second distinct peak within
-  // loop_ambiguity_drop. NDT on the finest grid refines it (kept within ndt_max_shift). The
-  // closure is a robust (Huber) edge from the submap's first node. submap_candidates 0 = off, the
-  // default: with 3 they improve aces and csail (ATE 0.116 -> 0.098 m, 0.386 -> 0.142 m) but break
-  // intel's tracking (2.8 m) with optimize_join_keyframes 10, and csail's (11 m) with 0 (see
-  // docs/reconstruction.md: the tracking of the thinned logs depends chaotically on the graph).
+  // a submap; when finished, its key scans (at their tracked poses, in its first node's frame,
+  // rigid from then on) become a correlative field and NDT grids. Each new node is searched
+  // (branch and bound: the window's exact maximum, with the tracker's prior toward the estimate)
+  // against the finished submaps with a node within loop_radius_m of its map-frame estimate and
+  // the last node at least loop_min_separation nodes back, the nearest submap_candidates first. A
+  // match is kept when it scores at least submap_min_score (mean field value), sees through at
+  // most submap_max_free_space of the submap's points and puts at most that fraction of its own
+  // points into the free space the submap's key scans saw (FreeSpaceCheck), has no second distinct
+  // peak within loop_ambiguity_drop, and corrects the estimate by at most submap_max_correction_m,
+  // or by more (up to submap_confirmed_correction_m) when confirmed (below). NDT on the finest grid
+  // refines it (kept within ndt_max_shift). The closure is a robust (Huber) edge from the submap's
+  // first node. submap_candidates 0 = off. Since the tracker works in its own frame (the graph
+  // cannot break it), they are on: whole logs ATE intel 0.100 -> 0.074 m, aces 0.120 -> 0.084 m,
+  // csail 0.445 -> 0.149 m (docs/reconstruction.md).
   int submap_keyframes = 10;
   CorrelativeWindow submap_window{2.0, 0.35};
-  int submap_candidates = 0;
+  int submap_candidates = 3;
   double submap_min_score = 0.55;
   double submap_max_correction_m = 0.3;
+  // A larger correction (up to submap_confirmed_correction_m) is kept only when another submap
+  // closure of a node at most submap_confirm_nodes later (or earlier) implies the same map pose
+  // for it, moved by the tracked motion in between, within submap_confirm_m / submap_confirm_rad;
+  // both are then added.
+  double submap_confirmed_correction_m = 2.5;
+  int submap_confirm_nodes = 5;
+  double submap_confirm_m = 0.3;
+  double submap_confirm_rad = 0.05;
   double submap_max_free_space = 0.1;
   bool submap_dense = false;  // also on dense data (on the simulated run they cost ATE 4 -> 16 mm)
   // The graph is re-optimised after this many loop edges, in a worker thread when
   // background_optimization (else inline), on a copy; its result is taken up (the worker joined)
   // optimize_join_keyframes nodes later, a fixed point so that runs are reproducible, the nodes
-  // added meanwhile moved rigidly with the last optimised one. 0 (default): taken up at once, as
-  // before (10 improves intel, 0.116 -> 0.095 m, but costs aces and csail 4-5 cm).
+  // added meanwhile moved rigidly with the last optimised one. It moves the map-frame estimates
+  // only, never the tracker's frame. 0 (default): taken up at once (10, measured with large submap
+  // corrections accepted unconfirmed: whole logs ATE intel 0.076 -> 0.073 m, csail 0.166 -> 0.154
+  // m, but aces 0.089 -> 0.124 m).
   int optimize_every = 5;
   bool background_optimization = true;
   int optimize_join_keyframes = 0;
