@@ -2,7 +2,7 @@
 # the emulated senders) are integration tests.
 fog_test(tracking_test
   SOURCES tracker_calibration_test.cpp head_filter_test.cpp tracking_config_test.cpp codec_test.cpp
-          camera_test.cpp recording_test.cpp
+          camera_test.cpp recording_test.cpp multi_head_filter_test.cpp
   LIBS fog::tracking opencv_core opencv_imgproc opencv_aruco opencv_imgcodecs opencv_videoio
   LABELS unit TIMEOUT 120)
 fog_test(tracking_network_test

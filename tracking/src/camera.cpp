@@ -20,6 +20,7 @@ namespace {
 
 constexpr double kRoiGrowth = 1.6;           // ROI = last face box grown by this factor
 constexpr double kRoiMinSizeFraction = 0.6;  // ROI search accepts faces down to this fraction of the last
+constexpr double kDuplicateOverlap = 0.5;    // a face box covered this much by a larger one is the same face
 constexpr double kFullConfidence = 1.0;
 constexpr double kRoiConfidence = 0.8;
 constexpr int kVideoRetryLimit = 30;  // consecutive failed grabs before a camera is declared lost
@@ -140,20 +141,20 @@ struct FaceTracker::Impl {
   FaceConfig face;
   CameraIntrinsics k;
   cv::CascadeClassifier cascade;
-  std::optional<FaceBox> last;
+  std::vector<FaceBox> last;  // faces of the previous frame, largest first
   int frames_since_full = 0;
   cv::Mat small;
 
-  std::optional<FaceBox> detect_full(const cv::Mat& img) {
+  // Every face, largest (nearest) first, overlapping detections of one face merged.
+  std::vector<FaceBox> detect_full(const cv::Mat& img) {
     double s = face.detect_scale;
     cv::resize(img, small, cv::Size(), s, s, cv::INTER_AREA);
     std::vector<cv::Rect> faces;
     int min_px = std::max(12, int(face.min_face_px * s));
     cascade.detectMultiScale(small, faces, 1.1, 3, 0, cv::Size(min_px, min_px));
-    if (faces.empty()) return std::nullopt;
-    // The largest face is the nearest viewer: the one the view is for.
-    auto best = *std::max_element(faces.begin(), faces.end(), [](auto& a, auto& b) { return a.area() < b.area(); });
-    return FaceBox{best.x / s, best.y / s, best.width / s, best.height / s};
+    std::vector<FaceBox> out;
+    for (const auto& f : faces) out.push_back(FaceBox{f.x / s, f.y / s, f.width / s, f.height / s});
+    return largest_first(std::move(out));
   }
 
   std::optional<FaceBox> detect_roi(const cv::Mat& img, const FaceBox& prev) {
@@ -169,6 +170,24 @@ struct FaceTracker::Impl {
     if (faces.empty()) return std::nullopt;
     auto best = *std::max_element(faces.begin(), faces.end(), [](auto& a, auto& b) { return a.area() < b.area(); });
     return FaceBox{double(best.x + roi.x), double(best.y + roi.y), double(best.width), double(best.height)};
+  }
+
+  // Sorts by area, largest first, dropping a box that mostly overlaps a larger one (the
+  // cascade's duplicate of one face, or two ROI searches that found the same face).
+  static std::vector<FaceBox> largest_first(std::vector<FaceBox> boxes) {
+    std::stable_sort(boxes.begin(), boxes.end(),
+                     [](const FaceBox& a, const FaceBox& b) { return a.width * a.height > b.width * b.height; });
+    std::vector<FaceBox> out;
+    for (const auto& b : boxes) {
+      bool duplicate = false;
+      for (const auto& k : out) {
+        const double ix = std::max(0.0, std::min(b.x + b.width, k.x + k.width) - std::max(b.x, k.x));
+        const double iy = std::max(0.0, std::min(b.y + b.height, k.y + k.height) - std::max(b.y, k.y));
+        if (ix * iy > kDuplicateOverlap * b.width * b.height) duplicate = true;
+      }
+      if (!duplicate) out.push_back(b);
+    }
+    return out;
   }
 };
 
@@ -191,30 +210,48 @@ Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const FaceConfig& face,
   return std::unique_ptr<FaceTracker>(new FaceTracker(std::move(impl)));
 }
 
-std::optional<FaceBox> FaceTracker::last_box() const { return impl_->last; }
+std::optional<FaceBox> FaceTracker::last_box() const {
+  if (impl_->last.empty()) return std::nullopt;
+  return impl_->last.front();
+}
+
+const std::vector<FaceBox>& FaceTracker::last_boxes() const { return impl_->last; }
 
 std::optional<HeadSample> FaceTracker::process(const GrayImage& frame, Time stamp) {
+  auto all = process_all(frame, stamp, 1);
+  if (all.empty()) return std::nullopt;
+  return all.front();
+}
+
+std::vector<HeadSample> FaceTracker::process_all(const GrayImage& frame, Time stamp, int max_faces) {
   cv::Mat img = wrap(frame);
-  std::optional<FaceBox> box;
+  std::vector<FaceBox> boxes;
   double confidence = kFullConfidence;
   auto& I = *impl_;
-  if (I.last && I.frames_since_full < I.face.full_detect_interval) {
-    box = I.detect_roi(img, *I.last);
+  max_faces = std::max(1, max_faces);
+  if (!I.last.empty() && I.frames_since_full < I.face.full_detect_interval) {
+    for (const auto& prev : I.last)
+      if (auto b = I.detect_roi(img, prev)) boxes.push_back(*b);
+    boxes = Impl::largest_first(std::move(boxes));
     confidence = kRoiConfidence;
     ++I.frames_since_full;
   }
-  if (!box) {
-    box = I.detect_full(img);
+  if (boxes.empty()) {
+    boxes = I.detect_full(img);
     confidence = kFullConfidence;
     I.frames_since_full = 0;
   }
-  I.last = box;
-  if (!box) return std::nullopt;
-  HeadSample s;
-  s.stamp = stamp;
-  s.position_m = face_box_to_eye(*box, I.k, I.face);
-  s.confidence = confidence;
-  return s;
+  if (boxes.size() > size_t(max_faces)) boxes.resize(size_t(max_faces));
+  I.last = boxes;
+  std::vector<HeadSample> out;
+  for (const auto& box : boxes) {
+    HeadSample s;
+    s.stamp = stamp;
+    s.position_m = face_box_to_eye(box, I.k, I.face);
+    s.confidence = confidence;
+    out.push_back(s);
+  }
+  return out;
 }
 
 // ---- marker ----------------------------------------------------------------------------------
@@ -253,40 +290,47 @@ Result<std::unique_ptr<MarkerTracker>> MarkerTracker::create(const MarkerConfig&
 }
 
 std::optional<HeadSample> MarkerTracker::process(const GrayImage& frame, Time stamp) {
+  std::vector<int> ids;
+  if (impl_->marker.id >= 0) ids.push_back(impl_->marker.id);
+  auto all = process_all(frame, stamp, ids);
+  if (all.empty()) return std::nullopt;
+  return all.front();
+}
+
+std::vector<HeadSample> MarkerTracker::process_all(const GrayImage& frame, Time stamp, const std::vector<int>& wanted) {
   auto& I = *impl_;
   cv::Mat img = wrap(frame);
   std::vector<std::vector<cv::Point2f>> corners, rejected;
   std::vector<int> ids;
   cv::aruco::detectMarkers(img, I.dictionary, corners, ids, I.params, rejected);
-  int pick = -1;
+  std::vector<HeadSample> out;
   for (size_t i = 0; i < ids.size(); ++i) {
-    if (I.marker.id < 0 || ids[i] == I.marker.id) {
-      pick = int(i);
-      break;
-    }
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), ids[i]) == wanted.end()) continue;
+    // One viewer per id: a second copy of an id in the frame is ignored.
+    if (std::any_of(out.begin(), out.end(), [&](const HeadSample& s) { return s.target == ids[i]; })) continue;
+    std::vector<cv::Point2d> image(corners[i].begin(), corners[i].end());
+    cv::Mat rvec, tvec;
+    if (!cv::solvePnP(I.object, image, I.K, I.dist, rvec, tvec, false, cv::SOLVEPNP_IPPE_SQUARE)) continue;
+    // IPPE's closed form is exact for exact corners; a Levenberg-Marquardt pass spreads the noise
+    // of the four corners over all six parameters.
+    cv::solvePnPRefineLM(I.object, image, I.K, I.dist, rvec, tvec);
+    cv::Mat Rcv;
+    cv::Rodrigues(rvec, Rcv);
+    Mat3 R;
+    cv::cv2eigen(Rcv, R);
+    // The marker's object frame above has y up; the documented marker frame (OpenCV's
+    // estimatePoseSingleMarkers convention) is the same, so the offset applies directly.
+    Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+    Vec3 offset(I.marker.marker_to_eye_m[0], I.marker.marker_to_eye_m[1], I.marker.marker_to_eye_m[2]);
+    HeadSample s;
+    s.stamp = stamp;
+    s.position_m = R * offset + t;
+    s.orientation = Eigen::Quaterniond(R);
+    s.confidence = 1.0;
+    s.target = ids[i];
+    if (s.position_m.allFinite()) out.push_back(s);
   }
-  if (pick < 0) return std::nullopt;
-  std::vector<cv::Point2d> image(corners[size_t(pick)].begin(), corners[size_t(pick)].end());
-  cv::Mat rvec, tvec;
-  if (!cv::solvePnP(I.object, image, I.K, I.dist, rvec, tvec, false, cv::SOLVEPNP_IPPE_SQUARE)) return std::nullopt;
-  // IPPE's closed form is exact for exact corners; a Levenberg-Marquardt pass spreads the noise
-  // of the four corners over all six parameters.
-  cv::solvePnPRefineLM(I.object, image, I.K, I.dist, rvec, tvec);
-  cv::Mat Rcv;
-  cv::Rodrigues(rvec, Rcv);
-  Mat3 R;
-  cv::cv2eigen(Rcv, R);
-  // The marker's object frame above has y up; the documented marker frame (OpenCV's
-  // estimatePoseSingleMarkers convention) is the same, so the offset applies directly.
-  Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  Vec3 offset(I.marker.marker_to_eye_m[0], I.marker.marker_to_eye_m[1], I.marker.marker_to_eye_m[2]);
-  HeadSample s;
-  s.stamp = stamp;
-  s.position_m = R * offset + t;
-  s.orientation = Eigen::Quaterniond(R);
-  s.confidence = 1.0;
-  if (!s.position_m.allFinite()) return std::nullopt;
-  return s;
+  return out;
 }
 
 // ---- the source ------------------------------------------------------------------------------
@@ -296,7 +340,9 @@ namespace {
 class CameraSource final : public detail::SourceBase {
  public:
   CameraSource(const TrackingConfig& c, std::filesystem::path video, std::optional<CameraIntrinsics> k)
-      : c_(c), video_(std::move(video)), k_file_(std::move(k)), face_mode_(c.source == "camera-face") {}
+      : c_(c), video_(std::move(video)), k_file_(std::move(k)), face_mode_(c.source == "camera-face") {
+    marker_ids_ = camera_marker_ids(c);
+  }
   ~CameraSource() override { stop(); }
 
   Status start(SampleCallback cb) override {
@@ -304,8 +350,14 @@ class CameraSource final : public detail::SourceBase {
     return launch(std::move(cb));
   }
   std::string describe() const override {
-    std::string what =
-        face_mode_ ? "camera face" : "camera marker " + c_.marker.dictionary + " #" + std::to_string(c_.marker.id);
+    std::string what;
+    if (face_mode_) {
+      what = c_.max_viewers > 1 ? "camera faces (up to " + std::to_string(c_.max_viewers) + ")" : "camera face";
+    } else {
+      what = "camera marker " + c_.marker.dictionary;
+      if (marker_ids_.empty()) what += " (any id)";
+      for (size_t i = 0; i < marker_ids_.size(); ++i) what += (i ? ", #" : " #") + std::to_string(marker_ids_[i]);
+    }
     return what + " (" + (video_.empty() ? "/dev/video" + std::to_string(c_.camera.device) : video_.string()) + ")";
   }
 
@@ -382,12 +434,9 @@ class CameraSource final : public detail::SourceBase {
         }
       }
       GrayImage g{gray.data, gray.cols, gray.rows, int(gray.step)};
-      auto s = face_ ? face_->process(g, stamp) : marker_->process(g, stamp);
-      if (!s) {
-        counter_.reject("not-detected");
-        continue;
-      }
-      deliver(*s);
+      auto heads = face_ ? face_->process_all(g, stamp, c_.max_viewers) : marker_->process_all(g, stamp, marker_ids_);
+      if (heads.empty()) counter_.reject("not-detected");
+      for (const auto& s : heads) deliver(s);
       // A video file plays at its own rate, as a camera would deliver it.
       if (!video_.empty()) {
         double fps = cap_.get(cv::CAP_PROP_FPS);
@@ -403,6 +452,7 @@ class CameraSource final : public detail::SourceBase {
   cv::VideoCapture cap_;
   std::unique_ptr<FaceTracker> face_;
   std::unique_ptr<MarkerTracker> marker_;
+  std::vector<int> marker_ids_;  // empty: any
 };
 
 std::filesystem::path resolve(const std::string& p, const std::filesystem::path& base) {
@@ -412,6 +462,14 @@ std::filesystem::path resolve(const std::string& p, const std::filesystem::path&
 }
 
 }  // namespace
+
+std::vector<int> camera_marker_ids(const TrackingConfig& c) {
+  std::vector<int> ids;
+  for (const auto& v : c.viewers)
+    if (v.target >= 0) ids.push_back(v.target);
+  if (ids.empty() && c.marker.id >= 0 && c.max_viewers <= 1) ids.push_back(c.marker.id);
+  return ids;
+}
 
 Result<std::unique_ptr<HeadSource>> make_camera_source(const TrackingConfig& c, const std::filesystem::path& base) {
   std::optional<CameraIntrinsics> k;

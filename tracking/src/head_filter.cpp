@@ -27,10 +27,9 @@ void HeadFilter::seed(const HeadSample& s) {
   outlier_run_ = 0;
 }
 
-std::optional<HeadSample> HeadFilter::update(const HeadSample& raw, SampleFrame frame) {
+HeadSample to_screen(const HeadSample& raw, SampleFrame frame, const Mat4& t) {
   HeadSample s = raw;
   if (frame == SampleFrame::kTracker) {
-    const Mat4& t = options_.tracker_to_screen;
     s.position_m = (t * raw.position_m.homogeneous()).head<3>();
     if (raw.orientation) {
       Mat3 a = t.topLeftCorner<3, 3>();
@@ -38,6 +37,11 @@ std::optional<HeadSample> HeadFilter::update(const HeadSample& raw, SampleFrame 
       s.orientation = Eigen::Quaterniond(r) * *raw.orientation;
     }
   }
+  return s;
+}
+
+std::optional<HeadSample> HeadFilter::update(const HeadSample& raw, SampleFrame frame) {
+  HeadSample s = to_screen(raw, frame, options_.tracker_to_screen);
   if (!s.position_m.allFinite()) return std::nullopt;
   s.side = side_of_z(s.position_m.z());
 

@@ -14,7 +14,8 @@ namespace fog::tracking {
 namespace {
 
 constexpr const char* kRecordingFormat = "fogscreen-head-recording";
-constexpr double kIdleWaitS = 1.0;  // a finished path waits for stop() in steps of this
+constexpr double kIdleWaitS = 1.0;       // a finished path waits for stop() in steps of this
+constexpr int kMaxRecordedId = 1 << 20;  // viewer ids and targets (VRPN sensors) in a recording
 
 int64_t to_ns(Time t) { return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count(); }
 Time from_ns(int64_t ns) { return Time(std::chrono::duration_cast<Duration>(std::chrono::nanoseconds(ns))); }
@@ -28,8 +29,8 @@ std::string num(double v) {
 
 class PathSource final : public detail::SourceBase {
  public:
-  PathSource(EyePath path, PathSourceOptions o, std::string name)
-      : path_(std::move(path)), o_(o), name_(std::move(name)) {}
+  PathSource(EyePath path, PathSourceOptions o, std::string name, int target = -1)
+      : path_(std::move(path)), o_(o), name_(std::move(name)), target_(target) {}
   ~PathSource() override { stop(); }
   Status start(SampleCallback cb) override {
     if (path_.empty()) return Error(describe() + ": the eye path has no keys");
@@ -61,12 +62,14 @@ class PathSource final : public detail::SourceBase {
       s.stamp = due;
       s.position_m = path_.at(t0_path + t);
       s.side = side_of_z(s.position_m.z());
+      s.target = target_;
       deliver(s);
     }
   }
   EyePath path_;
   PathSourceOptions o_;
   std::string name_;
+  int target_;
 };
 
 class ReplaySource final : public detail::SourceBase {
@@ -115,6 +118,16 @@ std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions opt
   return std::make_unique<PathSource>(std::move(path), options, std::move(name));
 }
 
+std::unique_ptr<HeadSource> make_paths_source(std::vector<EyePath> paths, PathSourceOptions options,
+                                              std::vector<std::string> names) {
+  std::vector<std::unique_ptr<HeadSource>> sources;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    std::string name = i < names.size() ? names[i] : "path " + std::to_string(i);
+    sources.push_back(std::make_unique<PathSource>(std::move(paths[i]), options, std::move(name), int(i)));
+  }
+  return make_merged_source(std::move(sources));
+}
+
 std::unique_ptr<HeadSource> make_replay_source(HeadRecording recording, ReplayOptions options, std::string name) {
   return std::make_unique<ReplaySource>(std::move(recording), options, std::move(name));
 }
@@ -126,7 +139,10 @@ std::string format_head_sample_line(const HeadSample& s) {
     const auto& q = *s.orientation;
     line += ", \"q\": [" + num(q.x()) + ", " + num(q.y()) + ", " + num(q.z()) + ", " + num(q.w()) + "]";
   }
-  line += ", \"c\": " + num(s.confidence) + "}";
+  line += ", \"c\": " + num(s.confidence);
+  if (s.viewer_id >= 0) line += ", \"id\": " + std::to_string(s.viewer_id);
+  if (s.target >= 0) line += ", \"k\": " + std::to_string(s.target);
+  line += "}";
   return line;
 }
 
@@ -212,6 +228,8 @@ Result<HeadRecording> parse_head_recording(const std::string& text, const std::s
       if (o.get("q", q, false, -1.0001, 1.0001)) s.orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
     }
     o.get("c", s.confidence, false, 0, 1);
+    o.get("id", s.viewer_id, false, 0, kMaxRecordedId);
+    o.get("k", s.target, false, 0, kMaxRecordedId);
     o.finish();
     if (!diag.ok()) return diag.to_error();
     if (!rec.samples.empty() && s.stamp < rec.samples.back().stamp) return Error(where + ": t_ns goes backwards");

@@ -1,5 +1,7 @@
 #include "fog/tracking/tracking_config.hpp"
 
+#include <algorithm>
+
 #include "fog/core/eye_path.hpp"
 #include "fog/tracking/camera.hpp"
 #include "fog/tracking/opentrack.hpp"
@@ -11,6 +13,7 @@ namespace fog::tracking {
 namespace {
 
 constexpr double kMaxDistanceM = 100;  // sanity bound for offsets and transforms in the section
+constexpr int kMaxViewers = 16;        // the views are per side; more than a crowd's front row is noise
 
 std::filesystem::path resolve(const std::string& p, const std::filesystem::path& base) {
   if (p.empty()) return {};
@@ -22,6 +25,42 @@ std::filesystem::path resolve(const std::string& p, const std::filesystem::path&
 
 void parse_tracking_section(JsonObject& s, TrackingConfig& out) {
   s.get_enum("source", out.source, tracking_source_names());
+  const bool max_given = s.has("max_viewers");
+  s.get("max_viewers", out.max_viewers, false, 1, kMaxViewers);
+  s.get("confirm_samples", out.confirm_samples, false, 1, 1000);
+  s.get("forget_after_s", out.forget_after_s, false, 0, 3600);
+  if (s.has("viewers")) {
+    out.viewers.clear();
+    auto list = s.objects("viewers");
+    for (size_t i = 0; i < list.size(); ++i) {
+      ExpectedViewer v;
+      list[i].get("name", v.name);
+      list[i].get("target", v.target, false, -1, 1 << 20);
+      list[i].get("port", v.port, false, 0, 65535);
+      list[i].get("path_file", v.path_file);
+      list[i].get("ipd_m", v.ipd_m, false, 0, 0.1);
+      list[i].finish();
+      out.viewers.push_back(v);
+    }
+    const auto n = int(out.viewers.size());
+    if (n > kMaxViewers) s.error("viewers", "at most " + std::to_string(kMaxViewers) + " viewers");
+    if (!max_given) out.max_viewers = std::max(1, std::min(n, kMaxViewers));
+    if (max_given && n > out.max_viewers)
+      s.error("max_viewers",
+              std::to_string(out.max_viewers) + " is fewer than the " + std::to_string(n) + " viewers listed");
+    // Fixed identities are all or nothing: a marker id / sensor for every viewer, or for none.
+    const auto fixed = std::count_if(out.viewers.begin(), out.viewers.end(), [](auto& v) { return v.target >= 0; });
+    if (fixed != 0 && fixed != n) s.error("viewers", "give every viewer a \"target\" (marker id or sensor), or none");
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < i; ++j) {
+        const auto &a = out.viewers[size_t(i)], &b = out.viewers[size_t(j)];
+        const std::string where = "viewers[" + std::to_string(i) + "]";
+        if (a.target >= 0 && a.target == b.target)
+          s.error(where, "target " + std::to_string(a.target) + " is also viewers[" + std::to_string(j) + "]'s");
+        if (a.port > 0 && a.port == b.port)
+          s.error(where, "port " + std::to_string(a.port) + " is also viewers[" + std::to_string(j) + "]'s");
+      }
+  }
   if (auto c = s.object("camera")) {
     c->get("device", out.camera.device, false, 0, 63);
     c->get("video_file", out.camera.video_file);
@@ -65,12 +104,16 @@ void parse_tracking_section(JsonObject& s, TrackingConfig& out) {
     v->finish();
   }
   if (auto p = s.object("path")) {
-    p->get("file", out.path_file, out.source == "path");
+    const bool per_viewer = !out.viewers.empty() && std::all_of(out.viewers.begin(), out.viewers.end(),
+                                                                [](auto& v) { return !v.path_file.empty(); });
+    p->get("file", out.path_file, out.source == "path" && !per_viewer);
     p->get("rate_hz", out.path_rate_hz, false, 1, 1000);
     p->get("loop", out.path_loop);
     p->finish();
-  } else if (out.source == "path") {
-    s.error("path", "source \"path\" needs \"path\": {\"file\": ...}");
+  } else if (out.source == "path" &&
+             (out.viewers.empty() ||
+              std::any_of(out.viewers.begin(), out.viewers.end(), [](auto& v) { return v.path_file.empty(); }))) {
+    s.error("path", "source \"path\" needs \"path\": {\"file\": ...} (or a path_file for every viewer)");
   }
   if (auto r = s.object("replay")) {
     r->get("file", out.replay_file, out.source == "replay");
@@ -120,23 +163,72 @@ Result<HeadFilterOptions> resolve_filter_options(const TrackingConfig& c, const 
   return o;
 }
 
+Result<MultiHeadOptions> resolve_multi_head_options(const TrackingConfig& c, const std::filesystem::path& base) {
+  auto filter = resolve_filter_options(c, base);
+  if (!filter) return filter.error();
+  MultiHeadOptions o;
+  o.filter = *filter;
+  o.max_viewers = std::max<int>(c.max_viewers, int(c.viewers.size()));
+  o.confirm_samples = c.confirm_samples;
+  o.forget_after_s = c.forget_after_s;
+  const bool by_target = c.source == "camera-marker" || c.source == "vrpn";
+  const bool by_index = (c.source == "opentrack" || c.source == "path") && c.viewers.size() > 1;
+  for (size_t i = 0; i < c.viewers.size(); ++i) {
+    if (by_target && c.viewers[i].target >= 0) o.fixed_targets.push_back(c.viewers[i].target);
+    if (by_index) o.fixed_targets.push_back(int(i));
+  }
+  return o;
+}
+
+std::string viewer_name(const TrackingConfig& c, int id) {
+  if (id >= 0 && size_t(id) < c.viewers.size() && !c.viewers[size_t(id)].name.empty())
+    return c.viewers[size_t(id)].name;
+  return "viewer " + std::to_string(id);
+}
+
 Result<std::unique_ptr<HeadSource>> make_head_source(const TrackingConfig& c, const std::filesystem::path& base) {
   if (c.source == "camera-face" || c.source == "camera-marker") return make_camera_source(c, base);
+  const int opentrack_port = c.opentrack.port ? c.opentrack.port : kOpentrackDefaultPort;
+  if (c.source == "opentrack" && c.viewers.size() > 1) {
+    std::vector<std::unique_ptr<HeadSource>> listeners;
+    for (const auto& v : c.viewers)
+      listeners.push_back(make_opentrack_source(c.opentrack.host, v.port ? v.port : opentrack_port));
+    return make_merged_source(std::move(listeners));
+  }
   if (c.source == "opentrack") {
-    return make_opentrack_source(c.opentrack.host, c.opentrack.port ? c.opentrack.port : kOpentrackDefaultPort);
+    const int port = c.viewers.size() == 1 && c.viewers[0].port ? c.viewers[0].port : opentrack_port;
+    return make_opentrack_source(c.opentrack.host, port);
   }
   if (c.source == "vrpn") {
     VrpnClientOptions o;
     o.host = c.vrpn.host;
     o.port = c.vrpn.port;
     o.tracker = c.vrpn.tracker;
-    o.sensor = c.vrpn.sensor;
+    o.sensor = c.max_viewers > 1 && c.viewers.empty() ? -1 : c.vrpn.sensor;  // several anonymous: every sensor
+    for (const auto& v : c.viewers)
+      if (v.target >= 0) o.sensors.push_back(v.target);
     o.expected_rate_hz = c.vrpn.expected_rate_hz;
     o.idle_timeout_s = c.vrpn.idle_timeout_s;
     return make_vrpn_source(o);
   }
+  if (c.source == "path" && c.viewers.size() > 1) {
+    std::vector<EyePath> paths;
+    std::vector<std::string> names;
+    for (size_t i = 0; i < c.viewers.size(); ++i) {
+      const std::string& f = c.viewers[i].path_file.empty() ? c.path_file : c.viewers[i].path_file;
+      if (f.empty()) return Error("tracking.viewers[" + std::to_string(i) + "].path_file: missing (and no path.file)");
+      auto file = resolve(f, base);
+      auto path = load_eye_path(file);
+      if (!path) return path.error();
+      paths.push_back(std::move(*path));
+      names.push_back(file.filename().string());
+    }
+    return make_paths_source(std::move(paths), {.rate_hz = c.path_rate_hz, .loop = c.path_loop}, std::move(names));
+  }
   if (c.source == "path") {
-    auto file = resolve(c.path_file, base);
+    const std::string& f =
+        c.viewers.size() == 1 && !c.viewers[0].path_file.empty() ? c.viewers[0].path_file : c.path_file;
+    auto file = resolve(f, base);
     auto path = load_eye_path(file);
     if (!path) return path.error();
     return make_path_source(std::move(*path), {.rate_hz = c.path_rate_hz, .loop = c.path_loop},

@@ -265,8 +265,14 @@ class VrpnSource final : public detail::SourceBase {
     return launch(std::move(cb));
   }
   std::string describe() const override {
-    return "VRPN " + o_.tracker + "@" + o_.host + ":" + std::to_string(o_.port) + " sensor " +
-           std::to_string(o_.sensor);
+    std::string which;
+    if (!o_.sensors.empty()) {
+      which = o_.sensors.size() == 1 ? " sensor " : " sensors ";
+      for (size_t i = 0; i < o_.sensors.size(); ++i) which += (i ? "," : "") + std::to_string(o_.sensors[i]);
+    } else {
+      which = o_.sensor >= 0 ? " sensor " + std::to_string(o_.sensor) : " every sensor";
+    }
+    return "VRPN " + o_.tracker + "@" + o_.host + ":" + std::to_string(o_.port) + which;
   }
 
  private:
@@ -376,8 +382,11 @@ class VrpnSource final : public detail::SourceBase {
           counter_.reject(why);
           continue;
         }
-        if (o_.sensor >= 0 && report->sensor != o_.sensor) continue;
+        if (!o_.sensors.empty() ? std::find(o_.sensors.begin(), o_.sensors.end(), report->sensor) == o_.sensors.end()
+                                : o_.sensor >= 0 && report->sensor != o_.sensor)
+          continue;
         HeadSample s;
+        s.target = report->sensor;
         s.stamp = stamp;
         s.position_m = Vec3(report->pos_m[0], report->pos_m[1], report->pos_m[2]);
         s.orientation =

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "fog/core/geometry.hpp"
 #include "fog/core/result.hpp"
@@ -55,8 +56,14 @@ class FaceTracker {
   ~FaceTracker();
   // Returns the eye sample (confidence 1 after a full detection, 0.8 after an ROI detection)
   // or nullopt when no face is seen. `stamp` is copied into the sample.
+  // The largest face only (the single-viewer call).
   std::optional<HeadSample> process(const GrayImage& frame, Time stamp);
-  std::optional<FaceBox> last_box() const;
+  // Up to max_faces faces, largest (nearest) first; target -1 (faces are told apart downstream by
+  // position, MultiHeadFilter). Between full detections each face of the previous frame is
+  // searched near where it was; a newcomer is found at the next full detection.
+  std::vector<HeadSample> process_all(const GrayImage& frame, Time stamp, int max_faces);
+  std::optional<FaceBox> last_box() const;  // largest face of the last frame
+  const std::vector<FaceBox>& last_boxes() const;
   struct Impl;
 
  private:
@@ -69,8 +76,12 @@ class MarkerTracker {
  public:
   static Result<std::unique_ptr<MarkerTracker>> create(const MarkerConfig& marker, const CameraIntrinsics& k);
   ~MarkerTracker();
-  // Eye position and head orientation (the marker's) in the camera frame, or nullopt.
+  // Eye position and head orientation (the marker's) in the camera frame of the first marker with
+  // MarkerConfig::id (any id when -1), or nullopt.
   std::optional<HeadSample> process(const GrayImage& frame, Time stamp);
+  // Every marker whose id is in `ids` (empty: every id), one sample per id (target = the id), in
+  // detection order.
+  std::vector<HeadSample> process_all(const GrayImage& frame, Time stamp, const std::vector<int>& ids);
   struct Impl;
 
  private:
@@ -81,7 +92,12 @@ class MarkerTracker {
 // Known dictionary names for MarkerConfig::dictionary.
 const std::vector<std::string>& marker_dictionary_names();
 
-// A camera source (mode "camera-face" or "camera-marker") reading config.camera. Intrinsics:
+// The marker ids a camera-marker source follows: the viewers' targets; else marker.id for a
+// single viewer (max_viewers 1, id >= 0); else empty (every id).
+std::vector<int> camera_marker_ids(const TrackingConfig& config);
+
+// A camera source (mode "camera-face" or "camera-marker") reading config.camera: up to
+// max_viewers faces per frame, or every followed marker (camera_marker_ids). Intrinsics:
 // from the file when given, else guessed; scaled to the actual frame size.
 Result<std::unique_ptr<HeadSource>> make_camera_source(const TrackingConfig& config,
                                                        const std::filesystem::path& base_dir);

@@ -36,6 +36,10 @@ struct HeadFilterStats {
   uint64_t reseeds = 0;         // confirmed jumps that restarted the filter
 };
 
+// A raw sample moved into S: position by `tracker_to_screen`, orientation by its rotation (any
+// uniform scale divided out); kScreen samples are returned as they are. Side is not touched.
+HeadSample to_screen(const HeadSample& raw, SampleFrame frame, const Mat4& tracker_to_screen);
+
 class HeadFilter {
  public:
   explicit HeadFilter(HeadFilterOptions options = {});

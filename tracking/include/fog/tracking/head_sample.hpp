@@ -20,6 +20,13 @@ struct HeadSample {
   std::optional<Eigen::Quaterniond> orientation;  // head orientation when the source measures it
   double confidence = 1.0;                        // 0..1; sources without a measure report 1
   Side side = Side::kFront;                       // side of the film (meaningful in S only)
+  // The source's own name for this head, where it has one: marker id (camera-marker), sensor
+  // (VRPN), port index (opentrack), path index (simulated); -1 where heads are told apart only by
+  // where they are (camera-face).
+  int target = -1;
+  // Persistent viewer id (0, 1, ...), given by MultiHeadFilter; -1 from a source. A replay of
+  // filtered samples carries the recorded id, which the filter keeps.
+  int viewer_id = -1;
 };
 
 // The frame a source's positions are given in.

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "fog/core/result.hpp"
 #include "fog/tracking/head_sample.hpp"
@@ -48,5 +50,14 @@ class HeadSource {
   // The frame of the delivered positions.
   virtual SampleFrame frame() const { return SampleFrame::kTracker; }
 };
+
+// Runs several sources as one (one viewer each: opentrack ports, eye paths). A sample without a
+// target gets the index of its source as target. Callbacks from the children's threads are
+// serialised (one at a time). start() fails, and stops those already started, when any child
+// fails; stats() sums the children's (connected: all are); frame() is the first child's, and all
+// children must deliver in that frame. `sources` must not be empty.
+std::unique_ptr<HeadSource> make_merged_source(std::vector<std::unique_ptr<HeadSource>> sources);
+// Child `index` of a merged source (nullptr for another source or an index out of range).
+const HeadSource* merged_source_child(const HeadSource& merged, size_t index);
 
 }  // namespace fog::tracking

@@ -1,7 +1,8 @@
 // Sources that need no device: a simulated viewer walking a timed eye path (the demo), and the
 // replay of a head recording. Recordings are versioned JSON-lines files (docs/tracking.md):
 //   {"format": "fogscreen-head-recording", "version": 1, "frame": "tracker"|"screen", "source": "..."}
-//   {"t_ns": 123456789, "p": [x, y, z], "q": [x, y, z, w], "c": 1}      (q optional; one per line)
+//   {"t_ns": 123456789, "p": [x, y, z], "q": [x, y, z, w], "c": 1, "id": 0, "k": 3}  (one per line;
+//   q optional; id: the viewer id (filtered samples), k: the source's target; both optional)
 // Times are integer steady-clock nanoseconds and doubles are written with round-trip precision,
 // so a replay reproduces every sample bit for bit (stamps shifted by one integer offset).
 #pragma once
@@ -25,6 +26,10 @@ struct PathSourceOptions {
 };
 // Samples `path` (in S) at rate_hz from the moment start() is called.
 std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions options = {}, std::string name = "path");
+// Several simulated viewers, one per path (all sampled from the same start()): path i's samples
+// carry target i. names[i] names path i in describe() (missing: "path i").
+std::unique_ptr<HeadSource> make_paths_source(std::vector<EyePath> paths, PathSourceOptions options = {},
+                                              std::vector<std::string> names = {});
 
 inline constexpr int kHeadRecordingVersion = 1;
 
@@ -60,6 +65,7 @@ struct ReplayOptions {
   bool loop = false;     // start over at the end
 };
 // Replays with stamps shifted so the first sample lands at start() time (integer nanoseconds).
+// Viewer ids and targets are replayed as recorded (MultiHeadFilter keeps a recorded id).
 std::unique_ptr<HeadSource> make_replay_source(HeadRecording recording, ReplayOptions options = {},
                                                std::string name = "replay");
 

@@ -8,11 +8,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fog/core/config.hpp"
 #include "fog/core/result.hpp"
 #include "fog/tracking/head_filter.hpp"
 #include "fog/tracking/head_source.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 
 namespace fog::tracking {
 
@@ -59,8 +61,21 @@ struct VrpnConfig {
   double idle_timeout_s = 0;         // silent this long: reconnect; 0 = from expected_rate_hz (>= 2 s)
 };
 
+// A viewer the site expects (tracking.viewers[i] is viewer id i where identities are fixed).
+struct ExpectedViewer {
+  std::string name;       // for logs and `fogscreen track` (empty: "viewer <i>")
+  int target = -1;        // camera-marker: marker id; vrpn: sensor; -1: not fixed
+  int port = 0;           // opentrack: the UDP port this viewer's tracker sends to (0: opentrack.port)
+  std::string path_file;  // path: this viewer's eye path (empty: path.file)
+  double ipd_m = 0;       // this viewer's interpupillary distance for stereo; 0: the installation's
+};
+
 struct TrackingConfig {
-  std::string source = "none";  // camera-face, camera-marker, opentrack, vrpn, path, replay, none
+  std::string source = "none";          // camera-face, camera-marker, opentrack, vrpn, path, replay, none
+  int max_viewers = 1;                  // most viewers tracked at once (default: viewers.size(), at least 1)
+  std::vector<ExpectedViewer> viewers;  // empty: anonymous viewers, ids in order of appearance
+  int confirm_samples = 1;              // camera-face: detections in a row before a face is a viewer
+  double forget_after_s = 2.0;          // a lost viewer keeps its id this long
   CameraConfig camera;
   FaceConfig face;
   MarkerConfig marker;
@@ -93,9 +108,17 @@ void parse_tracking_section(JsonObject& section, TrackingConfig& out);
 Result<Mat4> resolve_tracker_to_screen(const TrackingConfig& config, const std::filesystem::path& base_dir);
 // The filter options with tracker_to_screen resolved.
 Result<HeadFilterOptions> resolve_filter_options(const TrackingConfig& config, const std::filesystem::path& base_dir);
+// The multi-viewer options: filter (resolved), max_viewers, confirm_samples, forget_after_s, and
+// fixed identities: viewer i is the head with target viewers[i].target (camera-marker, vrpn), or
+// the i-th port / path (opentrack, path with several viewers).
+Result<MultiHeadOptions> resolve_multi_head_options(const TrackingConfig& config,
+                                                    const std::filesystem::path& base_dir);
+// The viewer's name: viewers[id].name, else "viewer <id>".
+std::string viewer_name(const TrackingConfig& config, int viewer_id);
 
-// Builds (does not start) the configured source; relative paths resolve against base_dir (the
-// installation's folder). "none" is an error (nothing to build). Files named in the config are
+// Builds (does not start) the configured source (several viewers: every face, the followed markers,
+// the viewers' VRPN sensors, one opentrack listener per viewer port, one eye path per viewer); relative paths resolve
+// against base_dir (the installation's folder). "none" is an error (nothing to build). Files named in the config are
 // opened here, so a missing one is reported now with its path.
 Result<std::unique_ptr<HeadSource>> make_head_source(const TrackingConfig& config,
                                                      const std::filesystem::path& base_dir);

@@ -91,7 +91,8 @@ struct VrpnClientOptions {
   std::string host = "127.0.0.1";
   int port = kVrpnDefaultPort;
   std::string tracker = "Tracker0";
-  int sensor = 0;                     // -1: any sensor
+  int sensor = 0;                     // -1: any sensor (ignored when `sensors` is set)
+  std::vector<int> sensors;           // several viewers: these sensors (each sample's target is its sensor)
   double reconnect_interval_s = 1.0;  // between connection attempts after a failure or drop
   double connect_timeout_s = 2.0;
   // A server that sends nothing for the idle timeout is taken as dead (silent, or half-open after
@@ -105,7 +106,8 @@ struct VrpnClientOptions {
 // The idle timeout in use: idle_timeout_s when > 0, else 20 report periods and at least 2 s.
 double vrpn_idle_timeout_s(const VrpnClientOptions& options);
 
-// Connects (and reconnects) to a VRPN server, delivers the chosen sensor's Pos_Quat reports.
+// Connects (and reconnects) to a VRPN server, delivers the chosen sensors' Pos_Quat reports, each
+// sample's target set to its sensor number.
 // start() succeeds even when the server is not up yet; stats().connected tells. Rejected messages
 // are counted per reason in stats().rejected_by_reason, dropped connections per reason in
 // stats().dropped_by_reason ("idle-timeout", "closed", "version-mismatch", ...).
