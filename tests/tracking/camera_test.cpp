@@ -9,13 +9,17 @@
 #include <cstdio>
 #include <condition_variable>
 #include <cstdlib>
+#include <map>
 #include <mutex>
+#include <set>
 
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "fog/test/support.hpp"
+#include "fog/tracking/head_tracker.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 #include "marker_scene.hpp"
 
 namespace fog::tracking {
@@ -262,6 +266,160 @@ TEST(CameraSource, MarkerModeReadsAVideoFile) {
   ASSERT_EQ(got.size(), 10u);
   for (auto& s : got) EXPECT_LT((s.position_m - scene.t).norm(), 0.01);  // JPEG-compressed frames
   EXPECT_EQ((*source)->stats().received, 10u);
+}
+
+// ---- several viewers ------------------------------------------------------------------------
+
+// Megamind.avi's opening shot (frames 1-97, 24 fps) has two people: the woman in front, about
+// 165 px wide left of centre, and a man at a table behind her, about 85 px wide near x = 480.
+constexpr int kMegamindTwoShotFrames = 97;
+constexpr double kMegamindManMinX = 400;  // box centres right of this are the man's
+
+TEST(FaceTracker, FindsBothPeopleInARealFrame) {
+  REQUIRE_OPENCV_SAMPLE("Megamind.avi");
+  cv::VideoCapture cap((opencv_samples_dir() / "Megamind.avi").string());
+  ASSERT_TRUE(cap.isOpened());
+  cv::Mat frame, gray;
+  for (int i = 0; i <= 20; ++i) ASSERT_TRUE(cap.read(frame));
+  cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  auto tracker = FaceTracker::create(FaceConfig{}, guess_intrinsics(gray.cols, gray.rows, 60));
+  ASSERT_TRUE(tracker);
+  const auto heads = (*tracker)->process_all(view(gray), Time{}, 4);
+  const auto& boxes = (*tracker)->last_boxes();
+  ASSERT_EQ(heads.size(), boxes.size());
+  ASSERT_GE(boxes.size(), 2u);
+  // Largest (nearest) first: the woman, then the man behind her.
+  EXPECT_NEAR(boxes[0].x + boxes[0].width / 2, 359, 25);
+  EXPECT_NEAR(boxes[0].width, 176, 30);
+  EXPECT_NEAR(boxes[1].x + boxes[1].width / 2, 481, 25);
+  EXPECT_NEAR(boxes[1].width, 84, 20);
+  EXPECT_LT(heads[0].position_m.z(), heads[1].position_m.z());  // she is nearer the camera
+  EXPECT_EQ(heads[0].target, -1);
+  // The single-viewer call still gives just the largest face.
+  auto single = FaceTracker::create(FaceConfig{}, guess_intrinsics(gray.cols, gray.rows, 60));
+  ASSERT_TRUE(single);
+  const auto one = (*single)->process(view(gray), Time{});
+  ASSERT_TRUE(one);
+  EXPECT_NEAR(one->position_m.z(), heads[0].position_m.z(), 1e-9);
+}
+
+TEST(FaceTracker, KeepsBothIdsThroughARealVideo) {
+  REQUIRE_OPENCV_SAMPLE("Megamind.avi");
+  cv::VideoCapture cap((opencv_samples_dir() / "Megamind.avi").string());
+  ASSERT_TRUE(cap.isOpened());
+  const double fps = cap.get(cv::CAP_PROP_FPS) > 0 ? cap.get(cv::CAP_PROP_FPS) : 24;
+  cv::Mat frame, gray;
+  std::unique_ptr<FaceTracker> tracker;
+  MultiHeadOptions o;
+  o.max_viewers = 2;
+  o.confirm_samples = 5;
+  o.depth_weight = 0.25;  // what resolve_multi_head_options gives camera-face
+  MultiHeadFilter filter(o);
+  std::map<int, bool> id_is_man;
+  int frames = 0, both = 0, wrong = 0;
+  while (cap.read(frame) && frames <= kMegamindTwoShotFrames) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+    if (!tracker) {
+      auto t = FaceTracker::create(FaceConfig{}, guess_intrinsics(gray.cols, gray.rows, 60));
+      ASSERT_TRUE(t);
+      tracker = std::move(*t);
+    }
+    const Time stamp = time_from_seconds(10 + frames / fps);
+    ++frames;
+    const auto heads = tracker->process_all(view(gray), stamp, 2);
+    const auto& boxes = tracker->last_boxes();
+    std::set<int> ids;
+    for (size_t i = 0; i < heads.size(); ++i) {
+      const auto out = filter.update(heads[i], SampleFrame::kTracker);
+      if (!out) continue;
+      const bool man = boxes[i].x + boxes[i].width / 2 > kMegamindManMinX;
+      auto [it, fresh] = id_is_man.try_emplace(out->viewer_id, man);
+      if (it->second != man) ++wrong;
+      ids.insert(out->viewer_id);
+    }
+    if (ids.size() == 2) ++both;
+  }
+  ASSERT_GT(frames, kMegamindTwoShotFrames);
+  EXPECT_EQ(wrong, 0);              // an id never moves to the other person
+  EXPECT_EQ(id_is_man.size(), 2u);  // two people, two ids (no id lost and re-issued)
+  EXPECT_GT(both, frames * 3 / 4);  // both tracked in most frames (after the 5-frame confirmation)
+  std::printf("Megamind opening shot: both viewers tracked in %d of %d frames\n", both, frames);
+}
+
+TEST(MarkerTracker, ReportsEveryFollowedMarker) {
+  test::MarkerScene a, b;
+  a.id = 7;
+  a.t = Vec3(-0.35, 0.0, 1.6);
+  b.id = 3;
+  b.t = Vec3(0.30, 0.05, 2.0);
+  const cv::Mat img = test::render_marker_scenes({a, b});
+  MarkerConfig cfg;
+  cfg.size_m = a.size_m;
+  auto tracker = MarkerTracker::create(cfg, a.k);
+  ASSERT_TRUE(tracker);
+  auto all = (*tracker)->process_all(view(img), Time{}, {});
+  ASSERT_EQ(all.size(), 2u);
+  for (const auto& s : all) {
+    ASSERT_TRUE(s.target == 7 || s.target == 3);
+    EXPECT_LT((s.position_m - (s.target == 7 ? a.t : b.t)).norm(), 0.01) << "marker " << s.target;
+  }
+  const auto only = (*tracker)->process_all(view(img), Time{}, {3});
+  ASSERT_EQ(only.size(), 1u);
+  EXPECT_EQ(only[0].target, 3);
+}
+
+// Two marker-wearing viewers through the real CameraSource (a video file on its own thread),
+// identities fixed by the site's viewers list.
+TEST(CameraSource, MarkerModeFollowsEveryListedViewer) {
+  fog::test::TempDir dir;
+  test::MarkerScene a, b, stranger;
+  a.id = 7;
+  a.t = Vec3(-0.3, 0.0, 1.6);
+  b.id = 3;
+  b.t = Vec3(0.3, 0.05, 2.0);
+  stranger.id = 11;
+  stranger.t = Vec3(0.0, -0.3, 2.4);
+  auto video = dir / "markers.avi";
+  {
+    cv::VideoWriter w(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(640, 480), false);
+    if (!w.isOpened()) GTEST_SKIP() << "this OpenCV build cannot write MJPG video";
+    for (int i = 0; i < 10; ++i) w.write(test::render_marker_scenes({a, b, stranger}, unsigned(i + 1)));
+  }
+  TrackingConfig c;
+  c.source = "camera-marker";
+  c.camera.video_file = "markers.avi";
+  c.camera.horizontal_fov_deg = 60;  // MarkerScene's camera
+  c.marker.size_m = a.size_m;
+  c.max_viewers = 2;
+  c.viewers = {{.name = "red cap", .target = 3}, {.name = "blue cap", .target = 7}};
+  auto source = make_head_source(c, dir.path());
+  ASSERT_TRUE(source) << source.error().message;
+  auto options = resolve_multi_head_options(c, dir.path());
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->fixed_targets, (std::vector<int>{3, 7}));
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<HeadSample> got;
+  HeadTracker tracker(std::move(*source), *options);
+  ASSERT_TRUE(tracker.start(
+      [&](const HeadSample& s) {
+        std::lock_guard lock(m);
+        got.push_back(s);
+        cv.notify_all();
+      },
+      HeadTracker::Deliver::kEvery));
+  {
+    std::unique_lock lock(m);
+    cv.wait_for(lock, std::chrono::seconds(30), [&] { return got.size() >= 20; });
+  }
+  tracker.stop();
+  ASSERT_EQ(got.size(), 20u);  // the stranger's marker 11 is not a viewer
+  for (const auto& s : got) {
+    ASSERT_TRUE(s.viewer_id == 0 || s.viewer_id == 1);
+    EXPECT_EQ(s.target, s.viewer_id == 0 ? 3 : 7);
+    EXPECT_LT((s.position_m - (s.viewer_id == 0 ? b.t : a.t)).norm(), 0.01);
+  }
+  EXPECT_EQ(viewer_name(c, 1), "blue cap");
 }
 
 }  // namespace

@@ -56,7 +56,13 @@ MultiHeadFilter::Track* MultiHeadFilter::find_by_target(int target) {
   return nullptr;
 }
 
-MultiHeadFilter::Track* MultiHeadFilter::find_by_position(const HeadSample& s) {
+double MultiHeadFilter::match_distance(const Track& t, const Vec3& source_m) const {
+  Vec3 d = source_m - t.last_source_m;
+  d.z() *= options_.depth_weight;
+  return d.norm();
+}
+
+MultiHeadFilter::Track* MultiHeadFilter::find_by_position(const HeadSample& s, const Vec3& source_m) {
   Track* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (auto& t : tracks_) {
@@ -64,7 +70,7 @@ MultiHeadFilter::Track* MultiHeadFilter::find_by_position(const HeadSample& s) {
     const double dt = to_seconds(s.stamp - t.last_raw->stamp);
     const double gate =
         options_.filter.max_jump_m + options_.filter.max_speed_mps * std::min(dt, options_.filter.timeout_s);
-    const double d = (s.position_m - t.last_raw->position_m).norm();
+    const double d = match_distance(t, source_m);
     if (d <= gate && d < best_d) {
       best = &t;
       best_d = d;
@@ -115,7 +121,7 @@ std::optional<HeadSample> MultiHeadFilter::update(const HeadSample& raw, SampleF
       }
     }
   } else {
-    tr = find_by_position(s);
+    tr = find_by_position(s, raw.position_m);
     if (tr && tr->id >= 0 && !tr->filter.tracking(s.stamp)) ++stats_.regained;
     if (!tr && active_count(s.stamp) < options_.max_viewers) {
       const bool confirmed = options_.confirm_samples <= 1;
@@ -127,7 +133,7 @@ std::optional<HeadSample> MultiHeadFilter::update(const HeadSample& raw, SampleF
       double best_d = std::numeric_limits<double>::infinity();
       for (auto& t : tracks_) {
         if (t.target >= 0 || !t.filter.tracking(s.stamp) || (t.last_raw && t.last_raw->stamp >= s.stamp)) continue;
-        const double d = t.last_raw ? (s.position_m - t.last_raw->position_m).norm() : 0.0;
+        const double d = t.last_raw ? match_distance(t, raw.position_m) : 0.0;
         if (d < best_d) {
           best_d = d;
           tr = &t;
@@ -141,6 +147,7 @@ std::optional<HeadSample> MultiHeadFilter::update(const HeadSample& raw, SampleF
   if (!out) return std::nullopt;
   // A re-seed (a confirmed jump, or a return after a timeout) moves the reference too.
   tr->last_raw = s;
+  tr->last_source_m = raw.position_m;
   if (tr->id < 0) {
     if (++tr->pending < options_.confirm_samples) return std::nullopt;
     tr->id = next_id_++;

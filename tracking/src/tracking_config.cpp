@@ -12,8 +12,9 @@
 namespace fog::tracking {
 namespace {
 
-constexpr double kMaxDistanceM = 100;  // sanity bound for offsets and transforms in the section
-constexpr int kMaxViewers = 16;        // the views are per side; more than a crowd's front row is noise
+constexpr double kMaxDistanceM = 100;      // sanity bound for offsets and transforms in the section
+constexpr double kFaceDepthWeight = 0.25;  // MultiHeadOptions::depth_weight for faces (depth from box width)
+constexpr int kMaxViewers = 16;            // the views are per side; more than a crowd's front row is noise
 
 std::filesystem::path resolve(const std::string& p, const std::filesystem::path& base) {
   if (p.empty()) return {};
@@ -171,6 +172,7 @@ Result<MultiHeadOptions> resolve_multi_head_options(const TrackingConfig& c, con
   o.max_viewers = std::max<int>(c.max_viewers, int(c.viewers.size()));
   o.confirm_samples = c.confirm_samples;
   o.forget_after_s = c.forget_after_s;
+  if (c.source == "camera-face") o.depth_weight = kFaceDepthWeight;
   const bool by_target = c.source == "camera-marker" || c.source == "vrpn";
   const bool by_index = (c.source == "opentrack" || c.source == "path") && c.viewers.size() > 1;
   for (size_t i = 0; i < c.viewers.size(); ++i) {

@@ -26,6 +26,10 @@ struct MultiHeadOptions {
                                 // after this many samples in a row (camera-face: false detections)
   double forget_after_s = 2.0;  // a lost viewer keeps its id this long; a head appearing within
                                 // the jump gate of its last position gets the id back
+  // Weight of the source frame's z in the position match (distances are taken in the source's own
+  // frame). A face's depth comes from its box width, which doubles when a head turns: the camera
+  // face source uses 0.25, so two faces are told apart mostly by where they are in the image.
+  double depth_weight = 1.0;
 };
 
 struct MultiHeadStats {
@@ -71,11 +75,13 @@ class MultiHeadFilter {
     int target = -1;
     HeadFilter filter;
     Time first_seen{};
-    std::optional<HeadSample> last_raw;  // newest raw sample given to this track, in S
+    std::optional<HeadSample> last_raw;  // newest accepted raw sample, in S
+    Vec3 last_source_m = Vec3::Zero();   // the same sample's position in the source's frame
     int pending = 0;                     // samples seen while unconfirmed
   };
   Track* find_by_target(int target);
-  Track* find_by_position(const HeadSample& s);
+  Track* find_by_position(const HeadSample& s, const Vec3& source_m);
+  double match_distance(const Track& t, const Vec3& source_m) const;
   Track& add(int id, int target, const HeadSample& s);
   void prune(Time t);
   int active_count(Time t) const;
