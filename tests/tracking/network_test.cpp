@@ -4,9 +4,12 @@
 
 #include <condition_variable>
 #include <mutex>
+#include <thread>
 
 #include "sample_collector.hpp"
+#include "fog/tracking/head_tracker.hpp"
 #include "fog/tracking/opentrack.hpp"
+#include "fog/tracking/tracking_config.hpp"
 #include "fog/tracking/vrpn.hpp"
 
 namespace fog::tracking {
@@ -144,6 +147,99 @@ TEST(VrpnTcp, StartsBeforeTheServerAndConnectsWhenItAppears) {
   ASSERT_TRUE((*server)->send_pose({0, {0, 1, 2}, {0, 0, 0, 1}}));
   EXPECT_EQ(c.wait_for(1).size(), 1u);
   source->stop();
+}
+
+// ---- several viewers ------------------------------------------------------------------------
+
+// Two VRPN sensors (two tracked caps) configured as two viewers: each report becomes the viewer of
+// its sensor, a third sensor is ignored; ids are fixed by the viewers list, not by arrival order.
+TEST(VrpnTcp, TwoSensorsAreTwoViewers) {
+  auto server = VrpnTestServer::start("Heads");
+  ASSERT_TRUE(server) << server.error().message;
+  TrackingConfig c;
+  c.source = "vrpn";
+  c.vrpn.port = (*server)->port();
+  c.vrpn.tracker = "Heads";
+  c.viewers = {{.name = "front visitor", .target = 4}, {.name = "back visitor", .target = 2}};
+  c.max_viewers = 2;
+  auto source = make_head_source(c, ".");
+  ASSERT_TRUE(source) << source.error().message;
+  EXPECT_NE((*source)->describe().find("sensors 4,2"), std::string::npos) << (*source)->describe();
+  auto options = resolve_multi_head_options(c, ".");
+  ASSERT_TRUE(options);
+  HeadTracker tracker(std::move(*source), *options);
+  Collector got;
+  ASSERT_TRUE(tracker.start(got.callback(), HeadTracker::Deliver::kEvery));
+  ASSERT_TRUE((*server)->wait_for_clients(1, kWaitS));
+  ASSERT_TRUE(eventually([&] { return tracker.source_stats().connected; }));
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE((*server)->send_pose({2, {0.2, 1.6, -1.5 + 0.01 * i}, {0, 0, 0, 1}}));  // behind the film
+    ASSERT_TRUE((*server)->send_pose({9, {5, 5, 5}, {0, 0, 0, 1}}));                    // not a viewer
+    ASSERT_TRUE((*server)->send_pose({4, {-0.3, 1.7, 1.2 - 0.01 * i}, {0, 0, 0, 1}}));  // in front
+    // Paced like a tracker (reports read together share a stamp, and a filter takes one per stamp).
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto samples = got.wait_for(40);
+  ASSERT_EQ(samples.size(), 40u);
+  for (const auto& s : samples) {
+    ASSERT_TRUE(s.viewer_id == 0 || s.viewer_id == 1);
+    EXPECT_EQ(s.target, s.viewer_id == 0 ? 4 : 2);
+    EXPECT_EQ(s.side, s.viewer_id == 0 ? Side::kFront : Side::kBack);
+  }
+  const auto viewers = tracker.viewers(samples.back().stamp);
+  ASSERT_EQ(viewers.size(), 2u);
+  EXPECT_NEAR(viewers[0].sample.position_m.x(), -0.3, 0.05);
+  EXPECT_NEAR(viewers[1].sample.position_m.x(), 0.2, 0.05);
+  // The single-viewer call follows the longest-standing viewer.
+  const int first = viewers[0].first_seen <= viewers[1].first_seen ? 0 : 1;
+  EXPECT_EQ(tracker.at(samples.back().stamp)->viewer_id, first);
+  EXPECT_EQ(tracker.viewer_stats().refused_target, 0u);  // sensor 9 never leaves the source
+  tracker.stop();
+}
+
+// opentrack: one listener per configured viewer port, merged into one source.
+TEST(OpentrackUdp, OneViewerPerPort) {
+  // Ports for the two listeners: bind two ephemeral ones, note them, free them.
+  int ports[2] = {0, 0};
+  for (int& p : ports) {
+    auto probe = make_opentrack_source("127.0.0.1", 0);
+    ASSERT_TRUE(probe->start({}));
+    p = opentrack_bound_port(*probe);
+    probe->stop();
+  }
+  TrackingConfig c;
+  c.source = "opentrack";
+  c.viewers = {{.name = "a", .port = ports[0]}, {.name = "b", .port = ports[1]}};
+  c.max_viewers = 2;
+  auto source = make_head_source(c, ".");
+  ASSERT_TRUE(source) << source.error().message;
+  auto options = resolve_multi_head_options(c, ".");
+  ASSERT_TRUE(options);
+  HeadTracker tracker(std::move(*source), *options);
+  Collector got;
+  ASSERT_TRUE(tracker.start(got.callback(), HeadTracker::Deliver::kEvery));
+  for (size_t i = 0; i < 2; ++i) {
+    const HeadSource* child = merged_source_child(tracker.source(), i);
+    ASSERT_TRUE(child);
+    EXPECT_EQ(opentrack_bound_port(*child), ports[i]);
+  }
+  auto to_a = OpentrackSender::open("127.0.0.1", ports[0]);
+  auto to_b = OpentrackSender::open("127.0.0.1", ports[1]);
+  ASSERT_TRUE(to_a && to_b);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE((*to_b)->send({-20, 0, 140 + double(i), 0, 0, 0}));
+    ASSERT_TRUE((*to_a)->send({30, 0, 150 + double(i), 0, 0, 0}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto samples = got.wait_for(20);
+  ASSERT_EQ(samples.size(), 20u);
+  for (const auto& s : samples) {
+    ASSERT_TRUE(s.viewer_id == 0 || s.viewer_id == 1);
+    EXPECT_EQ(s.target, s.viewer_id);
+    EXPECT_NEAR(s.position_m.x(), s.viewer_id == 0 ? 0.30 : -0.20, 1e-9);
+  }
+  EXPECT_EQ(tracker.source_stats().received, 20u);
+  tracker.stop();
 }
 
 }  // namespace
