@@ -7,6 +7,7 @@
 #include "fog/test/support.hpp"
 #include "sample_collector.hpp"
 #include "fog/tracking/head_filter.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 #include "fog/tracking/simulated.hpp"
 
 namespace fog::tracking {
@@ -122,6 +123,47 @@ TEST(PathSource, WalksThePathInTheScreenFrame) {
   EXPECT_EQ(got[149].side, Side::kBack);  // walked through the film
   for (size_t i = 1; i < got.size(); ++i) EXPECT_NEAR(to_seconds(got[i].stamp - got[i - 1].stamp), 0.005, 1e-6);
   EXPECT_FALSE(make_path_source(EyePath{})->start({}));
+}
+
+TEST(HeadRecording, ViewerIdsAndTargetsRoundTrip) {
+  test::TempDir dir;
+  HeadRecording rec;
+  rec.frame = SampleFrame::kScreen;
+  rec.source = "two visitors";
+  for (int i = 0; i < 6; ++i) {
+    HeadSample s;
+    s.stamp = Time(std::chrono::milliseconds(1000 + 16 * (i / 2)));  // two viewers per stamp
+    s.position_m = Vec3(i % 2 ? 0.4 : -0.4, 0, i % 2 ? -1.2 : 1.5);
+    s.viewer_id = i % 2;
+    s.target = i % 2 ? 7 : -1;
+    rec.samples.push_back(s);
+  }
+  {
+    auto w = HeadRecorder::open(dir / "two.jsonl", rec.frame, rec.source);
+    ASSERT_TRUE(w);
+    for (auto& s : rec.samples) ASSERT_TRUE((*w)->write(s));
+  }
+  auto back = load_head_recording(dir / "two.jsonl");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->samples.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(back->samples[i].viewer_id, rec.samples[i].viewer_id);
+    EXPECT_EQ(back->samples[i].target, rec.samples[i].target);
+  }
+  // A replay through the multi-viewer filter keeps the recorded ids.
+  MultiHeadFilter f(MultiHeadOptions{.max_viewers = 2});
+  for (const auto& s : back->samples) {
+    auto out = f.update(s, SampleFrame::kScreen);
+    ASSERT_TRUE(out);
+    EXPECT_EQ(out->viewer_id, s.viewer_id);
+  }
+  // Old single-viewer lines (no id, no k) still load.
+  auto old = parse_head_recording(
+      "{\"format\": \"fogscreen-head-recording\", \"version\": 1, \"frame\": \"screen\"}\n"
+      "{\"t_ns\": 5, \"p\": [0, 0, 1], \"c\": 1}\n",
+      "old.jsonl");
+  ASSERT_TRUE(old) << old.error().message;
+  EXPECT_EQ(old->samples[0].viewer_id, -1);
 }
 
 }  // namespace

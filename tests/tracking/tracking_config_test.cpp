@@ -134,5 +134,49 @@ TEST(TrackingConfig, MakeHeadSourceReportsMissingFiles) {
   EXPECT_NE((*r)->describe().find("4242"), std::string::npos);
 }
 
+TEST(TrackingConfig, ViewersListAndItsErrors) {
+  auto p = parse(R"({"tracking": {
+    "source": "vrpn", "vrpn": {"tracker": "Heads"},
+    "viewers": [{"name": "red cap", "target": 4, "ipd_m": 0.061}, {"name": "blue cap", "target": 2}],
+    "confirm_samples": 3, "forget_after_s": 4
+  }})");
+  EXPECT_TRUE(p.errors.empty()) << p.errors.front();
+  const auto& c = p.config;
+  EXPECT_EQ(c.max_viewers, 2);  // from the list
+  ASSERT_EQ(c.viewers.size(), 2u);
+  EXPECT_EQ(c.viewers[0].name, "red cap");
+  EXPECT_EQ(c.viewers[1].target, 2);
+  EXPECT_DOUBLE_EQ(c.viewers[0].ipd_m, 0.061);
+  EXPECT_EQ(viewer_name(c, 0), "red cap");
+  EXPECT_EQ(viewer_name(c, 5), "viewer 5");
+  auto o = resolve_multi_head_options(c, ".");
+  ASSERT_TRUE(o);
+  EXPECT_EQ(o->fixed_targets, (std::vector<int>{4, 2}));
+  EXPECT_EQ(o->confirm_samples, 3);
+  EXPECT_DOUBLE_EQ(o->forget_after_s, 4);
+
+  // A single-viewer section is unchanged: one viewer, no fixed identities.
+  auto one = parse(R"({"tracking": {"source": "opentrack"}})");
+  EXPECT_TRUE(one.errors.empty());
+  EXPECT_EQ(one.config.max_viewers, 1);
+  EXPECT_TRUE(resolve_multi_head_options(one.config, ".")->fixed_targets.empty());
+
+  auto bad = parse(R"({"tracking": {"source": "vrpn", "max_viewers": 1,
+    "viewers": [{"target": 1}, {"target": 1}, {"port": 5}, {"colour": "red"}]}})");
+  EXPECT_TRUE(has_error(bad, "tracking.max_viewers")) << bad.errors.front();
+  EXPECT_TRUE(has_error(bad, "is also viewers[0]'s"));
+  EXPECT_TRUE(has_error(bad, "give every viewer a \"target\""));
+  EXPECT_TRUE(has_error(bad, "colour"));
+
+  // Two eye paths: two simulated viewers, path.file not needed.
+  test::TempDir dir;
+  auto paths = parse(R"({"tracking": {"source": "path",
+    "viewers": [{"path_file": "a.json"}, {"path_file": "b.json"}]}})");
+  EXPECT_TRUE(paths.errors.empty()) << paths.errors.front();
+  auto missing = make_head_source(paths.config, dir.path());
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("a.json"), std::string::npos) << missing.error().message;
+}
+
 }  // namespace
 }  // namespace fog::tracking
