@@ -1,9 +1,10 @@
 // fogscreen track [--installation FILE] [--source camera|camera-face|camera-marker|opentrack|vrpn|path|replay]
-//   [source options] [--json] [--record FILE] [--duration S]
-// Runs one head-tracking source through the same filter the runtime uses and prints the filtered
-// samples in the screen frame S: a text line per sample, or with --json one JSON object per line
-// ({"t", "position_m", "confidence", "side", ...}). --record writes them as a head recording that
-// `--source replay --replay FILE` (and the runtime) can replay.
+//   [source options] [--max-viewers N] [--json] [--record FILE] [--duration S]
+// Runs one head-tracking source through the same filters the runtime uses and prints every
+// viewer's filtered samples in the screen frame S: a text line per sample, or with --json one JSON
+// object per line ({"t", "viewer", "name", "position_m", "confidence", "side", "owner", ...}; owner:
+// the view planner gives this viewer its side). --record writes them as a head recording (viewer
+// ids kept) that `--source replay --replay FILE` (and the runtime) can replay.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "command.hpp"
 #include "fog/core/config.hpp"
@@ -19,6 +21,7 @@
 #include "fog/tracking/head_tracker.hpp"
 #include "fog/tracking/simulated.hpp"
 #include "fog/tracking/tracking_config.hpp"
+#include "fog/viewer/view_planner.hpp"
 
 namespace fog::app {
 namespace {
@@ -49,7 +52,8 @@ struct TrackArgs {
   std::string host;
   int port = 0;
   std::string vrpn_tracker;
-  std::string path;
+  std::vector<std::string> paths;
+  int max_viewers = 0;
   std::string replay;
   bool json = false;
   std::string record;
@@ -57,7 +61,8 @@ struct TrackArgs {
 };
 
 // The installation's tracking section (or the defaults), with the command line on top.
-Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem::path& base_dir) {
+Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem::path& base_dir,
+                                             scenes::ViewerConfig& viewer_config) {
   tracking::TrackingConfig config;
   base_dir = std::filesystem::current_path();
   if (!a.installation.empty()) {
@@ -65,6 +70,7 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
     if (!site) return site.error();
     if (site->tracking) config = *site->tracking;
     base_dir = site->folder();
+    viewer_config = site->installation.viewer;
   }
   if (!a.source.empty()) config.source = a.source == "camera" ? "camera-face" : a.source;
   const auto& names = tracking::tracking_source_names();
@@ -86,7 +92,14 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
     config.vrpn.port = a.port;
   }
   if (!a.vrpn_tracker.empty()) config.vrpn.tracker = a.vrpn_tracker;
-  if (!a.path.empty()) config.path_file = from_cwd(a.path);
+  if (a.paths.size() == 1) config.path_file = from_cwd(a.paths[0]);
+  if (a.paths.size() > 1) {
+    // One simulated viewer per --path (any listed viewers keep their names).
+    config.viewers.resize(std::max(config.viewers.size(), a.paths.size()));
+    for (size_t i = 0; i < a.paths.size(); ++i) config.viewers[i].path_file = from_cwd(a.paths[i]);
+    config.max_viewers = std::max(config.max_viewers, int(config.viewers.size()));
+  }
+  if (a.max_viewers > 0) config.max_viewers = std::max(a.max_viewers, int(config.viewers.size()));
   if (!a.replay.empty()) config.replay_file = from_cwd(a.replay);
   if (config.source == "none") {
     return Error("no source: give --source, or an installation whose tracking.source is set");
@@ -94,12 +107,16 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
   return config;
 }
 
-std::string sample_json(const tracking::HeadSample& s, double t, bool tracking) {
+std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, const std::string& name, bool owner) {
   Json j = {{"t", t},
+            {"viewer", s.viewer_id},
+            {"name", name},
             {"position_m", {s.position_m.x(), s.position_m.y(), s.position_m.z()}},
             {"confidence", s.confidence},
             {"side", to_string(s.side)},
-            {"tracking", tracking}};
+            {"tracking", tracking},
+            {"owner", owner}};
+  if (s.target >= 0) j["target"] = s.target;
   if (s.orientation) {
     const auto& q = *s.orientation;
     j["orientation_xyzw"] = {q.x(), q.y(), q.z(), q.w()};
@@ -109,12 +126,13 @@ std::string sample_json(const tracking::HeadSample& s, double t, bool tracking) 
 
 int run_track(const TrackArgs& a) {
   std::filesystem::path base_dir;
-  auto config = make_config(a, base_dir);
+  viewer::ViewPlannerOptions plan_options;
+  auto config = make_config(a, base_dir, plan_options.viewer);
   if (!config) {
     std::fprintf(stderr, "fogscreen track: %s\n", config.error().message.c_str());
     return 1;
   }
-  auto filter = tracking::resolve_filter_options(*config, base_dir);
+  auto filter = tracking::resolve_multi_head_options(*config, base_dir);
   if (!filter) {
     std::fprintf(stderr, "fogscreen track: %s\n", filter.error().message.c_str());
     return 1;
@@ -135,6 +153,13 @@ int run_track(const TrackArgs& a) {
     recorder = std::move(*r);
   }
   tracking::HeadTracker tracker(std::move(*source), *filter);
+  // Which viewer owns which side, as the runtime's planner decides it (the installation's viewer
+  // settings when given).
+  plan_options.owner_policy =
+      viewer::owner_policy_from_string(config->owner_policy).value_or(viewer::OwnerPolicy::kNearest);
+  plan_options.owner_hysteresis_m = config->owner_hysteresis_m;
+  plan_options.owner_dwell_s = config->owner_dwell_s;
+  viewer::ViewPlanner planner(plan_options);
   std::mutex out_mutex;
   std::atomic<uint64_t> printed{0};
   std::atomic<bool> record_failed{false};
@@ -142,11 +167,18 @@ int run_track(const TrackArgs& a) {
   auto on_filtered = [&](const tracking::HeadSample& s) {
     std::lock_guard lock(out_mutex);
     const double t = to_seconds(s.stamp - t0);
+    // The planner sees every viewer the tracker holds at this sample's time (this one included:
+    // the callback runs after the filter took it).
+    std::vector<viewer::ViewerSample> viewers;
+    for (const auto& v : tracker.viewers(s.stamp)) viewers.push_back({v.id, v.sample.stamp, v.sample.position_m, 0.0});
+    const auto plan = planner.update(s.stamp, viewers);
+    const bool owner = plan.view(Side::kFront).owner == s.viewer_id || plan.view(Side::kBack).owner == s.viewer_id;
+    const std::string name = tracking::viewer_name(*config, s.viewer_id);
     if (a.json) {
-      std::printf("%s\n", sample_json(s, t, true).c_str());
+      std::printf("%s\n", sample_json(s, t, true, name, owner).c_str());
     } else {
-      std::printf("t=%.3f x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s\n", t, s.position_m.x(), s.position_m.y(),
-                  s.position_m.z(), s.confidence, to_string(s.side));
+      std::printf("t=%.3f viewer=%d x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s%s\n", t, s.viewer_id, s.position_m.x(),
+                  s.position_m.y(), s.position_m.z(), s.confidence, to_string(s.side), owner ? " owner" : "");
     }
     std::fflush(stdout);
     ++printed;
@@ -157,7 +189,7 @@ int run_track(const TrackArgs& a) {
       }
     }
   };
-  if (Status s = tracker.start(on_filtered); !s) {
+  if (Status s = tracker.start(on_filtered, tracking::HeadTracker::Deliver::kEvery); !s) {
     std::fprintf(stderr, "fogscreen track: %s\n", s.error().message.c_str());
     return 1;
   }
@@ -175,9 +207,11 @@ int run_track(const TrackArgs& a) {
       last_status = now();
       const auto st = tracker.source_stats();
       const auto fs = tracker.filter_stats();
-      log().info("track: {} samples ({:.1f} Hz), {} rejected by the source{}, {} jumps rejected by the filter, {}{}",
-                 st.received, st.rate_hz, st.rejected, reasons(st.rejected_by_reason), fs.rejected_jumps,
-                 st.connected ? "connected" : "not connected", dropped(st.dropped_by_reason));
+      log().info(
+          "track: {} samples ({:.1f} Hz), {} rejected by the source{}, {} jumps rejected by the filter, {} viewer(s) "
+          "tracked, {}{}",
+          st.received, st.rate_hz, st.rejected, reasons(st.rejected_by_reason), fs.rejected_jumps,
+          tracker.viewers(now()).size(), st.connected ? "connected" : "not connected", dropped(st.dropped_by_reason));
     }
   }
   tracker.stop();
@@ -205,7 +239,9 @@ FOG_COMMAND(track, "track", "Print filtered head samples (screen frame) from a t
   sub.add_option("--host", a->host, "opentrack: bind address; vrpn: server address");
   sub.add_option("--port", a->port, "opentrack (default 4242) / vrpn (default 3883) port")->check(port());
   sub.add_option("--vrpn-tracker", a->vrpn_tracker, "vrpn: tracker device name (Tracker0)");
-  sub.add_option("--path", a->path, "path: timed eye path file (docs/files.md)");
+  sub.add_option("--path", a->paths, "path: timed eye path file (docs/files.md); once per simulated viewer");
+  sub.add_option("--max-viewers", a->max_viewers, "most viewers tracked at once (default: the installation's, 1)")
+      ->check(CLI::Range(1, 16));
   sub.add_option("--replay", a->replay, "replay: head recording to replay");
   sub.add_flag("--json", a->json, "one JSON object per sample and line");
   sub.add_option("--record", a->record, "record the filtered samples to this file (a head recording)")

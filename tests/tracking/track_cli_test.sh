@@ -25,6 +25,29 @@ m=$(wc -l < replay.jsonl)
 [ "$m" -eq "$((n))" ] || [ "$m" -ge "$((n - 2))" ] || fail "replay: $m samples, recorded $n"
 tail -1 replay.jsonl | grep -q '"side":"back"' || fail "replay: does not end behind the film"
 
+# Two simulated visitors, one on each side: every sample names its viewer, both own their side,
+# and the replay of the recording keeps the ids.
+cat > front.json <<'JSON'
+{"version": 1, "interpolation": "linear", "loop": true,
+ "keys": [{"t": 0, "eye_m": [-0.3, 0, 1.5]}, {"t": 2, "eye_m": [0.3, 0, 1.2]}]}
+JSON
+cat > back.json <<'JSON'
+{"version": 1, "interpolation": "linear", "loop": true,
+ "keys": [{"t": 0, "eye_m": [0.2, 0.1, -1.4]}, {"t": 2, "eye_m": [-0.2, 0.1, -1.8]}]}
+JSON
+"$app" track --source path --path front.json --path back.json --json --record two.rec --duration 1.5 \
+  > two.jsonl 2> two.err
+for v in 0 1; do
+  grep -q "\"viewer\":$v" two.jsonl || fail "two viewers: no samples of viewer $v"
+done
+grep '"viewer":0' two.jsonl | tail -1 | grep -q '"side":"front".*"owner":true\|"owner":true.*"side":"front"' \
+  || fail "two viewers: viewer 0 does not own the front: $(grep '"viewer":0' two.jsonl | tail -1)"
+grep '"viewer":1' two.jsonl | tail -1 | grep -q '"owner":true' || fail "two viewers: viewer 1 owns no side"
+grep -q '"id": 1' two.rec || fail "two viewers: the recording lost the ids"
+"$app" track --source replay --replay two.rec --json --duration 1.8 > two_replay.jsonl 2> two_replay.err
+[ "$(grep -c '"viewer":1' two_replay.jsonl)" -ge "$(($(grep -c '"viewer":1' two.jsonl) - 2))" ] \
+  || fail "two viewers: the replay lost viewer 1"
+
 port=$((20000 + RANDOM % 20000))
 "$app" track --source opentrack --port "$port" --json --duration 6 > ot.jsonl 2> ot.err &
 tracker=$!
@@ -54,4 +77,4 @@ grep -qE 'stopped after [0-9]+ filtered samples \([0-9]+ received, ([1-9][0-9]*)
 # The count per reason: both kinds of bad datagram, each named.
 grep -E 'stopped after' ot.err | grep -qE 'size [1-9]' || fail "opentrack: no count of wrong-size datagrams"
 grep -E 'stopped after' ot.err | grep -qE 'not-finite [1-9]' || fail "opentrack: no count of NaN datagrams"
-echo "PASS: path $n samples, replay $m, opentrack $k"
+echo "PASS: path $n samples, replay $m, two viewers $(wc -l < two.jsonl), opentrack $k"

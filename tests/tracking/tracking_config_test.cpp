@@ -138,7 +138,7 @@ TEST(TrackingConfig, ViewersListAndItsErrors) {
   auto p = parse(R"({"tracking": {
     "source": "vrpn", "vrpn": {"tracker": "Heads"},
     "viewers": [{"name": "red cap", "target": 4, "ipd_m": 0.061}, {"name": "blue cap", "target": 2}],
-    "confirm_samples": 3, "forget_after_s": 4
+    "confirm_samples": 3, "forget_after_s": 4, "owner_policy": "centre", "owner_dwell_s": 2
   }})");
   EXPECT_TRUE(p.errors.empty()) << p.errors.front();
   const auto& c = p.config;
@@ -147,6 +147,8 @@ TEST(TrackingConfig, ViewersListAndItsErrors) {
   EXPECT_EQ(c.viewers[0].name, "red cap");
   EXPECT_EQ(c.viewers[1].target, 2);
   EXPECT_DOUBLE_EQ(c.viewers[0].ipd_m, 0.061);
+  EXPECT_EQ(c.owner_policy, "centre");
+  EXPECT_DOUBLE_EQ(c.owner_dwell_s, 2);
   EXPECT_EQ(viewer_name(c, 0), "red cap");
   EXPECT_EQ(viewer_name(c, 5), "viewer 5");
   auto o = resolve_multi_head_options(c, ".");
@@ -162,11 +164,12 @@ TEST(TrackingConfig, ViewersListAndItsErrors) {
   EXPECT_TRUE(resolve_multi_head_options(one.config, ".")->fixed_targets.empty());
 
   auto bad = parse(R"({"tracking": {"source": "vrpn", "max_viewers": 1,
-    "viewers": [{"target": 1}, {"target": 1}, {"port": 5}, {"colour": "red"}]}})");
+    "owner_policy": "loudest", "viewers": [{"target": 1}, {"target": 1}, {"port": 5}, {"colour": "red"}]}})");
   EXPECT_TRUE(has_error(bad, "tracking.max_viewers")) << bad.errors.front();
   EXPECT_TRUE(has_error(bad, "is also viewers[0]'s"));
   EXPECT_TRUE(has_error(bad, "give every viewer a \"target\""));
   EXPECT_TRUE(has_error(bad, "colour"));
+  EXPECT_TRUE(has_error(bad, "tracking.owner_policy"));
 
   // Two eye paths: two simulated viewers, path.file not needed.
   test::TempDir dir;

@@ -1,5 +1,6 @@
 #include "fog/tracking/simulated.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstring>
@@ -27,49 +28,62 @@ std::string num(double v) {
   return buf;
 }
 
+// One thread for every simulated viewer: the samples of one tick share their stamp, so a
+// recording of several viewers stays in time order. With several paths, path i's samples carry
+// target i (a single path: no target, as a single-viewer source).
 class PathSource final : public detail::SourceBase {
  public:
-  PathSource(EyePath path, PathSourceOptions o, std::string name, int target = -1)
-      : path_(std::move(path)), o_(o), name_(std::move(name)), target_(target) {}
+  PathSource(std::vector<EyePath> paths, PathSourceOptions o, std::vector<std::string> names)
+      : paths_(std::move(paths)), o_(o), names_(std::move(names)) {}
   ~PathSource() override { stop(); }
   Status start(SampleCallback cb) override {
-    if (path_.empty()) return Error(describe() + ": the eye path has no keys");
+    if (paths_.empty()) return Error(describe() + ": no eye path");
+    for (const auto& p : paths_)
+      if (p.empty()) return Error(describe() + ": an eye path has no keys");
     if (!(o_.rate_hz > 0)) return Error(describe() + ": rate_hz must be positive");
     counter_.set_connected(true);
     return launch(std::move(cb));
   }
-  std::string describe() const override { return "simulated viewer (" + name_ + ")"; }
+  std::string describe() const override {
+    std::string out;
+    for (const auto& n : names_) out += (out.empty() ? "" : ", ") + n;
+    return (paths_.size() > 1 ? "simulated viewers (" : "simulated viewer (") + out + ")";
+  }
   SampleFrame frame() const override { return SampleFrame::kScreen; }
 
  private:
   void run() override {
     Time t0 = now();
     double period = 1.0 / o_.rate_hz;
-    double t0_path = path_.keys().front().t_s;
+    double longest_s = 0;
+    for (const auto& p : paths_) longest_s = std::max(longest_s, p.duration_s());
     for (uint64_t i = 0; !stop_requested(); ++i) {
       Time due = t0 + from_seconds(double(i) * period);
       double wait = to_seconds(due - now());
       if (wait > 0 && !sleep_for(wait)) break;
       double t = double(i) * period;
-      if (!o_.loop && t > path_.duration_s()) {
+      if (!o_.loop && t > longest_s) {
         counter_.set_connected(false);
         while (sleep_for(kIdleWaitS)) {
         }  // finished: wait for stop()
         break;
       }
-      if (t < o_.absent_until_s) continue;  // the visitor has not arrived yet
-      HeadSample s;
-      s.stamp = due;
-      s.position_m = path_.at(t0_path + t);
-      s.side = side_of_z(s.position_m.z());
-      s.target = target_;
-      deliver(s);
+      if (t < o_.absent_until_s) continue;  // the visitors have not arrived yet
+      for (size_t k = 0; k < paths_.size(); ++k) {
+        const EyePath& path = paths_[k];
+        if (!o_.loop && t > path.duration_s()) continue;  // this one has left
+        HeadSample s;
+        s.stamp = due;
+        s.position_m = path.at(path.keys().front().t_s + t);
+        s.side = side_of_z(s.position_m.z());
+        s.target = paths_.size() > 1 ? int(k) : -1;
+        deliver(s);
+      }
     }
   }
-  EyePath path_;
+  std::vector<EyePath> paths_;
   PathSourceOptions o_;
-  std::string name_;
-  int target_;
+  std::vector<std::string> names_;
 };
 
 class ReplaySource final : public detail::SourceBase {
@@ -115,17 +129,17 @@ class ReplaySource final : public detail::SourceBase {
 }  // namespace
 
 std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions options, std::string name) {
-  return std::make_unique<PathSource>(std::move(path), options, std::move(name));
+  std::vector<EyePath> paths;
+  paths.push_back(std::move(path));
+  return std::make_unique<PathSource>(std::move(paths), options, std::vector<std::string>{std::move(name)});
 }
 
 std::unique_ptr<HeadSource> make_paths_source(std::vector<EyePath> paths, PathSourceOptions options,
                                               std::vector<std::string> names) {
-  std::vector<std::unique_ptr<HeadSource>> sources;
-  for (size_t i = 0; i < paths.size(); ++i) {
-    std::string name = i < names.size() ? names[i] : "path " + std::to_string(i);
-    sources.push_back(std::make_unique<PathSource>(std::move(paths[i]), options, std::move(name), int(i)));
-  }
-  return make_merged_source(std::move(sources));
+  names.resize(paths.size());
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i].empty()) names[i] = "path " + std::to_string(i);
+  return std::make_unique<PathSource>(std::move(paths), options, std::move(names));
 }
 
 std::unique_ptr<HeadSource> make_replay_source(HeadRecording recording, ReplayOptions options, std::string name) {

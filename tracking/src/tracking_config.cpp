@@ -30,6 +30,9 @@ void parse_tracking_section(JsonObject& s, TrackingConfig& out) {
   s.get("max_viewers", out.max_viewers, false, 1, kMaxViewers);
   s.get("confirm_samples", out.confirm_samples, false, 1, 1000);
   s.get("forget_after_s", out.forget_after_s, false, 0, 3600);
+  s.get_enum("owner_policy", out.owner_policy, owner_policy_names());
+  s.get("owner_hysteresis_m", out.owner_hysteresis_m, false, 0, 10);
+  s.get("owner_dwell_s", out.owner_dwell_s, false, 0, 60);
   if (s.has("viewers")) {
     out.viewers.clear();
     auto list = s.objects("viewers");

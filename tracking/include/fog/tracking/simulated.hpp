@@ -26,8 +26,10 @@ struct PathSourceOptions {
 };
 // Samples `path` (in S) at rate_hz from the moment start() is called.
 std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions options = {}, std::string name = "path");
-// Several simulated viewers, one per path (all sampled from the same start()): path i's samples
-// carry target i. names[i] names path i in describe() (missing: "path i").
+// Several simulated viewers, one per path, sampled on one thread from the same start() (the
+// samples of a tick share a stamp): path i's samples carry target i (when there are several).
+// names[i] names path i in describe() (missing: "path i"). Without loop, a viewer whose path
+// ended is no longer delivered.
 std::unique_ptr<HeadSource> make_paths_source(std::vector<EyePath> paths, PathSourceOptions options = {},
                                               std::vector<std::string> names = {});
 

@@ -76,6 +76,12 @@ struct TrackingConfig {
   std::vector<ExpectedViewer> viewers;  // empty: anonymous viewers, ids in order of appearance
   int confirm_samples = 1;              // camera-face: detections in a row before a face is a viewer
   double forget_after_s = 2.0;          // a lost viewer keeps its id this long
+  // Which viewer on a side owns its view (the view planner's): nearest (the film), first
+  // (longest-standing), centre (nearest the centre line); a challenger must be better by
+  // owner_hysteresis_m (metres; any for "first") for owner_dwell_s.
+  std::string owner_policy = "nearest";
+  double owner_hysteresis_m = 0.25;
+  double owner_dwell_s = 1.0;
   CameraConfig camera;
   FaceConfig face;
   MarkerConfig marker;
@@ -91,6 +97,11 @@ struct TrackingConfig {
   std::string calibration_file;                // tracker calibration file (relative: base_dir); wins over
   std::optional<Isometry3> tracker_to_screen;  // the section's {position_m, rotation_deg}
 };
+
+inline const std::vector<std::string>& owner_policy_names() {
+  static const std::vector<std::string> k{"nearest", "first", "centre"};
+  return k;
+}
 
 inline const std::vector<std::string>& tracking_source_names() {
   static const std::vector<std::string> k{"camera-face", "camera-marker", "opentrack", "vrpn",
