@@ -36,6 +36,7 @@ struct TrackerArgs {
   bool headless = false;
   double hold_s = 1.0;
   double timeout_s = 600;
+  int viewer = 0;  // which of tracking.viewers wears the target being calibrated
 };
 
 Result<std::vector<Vec3>> parse_points(const std::string& text) {
@@ -95,7 +96,17 @@ int run_tracker(const TrackerArgs& a) {
     std::fprintf(stderr, "%s\n", site.error().message.c_str());
     return kExitUsage;
   }
-  auto config = site->tracking.value_or(tracking::TrackingConfig{});
+  // Several viewers: calibrate with one viewer's target (the transform is the tracker's, so any
+  // one of them serves); the others' samples must not mix into the fit.
+  auto one = tracking::config_for_one_viewer(site->tracking.value_or(tracking::TrackingConfig{}), a.viewer);
+  if (!one.ok()) {
+    std::fprintf(stderr, "%s: %s\n", a.installation.c_str(), one.error().message.c_str());
+    return kExitUsage;
+  }
+  const auto config = *one;
+  // In a recording of several targets, this viewer's (marker id, sensor); -1: every sample.
+  const auto& listed = site->tracking ? site->tracking->viewers : std::vector<tracking::ExpectedViewer>{};
+  const int target = size_t(a.viewer) < listed.size() ? listed[size_t(a.viewer)].target : -1;
   const std::array<double, 2> film{site->installation.screen_width_m, site->installation.screen_height_m};
   std::vector<Vec3> points = calibration::film_points(film[0], film[1], a.distance_m);
   if (!a.points.empty()) {
@@ -129,6 +140,7 @@ int run_tracker(const TrackerArgs& a) {
     tracker_desc = rec->source;
     std::string last;
     for (const auto& s : rec->samples) {
+      if (target >= 0 && s.target >= 0 && s.target != target) continue;  // another viewer's target
       proc.update(s.stamp, s.position_m);
       ++samples;
       const std::string line = proc.status_line(s.stamp);
@@ -251,6 +263,8 @@ Runner add_tracker_command(CLI::App& app) {
   sub->add_flag("--headless", a->headless, "no window");
   sub->add_option("--hold-s", a->hold_s, "seconds to hold still at each point")->capture_default_str();
   sub->add_option("--timeout-s", a->timeout_s, "give up after this many seconds")->capture_default_str();
+  sub->add_option("--viewer", a->viewer, "which of tracking.viewers wears the target (default 0)")
+      ->check(CLI::Range(0, 15));
   return [a] { return run_tracker(*a); };
 }
 

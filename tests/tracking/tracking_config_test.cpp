@@ -157,6 +157,16 @@ TEST(TrackingConfig, ViewersListAndItsErrors) {
   EXPECT_EQ(o->confirm_samples, 3);
   EXPECT_DOUBLE_EQ(o->forget_after_s, 4);
 
+  // Calibration with viewer 1's target: a single-viewer VRPN section for sensor 2.
+  auto cal = config_for_one_viewer(c, 1);
+  ASSERT_TRUE(cal) << cal.error().message;
+  EXPECT_EQ(cal->vrpn.sensor, 2);
+  EXPECT_EQ(cal->max_viewers, 1);
+  EXPECT_TRUE(cal->viewers.empty());
+  auto none = config_for_one_viewer(c, 2);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no viewer 2"), std::string::npos);
+
   // A single-viewer section is unchanged: one viewer, no fixed identities.
   auto one = parse(R"({"tracking": {"source": "opentrack"}})");
   EXPECT_TRUE(one.errors.empty());

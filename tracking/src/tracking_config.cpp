@@ -185,6 +185,30 @@ Result<MultiHeadOptions> resolve_multi_head_options(const TrackingConfig& c, con
   return o;
 }
 
+Result<TrackingConfig> config_for_one_viewer(const TrackingConfig& c, int k) {
+  if (c.viewers.empty()) {
+    if (k != 0) return Error("tracking.viewers: none listed, so the only viewer is 0 (not " + std::to_string(k) + ")");
+    TrackingConfig one = c;
+    one.max_viewers = 1;
+    return one;
+  }
+  if (k < 0 || size_t(k) >= c.viewers.size()) {
+    return Error("tracking.viewers lists " + std::to_string(c.viewers.size()) + " viewer(s); there is no viewer " +
+                 std::to_string(k));
+  }
+  const ExpectedViewer& v = c.viewers[size_t(k)];
+  TrackingConfig one = c;
+  if (v.target >= 0) {
+    one.marker.id = v.target;
+    one.vrpn.sensor = v.target;
+  }
+  if (v.port > 0) one.opentrack.port = v.port;
+  if (!v.path_file.empty()) one.path_file = v.path_file;
+  one.viewers.clear();
+  one.max_viewers = 1;
+  return one;
+}
+
 std::string viewer_name(const TrackingConfig& c, int id) {
   if (id >= 0 && size_t(id) < c.viewers.size() && !c.viewers[size_t(id)].name.empty())
     return c.viewers[size_t(id)].name;

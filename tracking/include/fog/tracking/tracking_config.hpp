@@ -127,6 +127,13 @@ Result<MultiHeadOptions> resolve_multi_head_options(const TrackingConfig& config
 // The viewer's name: viewers[id].name, else "viewer <id>".
 std::string viewer_name(const TrackingConfig& config, int viewer_id);
 
+// The section narrowed to one viewer, for calibrating the tracker with that viewer's target (the
+// transform is the tracker's, so any one viewer's target serves): camera-marker follows
+// viewers[k].target, vrpn its sensor, opentrack its port, path its file, camera-face the largest
+// face; max_viewers 1, viewers cleared. A section without viewers has only viewer 0 (returned as
+// is). Error: k is not a listed viewer.
+Result<TrackingConfig> config_for_one_viewer(const TrackingConfig& config, int viewer);
+
 // Builds (does not start) the configured source (several viewers: every face, the followed markers,
 // the viewers' VRPN sensors, one opentrack listener per viewer port, one eye path per viewer); relative paths resolve
 // against base_dir (the installation's folder). "none" is an error (nothing to build). Files named in the config are
