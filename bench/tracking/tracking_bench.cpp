@@ -4,15 +4,21 @@
 //                               scaled), a full-frame detection every N frames, ROI search between
 //   BM_MarkerFrame            - MarkerTracker (ArUco + solvePnP) on a synthesised 640x480 frame
 //   BM_FilterAndPredict       - HeadFilter::update + predict per 60 Hz sample
+//   BM_FacesFrame/max_faces   - FaceTracker::process_all on Megamind.avi's frame 20 (two people),
+//                               up to 1 or 2 faces (ROI search per face, full detection every 15)
+//   BM_ViewersUpdate/viewers  - MultiHeadFilter::update of one frame's samples (by position) +
+//                               predict of every viewer, 1 or 2 viewers
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "fog/tracking/camera.hpp"
 #include "fog/tracking/head_filter.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 #include "marker_scene.hpp"
 
 namespace fog::tracking {
@@ -71,6 +77,43 @@ void BM_FilterAndPredict(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FilterAndPredict);
+
+void BM_FacesFrame(benchmark::State& state) {
+  cv::VideoCapture cap("/usr/share/doc/opencv-doc/examples/data/Megamind.avi");
+  cv::Mat frame, img;
+  for (int i = 0; i <= 20 && cap.read(frame); ++i) {
+  }
+  if (frame.empty()) return state.SkipWithError("Megamind.avi absent (install Debian's opencv-doc)");
+  cv::cvtColor(frame, img, cv::COLOR_BGR2GRAY);
+  auto tracker = FaceTracker::create(FaceConfig{}, guess_intrinsics(img.cols, img.rows, 60));
+  if (!tracker) return state.SkipWithError(tracker.error().message.c_str());
+  size_t found = 0, frames = 0;
+  for (auto _ : state) {
+    found += (*tracker)->process_all(view(img), now(), int(state.range(0))).size();
+    ++frames;
+  }
+  state.counters["faces_per_frame"] = frames ? double(found) / double(frames) : 0;
+}
+BENCHMARK(BM_FacesFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_ViewersUpdate(benchmark::State& state) {
+  MultiHeadOptions o;
+  o.max_viewers = int(state.range(0));
+  o.filter.prediction_s = 0.05;
+  MultiHeadFilter filter(o);
+  double t = 1000;
+  for (auto _ : state) {
+    for (int k = 0; k < o.max_viewers; ++k) {
+      HeadSample s;
+      s.stamp = Time(from_seconds(t));
+      s.position_m = Vec3(0.3 * std::sin(t) + 0.8 * k, 0.1, k ? -1.5 : 1.5);
+      benchmark::DoNotOptimize(filter.update(s));
+    }
+    benchmark::DoNotOptimize(filter.predict(Time(from_seconds(t))));
+    t += 1.0 / 60;
+  }
+}
+BENCHMARK(BM_ViewersUpdate)->Arg(1)->Arg(2);
 
 }  // namespace
 }  // namespace fog::tracking
