@@ -2,9 +2,9 @@
 //   [source options] [--max-viewers N] [--json] [--record FILE] [--duration S]
 // Runs one head-tracking source through the same filters the runtime uses and prints every
 // viewer's filtered samples in the screen frame S: a text line per sample, or with --json one JSON
-// object per line ({"t", "viewer", "name", "position_m", "confidence", "side", "owner", ...}; owner:
-// the view planner gives this viewer its side). --record writes them as a head recording (viewer
-// ids kept) that `--source replay --replay FILE` (and the runtime) can replay.
+// object per line ({"t", "viewer", "name", "position_m", "confidence", "side", ...}). --record
+// writes them as a head recording (viewer ids kept) that `--source replay --replay FILE` (and the
+// runtime) can replay.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -21,7 +21,6 @@
 #include "fog/tracking/head_tracker.hpp"
 #include "fog/tracking/simulated.hpp"
 #include "fog/tracking/tracking_config.hpp"
-#include "fog/viewer/view_planner.hpp"
 
 namespace fog::app {
 namespace {
@@ -61,8 +60,7 @@ struct TrackArgs {
 };
 
 // The installation's tracking section (or the defaults), with the command line on top.
-Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem::path& base_dir,
-                                             scenes::ViewerConfig& viewer_config) {
+Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem::path& base_dir) {
   tracking::TrackingConfig config;
   base_dir = std::filesystem::current_path();
   if (!a.installation.empty()) {
@@ -70,7 +68,6 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
     if (!site) return site.error();
     if (site->tracking) config = *site->tracking;
     base_dir = site->folder();
-    viewer_config = site->installation.viewer;
   }
   if (!a.source.empty()) config.source = a.source == "camera" ? "camera-face" : a.source;
   const auto& names = tracking::tracking_source_names();
@@ -107,15 +104,14 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
   return config;
 }
 
-std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, const std::string& name, bool owner) {
+std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, const std::string& name) {
   Json j = {{"t", t},
             {"viewer", s.viewer_id},
             {"name", name},
             {"position_m", {s.position_m.x(), s.position_m.y(), s.position_m.z()}},
             {"confidence", s.confidence},
             {"side", to_string(s.side)},
-            {"tracking", tracking},
-            {"owner", owner}};
+            {"tracking", tracking}};
   if (s.target >= 0) j["target"] = s.target;
   if (s.orientation) {
     const auto& q = *s.orientation;
@@ -126,8 +122,7 @@ std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, 
 
 int run_track(const TrackArgs& a) {
   std::filesystem::path base_dir;
-  viewer::ViewPlannerOptions plan_options;
-  auto config = make_config(a, base_dir, plan_options.viewer);
+  auto config = make_config(a, base_dir);
   if (!config) {
     std::fprintf(stderr, "fogscreen track: %s\n", config.error().message.c_str());
     return 1;
@@ -153,13 +148,6 @@ int run_track(const TrackArgs& a) {
     recorder = std::move(*r);
   }
   tracking::HeadTracker tracker(std::move(*source), *filter);
-  // Which viewer owns which side, as the runtime's planner decides it (the installation's viewer
-  // settings when given).
-  plan_options.owner_policy =
-      viewer::owner_policy_from_string(config->owner_policy).value_or(viewer::OwnerPolicy::kNearest);
-  plan_options.owner_hysteresis_m = config->owner_hysteresis_m;
-  plan_options.owner_dwell_s = config->owner_dwell_s;
-  viewer::ViewPlanner planner(plan_options);
   std::mutex out_mutex;
   std::atomic<uint64_t> printed{0};
   std::atomic<bool> record_failed{false};
@@ -167,18 +155,12 @@ int run_track(const TrackArgs& a) {
   auto on_filtered = [&](const tracking::HeadSample& s) {
     std::lock_guard lock(out_mutex);
     const double t = to_seconds(s.stamp - t0);
-    // The planner sees every viewer the tracker holds at this sample's time (this one included:
-    // the callback runs after the filter took it).
-    std::vector<viewer::ViewerSample> viewers;
-    for (const auto& v : tracker.viewers(s.stamp)) viewers.push_back({v.id, v.sample.stamp, v.sample.position_m, 0.0});
-    const auto plan = planner.update(s.stamp, viewers);
-    const bool owner = plan.view(Side::kFront).owner == s.viewer_id || plan.view(Side::kBack).owner == s.viewer_id;
     const std::string name = tracking::viewer_name(*config, s.viewer_id);
     if (a.json) {
-      std::printf("%s\n", sample_json(s, t, true, name, owner).c_str());
+      std::printf("%s\n", sample_json(s, t, true, name).c_str());
     } else {
-      std::printf("t=%.3f viewer=%d x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s%s\n", t, s.viewer_id, s.position_m.x(),
-                  s.position_m.y(), s.position_m.z(), s.confidence, to_string(s.side), owner ? " owner" : "");
+      std::printf("t=%.3f viewer=%d x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s\n", t, s.viewer_id, s.position_m.x(),
+                  s.position_m.y(), s.position_m.z(), s.confidence, to_string(s.side));
     }
     std::fflush(stdout);
     ++printed;
