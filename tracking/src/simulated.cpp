@@ -1,5 +1,6 @@
 #include "fog/tracking/simulated.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstring>
@@ -14,7 +15,8 @@ namespace fog::tracking {
 namespace {
 
 constexpr const char* kRecordingFormat = "fogscreen-head-recording";
-constexpr double kIdleWaitS = 1.0;  // a finished path waits for stop() in steps of this
+constexpr double kIdleWaitS = 1.0;       // a finished path waits for stop() in steps of this
+constexpr int kMaxRecordedId = 1 << 20;  // viewer ids and targets (VRPN sensors) in a recording
 
 int64_t to_ns(Time t) { return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count(); }
 Time from_ns(int64_t ns) { return Time(std::chrono::duration_cast<Duration>(std::chrono::nanoseconds(ns))); }
@@ -26,47 +28,62 @@ std::string num(double v) {
   return buf;
 }
 
+// One thread for every simulated viewer: the samples of one tick share their stamp, so a
+// recording of several viewers stays in time order. With several paths, path i's samples carry
+// target i (a single path: no target, as a single-viewer source).
 class PathSource final : public detail::SourceBase {
  public:
-  PathSource(EyePath path, PathSourceOptions o, std::string name)
-      : path_(std::move(path)), o_(o), name_(std::move(name)) {}
+  PathSource(std::vector<EyePath> paths, PathSourceOptions o, std::vector<std::string> names)
+      : paths_(std::move(paths)), o_(o), names_(std::move(names)) {}
   ~PathSource() override { stop(); }
   Status start(SampleCallback cb) override {
-    if (path_.empty()) return Error(describe() + ": the eye path has no keys");
+    if (paths_.empty()) return Error(describe() + ": no eye path");
+    for (const auto& p : paths_)
+      if (p.empty()) return Error(describe() + ": an eye path has no keys");
     if (!(o_.rate_hz > 0)) return Error(describe() + ": rate_hz must be positive");
     counter_.set_connected(true);
     return launch(std::move(cb));
   }
-  std::string describe() const override { return "simulated viewer (" + name_ + ")"; }
+  std::string describe() const override {
+    std::string out;
+    for (const auto& n : names_) out += (out.empty() ? "" : ", ") + n;
+    return (paths_.size() > 1 ? "simulated viewers (" : "simulated viewer (") + out + ")";
+  }
   SampleFrame frame() const override { return SampleFrame::kScreen; }
 
  private:
   void run() override {
     Time t0 = now();
     double period = 1.0 / o_.rate_hz;
-    double t0_path = path_.keys().front().t_s;
+    double longest_s = 0;
+    for (const auto& p : paths_) longest_s = std::max(longest_s, p.duration_s());
     for (uint64_t i = 0; !stop_requested(); ++i) {
       Time due = t0 + from_seconds(double(i) * period);
       double wait = to_seconds(due - now());
       if (wait > 0 && !sleep_for(wait)) break;
       double t = double(i) * period;
-      if (!o_.loop && t > path_.duration_s()) {
+      if (!o_.loop && t > longest_s) {
         counter_.set_connected(false);
         while (sleep_for(kIdleWaitS)) {
         }  // finished: wait for stop()
         break;
       }
-      if (t < o_.absent_until_s) continue;  // the visitor has not arrived yet
-      HeadSample s;
-      s.stamp = due;
-      s.position_m = path_.at(t0_path + t);
-      s.side = side_of_z(s.position_m.z());
-      deliver(s);
+      if (t < o_.absent_until_s) continue;  // the visitors have not arrived yet
+      for (size_t k = 0; k < paths_.size(); ++k) {
+        const EyePath& path = paths_[k];
+        if (!o_.loop && t > path.duration_s()) continue;  // this one has left
+        HeadSample s;
+        s.stamp = due;
+        s.position_m = path.at(path.keys().front().t_s + t);
+        s.side = side_of_z(s.position_m.z());
+        s.target = paths_.size() > 1 ? int(k) : -1;
+        deliver(s);
+      }
     }
   }
-  EyePath path_;
+  std::vector<EyePath> paths_;
   PathSourceOptions o_;
-  std::string name_;
+  std::vector<std::string> names_;
 };
 
 class ReplaySource final : public detail::SourceBase {
@@ -112,7 +129,17 @@ class ReplaySource final : public detail::SourceBase {
 }  // namespace
 
 std::unique_ptr<HeadSource> make_path_source(EyePath path, PathSourceOptions options, std::string name) {
-  return std::make_unique<PathSource>(std::move(path), options, std::move(name));
+  std::vector<EyePath> paths;
+  paths.push_back(std::move(path));
+  return std::make_unique<PathSource>(std::move(paths), options, std::vector<std::string>{std::move(name)});
+}
+
+std::unique_ptr<HeadSource> make_paths_source(std::vector<EyePath> paths, PathSourceOptions options,
+                                              std::vector<std::string> names) {
+  names.resize(paths.size());
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i].empty()) names[i] = "path " + std::to_string(i);
+  return std::make_unique<PathSource>(std::move(paths), options, std::move(names));
 }
 
 std::unique_ptr<HeadSource> make_replay_source(HeadRecording recording, ReplayOptions options, std::string name) {
@@ -126,7 +153,10 @@ std::string format_head_sample_line(const HeadSample& s) {
     const auto& q = *s.orientation;
     line += ", \"q\": [" + num(q.x()) + ", " + num(q.y()) + ", " + num(q.z()) + ", " + num(q.w()) + "]";
   }
-  line += ", \"c\": " + num(s.confidence) + "}";
+  line += ", \"c\": " + num(s.confidence);
+  if (s.viewer_id >= 0) line += ", \"id\": " + std::to_string(s.viewer_id);
+  if (s.target >= 0) line += ", \"k\": " + std::to_string(s.target);
+  line += "}";
   return line;
 }
 
@@ -212,6 +242,8 @@ Result<HeadRecording> parse_head_recording(const std::string& text, const std::s
       if (o.get("q", q, false, -1.0001, 1.0001)) s.orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
     }
     o.get("c", s.confidence, false, 0, 1);
+    o.get("id", s.viewer_id, false, 0, kMaxRecordedId);
+    o.get("k", s.target, false, 0, kMaxRecordedId);
     o.finish();
     if (!diag.ok()) return diag.to_error();
     if (!rec.samples.empty() && s.stamp < rec.samples.back().stamp) return Error(where + ": t_ns goes backwards");
