@@ -2,7 +2,10 @@
 //  - 1 M points and a 1 M-triangle mesh through the Renderer, and the same data drawn by a bare
 //    program (one draw call, minimal shader) in the same context: the ratio is our overhead;
 //  - LOD clouds of 1 M, 5 M and 20 M points at one point budget per view (should be flat);
-//  - points per second drawn.
+//  - points per second drawn;
+//  - late re-projection of one finished 1280x800 view (1 M points, and the 1 M-triangle mesh) to
+//    an eye 3 cm away, against rendering that view: the re-projection's cost is the scene's
+//    independent per-pixel pass, so render_ms / reproject_ms grows with the scene.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -237,6 +240,49 @@ void BM_Lod(benchmark::State& state) {
   run_renderer(state, std::to_string(state.range(0)), o, scenes::PointStyle::kFixed);
 }
 
+// One view rendered at P0 per frame untimed; each timed iteration re-projects it to P1.
+void BM_Reproject(benchmark::State& state, const std::string& key) {
+  auto r = Renderer::create(context(), no_lod());
+  if (!r) return state.SkipWithError(r.error().message.c_str());
+  SceneContent content;
+  SceneModel m;
+  m.name = key;
+  m.model = std::shared_ptr<const scenes::Model>(&cached_model(key), [](const scenes::Model*) {});
+  m.point_size_px = 1;
+  m.point_style = scenes::PointStyle::kFixed;
+  content.models.push_back(m);
+  if (Status s = (*r)->set_scene(content); !s) return state.SkipWithError(s.error().message.c_str());
+  const ViewSpec v0 = view(Side::kFront);
+  const Vec3 p1 = v0.eye_m + Vec3(0.03, 0.0, 0.0);
+  auto first = (*r)->render_view(v0, 0);  // untimed: shader compilation
+  if (!first) return state.SkipWithError(first.error().message.c_str());
+  (void)(*r)->reproject_view(*first, p1);
+  (*r)->finish();
+  double render_s = 0, reproject_s = 0;
+  int renders = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto h = (*r)->render_view(v0, 0);
+    (*r)->finish();
+    render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++renders;
+    state.ResumeTiming();
+    const auto t1 = std::chrono::steady_clock::now();
+    auto done = (*r)->reproject_view(*h, p1);
+    (*r)->finish();
+    reproject_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    if (!done || !*done) return state.SkipWithError("re-projection failed");
+  }
+  state.counters["render_ms"] = 1e3 * render_s / renders;
+  state.counters["reproject_ms"] = 1e3 * reproject_s / renders;
+  state.counters["reproject_over_render"] = reproject_s / render_s;
+}
+void BM_Reproject_Points1M(benchmark::State& state) { BM_Reproject(state, "1000000"); }
+void BM_Reproject_Mesh1M(benchmark::State& state) { BM_Reproject(state, "mesh1M"); }
+
+BENCHMARK(BM_Reproject_Points1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
+BENCHMARK(BM_Reproject_Mesh1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
 BENCHMARK(BM_Points1M_Bare)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Points1M_Renderer)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Points1M_RendererRound)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,12 +1,12 @@
 # viewer tests: projection math, view planning, LOD, images (unit); OSMesa renders with
 # geometric and golden-image checks, GLFW windows, `fogscreen render` (integration).
 fog_test(viewer_unit_test
-  SOURCES projection_test.cpp view_planner_test.cpp lod_test.cpp image_test.cpp
+  SOURCES projection_test.cpp view_planner_test.cpp lod_test.cpp image_test.cpp frame_budget_test.cpp
   LIBS fog::viewer fog::scenes
   LABELS unit TIMEOUT 120)
 
 fog_test(viewer_render_test
-  SOURCES render_test.cpp render_fixtures.cpp hostile_render_test.cpp
+  SOURCES render_test.cpp render_fixtures.cpp hostile_render_test.cpp reprojection_test.cpp
   LIBS fog::viewer fog::scenes
   LABELS integration TIMEOUT 300)
 target_compile_definitions(viewer_render_test PRIVATE

@@ -163,7 +163,11 @@ std::vector<std::string> hud_lines(const HudInfo& info) {
   std::vector<std::string> lines;
   if (!info.title.empty()) lines.push_back(info.title);
   lines.push_back(fmt::format("scene {}", info.scene.empty() ? "-" : info.scene));
-  lines.push_back(fmt::format("{:.1f} fps  frame {:.1f} ms", info.fps, info.frame_time_ms));
+  std::string latency;
+  if (info.sample_to_swap_ms) {
+    latency = fmt::format("  sample-swap {:.0f} ms{}", *info.sample_to_swap_ms, info.reprojected ? " (late warp)" : "");
+  }
+  lines.push_back(fmt::format("{:.1f} fps  frame {:.1f} ms{}", info.fps, info.frame_time_ms, latency));
   lines.push_back(fmt::format("head age {}  touch age {}  touches {}", format_age(info.head_age_ms),
                               format_age(info.touch_age_ms), info.live_touches));
   for (const auto& d : info.devices) {

@@ -83,18 +83,15 @@ Image mirrored(const Image& in) {
   return out;
 }
 
-// Renders the view `output` shows, with the overlays of its side drawn into it.
-Result<ViewHandle> render_output_view(Renderer& r, const PresentFrame& f, const scenes::OutputConfig& output,
-                                      int slot) {
-  auto view = r.render_view(make_view_spec(*f.installation, output, f.plan->view(output.view)), slot);
-  if (!view) return view.error();
-  if (!f.overlays) return view;
+// Draws the overlays of the output's side into its (rendered, maybe re-projected) view.
+Status draw_overlays(Renderer& r, const PresentFrame& f, const scenes::OutputConfig& output, ViewHandle view) {
+  if (!f.overlays) return {};
   const int w = output.size_px[0], h = output.size_px[1];
   for (const auto& o : *f.overlays) {
     if (o.side != output.view || o.image.width <= 0 || o.image.height <= 0) continue;
     double x = o.position[0] * w, y = o.position[1] * h;
     if (o.anchor_m) {
-      const auto frustum = r.frustum(*view);
+      const auto frustum = r.frustum(view);
       if (!frustum) continue;
       const auto p = project_to_pixel(*frustum, *o.anchor_m, w, h);
       if (!p) continue;  // behind the eye
@@ -102,9 +99,66 @@ Result<ViewHandle> render_output_view(Renderer& r, const PresentFrame& f, const 
       y = p->y() - o.image.height - 4.0;
     }
     const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
-    if (Status s = r.draw_view_overlay(*view, o.image, {xi, yi, o.image.width, o.image.height}); !s) return s.error();
+    if (Status s = r.draw_view_overlay(view, o.image, {xi, yi, o.image.width, o.image.height}); !s) return s;
   }
-  return view;
+  return {};
+}
+
+// Renders the views of `outputs` (at most one per slot: 8), then — once all are done, as close
+// to the swap as the frame allows — asks for each output's late eye and re-projects its view, then
+// draws each side's overlays. Timing goes to f.timing when set.
+Result<std::vector<ViewHandle>> render_views(Renderer& r, const PresentFrame& f, const std::vector<size_t>& outputs) {
+  const auto& inst = *f.installation;
+  std::vector<ViewHandle> views;
+  std::vector<size_t> timing_index;
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const auto& output = inst.outputs[outputs[k]];
+    ViewTiming vt;
+    vt.output = outputs[k];
+    vt.side = output.view;
+    vt.render_start = now();
+    const size_t points_before = r.stats().points_drawn;
+    auto view = r.render_view(make_view_spec(inst, output, f.plan->view(output.view)), static_cast<int>(k));
+    if (!view) return view.error();
+    vt.points = r.stats().points_drawn - points_before;
+    if (f.timing) {
+      r.finish();
+      vt.render_end = now();
+      timing_index.push_back(f.timing->views.size());
+      f.timing->views.push_back(vt);
+    }
+    views.push_back(*view);
+  }
+  if (f.late_eye) {
+    for (size_t k = 0; k < outputs.size(); ++k) {
+      const auto& output = inst.outputs[outputs[k]];
+      const Time start = now();
+      const auto eye = f.late_eye(outputs[k], output);
+      if (!eye) continue;
+      auto done = r.reproject_view(views[k], *eye);
+      if (!done) return done.error();
+      if (f.timing && *done) {
+        r.finish();
+        auto& vt = f.timing->views[timing_index[k]];
+        vt.reproject_start = start;
+        vt.reproject_end = now();
+      }
+    }
+  }
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    if (Status s = draw_overlays(r, f, inst.outputs[outputs[k]], views[k]); !s) return s.error();
+  }
+  return views;
+}
+
+// The outputs in batches of at most 8 (the renderer's view slots).
+std::vector<std::vector<size_t>> batches(const std::vector<size_t>& outputs) {
+  std::vector<std::vector<size_t>> out;
+  for (size_t i = 0; i < outputs.size(); i += 8) {
+    out.emplace_back(outputs.begin() + static_cast<std::ptrdiff_t>(i),
+                     outputs.begin() + static_cast<std::ptrdiff_t>(std::min(outputs.size(), i + 8)));
+  }
+  return out;
 }
 
 // Every output tiled on the canvas with its label, then the HUD top-left below the labels.
@@ -113,18 +167,24 @@ Status compose_preview(Renderer& r, const PresentFrame& f, const std::vector<Ima
   const auto fb = r.canvas_size_px();
   if (Status s = r.clear_default_framebuffer({0.0, 0.0, 0.0}); !s) return s;
   const auto tiles = tile_outputs(inst, fb);
-  for (size_t ti = 0; ti < tiles.size(); ++ti) {
-    const auto& t = tiles[ti];
-    const auto& output = inst.outputs[t.output];
-    auto view = render_output_view(r, f, output, static_cast<int>(ti % 8));
-    if (!view) return view.error();
-    // Viewports count from the bottom-left; tiles from the top-left.
-    const std::array<int, 4> vp{t.rect[0], fb[1] - t.rect[1] - t.rect[3], t.rect[2], t.rect[3]};
-    if (Status s = r.compose_output(*view, output, vp); !s) return s;
-    if (ti < labels.size()) {
-      const auto& label = labels[ti];
-      if (Status s = r.draw_overlay(label, {t.rect[0], fb[1] - label.height - 1, label.width, label.height}); !s) {
-        return s;
+  std::vector<size_t> all(tiles.size());
+  for (size_t ti = 0; ti < tiles.size(); ++ti) all[ti] = ti;
+  for (const auto& batch : batches(all)) {
+    std::vector<size_t> outputs;
+    for (size_t ti : batch) outputs.push_back(tiles[ti].output);
+    auto views = render_views(r, f, outputs);
+    if (!views) return views.error();
+    for (size_t k = 0; k < batch.size(); ++k) {
+      const size_t ti = batch[k];
+      const auto& t = tiles[ti];
+      // Viewports count from the bottom-left; tiles from the top-left.
+      const std::array<int, 4> vp{t.rect[0], fb[1] - t.rect[1] - t.rect[3], t.rect[2], t.rect[3]};
+      if (Status s = r.compose_output((*views)[k], inst.outputs[t.output], vp); !s) return s;
+      if (ti < labels.size()) {
+        const auto& label = labels[ti];
+        if (Status s = r.draw_overlay(label, {t.rect[0], fb[1] - label.height - 1, label.width, label.height}); !s) {
+          return s;
+        }
       }
     }
   }
@@ -137,12 +197,13 @@ Status compose_preview(Renderer& r, const PresentFrame& f, const std::vector<Ima
 
 // One output full-size, with the HUD; on a rear-projection (mirrored) output the HUD is mirrored
 // like the image, so the viewer on the far side reads it (top-left from there).
-Status compose_single(Renderer& r, const PresentFrame& f, const scenes::OutputConfig& output) {
+Status compose_single(Renderer& r, const PresentFrame& f, size_t output_index) {
+  const auto& output = f.installation->outputs[output_index];
   const auto fb = r.canvas_size_px();
   if (Status s = r.clear_default_framebuffer({0.0, 0.0, 0.0}); !s) return s;
-  auto view = render_output_view(r, f, output, 0);
-  if (!view) return view.error();
-  if (Status s = r.compose_output(*view, output, {0, 0, fb[0], fb[1]}); !s) return s;
+  auto views = render_views(r, f, {output_index});
+  if (!views) return views.error();
+  if (Status s = r.compose_output(views->front(), output, {0, 0, fb[0], fb[1]}); !s) return s;
   if (f.hud) {
     auto hud = render_hud_image(*f.hud, std::max(1, fb[1] / 600));
     int x = 8;
@@ -222,6 +283,7 @@ class WindowPresenter final : public Presenter {
       auto& w = *windows_[wi];
       if (Status s = w.window->make_current(); !s) return s;
       auto& r = *w.renderer;
+      if (f.point_budget_per_view) r.set_point_budget_per_view(*f.point_budget_per_view);
       const auto fb = w.window->framebuffer_size_px();
       if (fb[0] <= 0 || fb[1] <= 0) continue;  // minimised
       if (preview_) {
@@ -231,7 +293,7 @@ class WindowPresenter final : public Presenter {
         }
         if (Status s = compose_preview(r, f, w.labels); !s) return s;
       } else {
-        if (Status s = compose_single(r, f, inst.outputs[w.outputs.front()]); !s) return s;
+        if (Status s = compose_single(r, f, w.outputs.front()); !s) return s;
       }
       if (wi == 0 && !screenshot_.empty()) {
         auto shot = r.read_default_framebuffer({0, 0, fb[0], fb[1]});
@@ -243,6 +305,7 @@ class WindowPresenter final : public Presenter {
       }
     }
     for (auto& w : windows_) w->window->swap_buffers();
+    if (f.timing) f.timing->swap = now();
     poll_window_events();
     return {};
   }
@@ -313,19 +376,35 @@ class OffscreenPresenter final : public Presenter {
       want_outputs = want_outputs || s->wants_outputs(f);
       want_preview = want_preview || s->wants_preview(f);
     }
+    if (f.point_budget_per_view) renderer_->set_point_budget_per_view(*f.point_budget_per_view);
+    // The output images and the preview each render the views: the frame's timing is the
+    // preview's when there is one (what a window would show), else the outputs'.
+    PresentFrame outputs_frame = f;
+    if (want_preview) outputs_frame.timing = nullptr;
     if (want_outputs) {
       outputs_.resize(inst.outputs.size());
-      for (size_t i = 0; i < inst.outputs.size(); ++i) {
-        const auto& output = inst.outputs[i];
-        auto view = render_output_view(*renderer_, f, output, static_cast<int>(i % 8));
-        if (!view) return view.error();
-        auto image = renderer_->render_output_image(*view, output);
-        if (!image) return image.error();
-        outputs_[i] = std::move(*image);
+      std::vector<size_t> all(inst.outputs.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      for (const auto& batch : batches(all)) {
+        auto views = render_views(*renderer_, outputs_frame, batch);
+        if (!views) return views.error();
+        for (size_t k = 0; k < batch.size(); ++k) {
+          auto image = renderer_->render_output_image((*views)[k], inst.outputs[batch[k]]);
+          if (!image) return image.error();
+          outputs_[batch[k]] = std::move(*image);
+        }
+      }
+      if (f.timing && !want_preview) {
+        renderer_->finish();
+        f.timing->swap = now();
       }
     }
     if (want_preview) {
       if (Status s = compose_preview(*renderer_, f, labels_); !s) return s;
+      if (f.timing) {
+        renderer_->finish();
+        f.timing->swap = now();
+      }
       auto image = renderer_->read_default_framebuffer({0, 0, canvas_[0], canvas_[1]});
       if (!image) return image.error();
       preview_ = std::move(*image);

@@ -16,6 +16,9 @@ namespace fog::viewer {
 namespace {
 
 constexpr int kMaxSlots = 8;
+// Holes of late re-projection wider than twice this take the background colour. An eye move of a
+// few centimetres opens disocclusions of a few pixels at 1280x800 (docs/rendering.md).
+constexpr int kFillRadiusPx = 6;
 constexpr GLuint kPosition = 0, kColor = 1, kNormal = 2, kUv = 3;
 
 Eigen::Matrix4f to_float(const Eigen::Matrix4d& m) { return m.cast<float>(); }
@@ -99,7 +102,7 @@ struct Target {
   std::array<int, 2> size{0, 0};
   std::array<GLuint, 2> fbo{0, 0};
   std::array<GLuint, 2> color{0, 0};
-  GLuint depth = 0;
+  GLuint depth = 0;       // a depth texture, so late re-projection can read it
   bool two_eyes = false;  // quad-buffer: color[1] holds the right eye
   std::array<std::optional<Frustum>, 2> frusta;
 };
@@ -125,7 +128,7 @@ struct Renderer::Impl {
   GlContext& context;
   const GlFunctions& gl;
   RendererOptions options;
-  Program points, mesh, compose, overlay;
+  Program points, mesh, compose, overlay, reproject, fill;
   GLuint overlay_texture = 0;  // draw_overlay's image, re-uploaded per call
   GLuint empty_vao = 0;
   std::vector<GpuModel> models;
@@ -134,6 +137,7 @@ struct Renderer::Impl {
   std::array<ViewSpec, kMaxSlots> views;
   Target output_target;  // render_output_image's framebuffer
   Target canvas;         // off-screen stand-in for a window's default framebuffer (set_canvas_size)
+  Target warp;           // late re-projection's splat target (colour with hole alpha, depth)
 
   Status draw_overlay_into(const Image& image, std::array<int, 4> viewport_px, const std::function<void()>& bind);
 
@@ -158,9 +162,10 @@ struct Renderer::Impl {
     for (auto& t : targets) release_target(t);
     release_target(output_target);
     release_target(canvas);
+    release_target(warp);
     if (empty_vao) gl.DeleteVertexArrays(1, &empty_vao);
     if (overlay_texture) gl.DeleteTextures(1, &overlay_texture);
-    for (Program* p : {&points, &mesh, &compose, &overlay}) {
+    for (Program* p : {&points, &mesh, &compose, &overlay, &reproject, &fill}) {
       if (p->id) gl.DeleteProgram(p->id);
     }
   }
@@ -178,6 +183,12 @@ struct Renderer::Impl {
     auto o = link(gl, shaders::kComposeVertex, shaders::kOverlayFragment, "overlay");
     if (!o) return o.error();
     overlay = *o;
+    auto rp = link(gl, shaders::kReprojectVertex, shaders::kReprojectFragment, "re-projection");
+    if (!rp) return rp.error();
+    reproject = *rp;
+    auto fp = link(gl, shaders::kComposeVertex, shaders::kFillFragment, "hole fill");
+    if (!fp) return fp.error();
+    fill = *fp;
     gl.GenVertexArrays(1, &empty_vao);
     return check("renderer initialisation");
   }
@@ -204,7 +215,7 @@ struct Renderer::Impl {
       if (t.fbo[e]) gl.DeleteFramebuffers(1, &t.fbo[e]);
       if (t.color[e]) gl.DeleteTextures(1, &t.color[e]);
     }
-    if (t.depth) gl.DeleteRenderbuffers(1, &t.depth);
+    if (t.depth) gl.DeleteTextures(1, &t.depth);
     t = Target{};
   }
 
@@ -214,9 +225,14 @@ struct Renderer::Impl {
     t.size = size;
     t.two_eyes = two_eyes;
     if (with_depth) {
-      gl.GenRenderbuffers(1, &t.depth);
-      gl.BindRenderbuffer(GL_RENDERBUFFER, t.depth);
-      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, size[0], size[1]);
+      gl.GenTextures(1, &t.depth);
+      gl.BindTexture(GL_TEXTURE_2D, t.depth);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size[0], size[1], 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT,
+                    nullptr);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     }
     for (int e = 0; e < (two_eyes ? 2 : 1); ++e) {
       gl.GenTextures(1, &t.color[e]);
@@ -229,7 +245,7 @@ struct Renderer::Impl {
       gl.GenFramebuffers(1, &t.fbo[e]);
       gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[e]);
       gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color[e], 0);
-      if (with_depth) gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
+      if (with_depth) gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, t.depth, 0);
       if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
         release_target(t);
         return Error("renderer: framebuffer " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
@@ -579,6 +595,70 @@ struct Renderer::Impl {
     return ViewHandle{slot};
   }
 
+  // Late re-projection of a mono view to `eye` (see Renderer::reproject_view).
+  Result<bool> reproject_to(int slot, const Vec3& eye) {
+    if (slot < 0 || slot >= kMaxSlots || !targets[slot].fbo[0] || !targets[slot].frusta[0]) {
+      return Error("renderer: no view rendered in that slot");
+    }
+    Target& t = targets[slot];
+    ViewSpec& view = views[slot];
+    if (view.stereo != scenes::StereoMode::kMono || view.intensity <= 0) return false;
+    if (Status s = ensure_target(warp, t.size, false, true); !s) return s.error();
+    const ScreenCorners corners = view_corners(view.side, view.screen_width_m, view.screen_height_m);
+    const ClipRange clip = fit_clip_range(scene, corners, eye, view.near_m, view.far_m);
+    const Frustum late = off_axis_frustum(corners, eye, clip.near_m, clip.far_m);
+    const Eigen::Matrix4f m = to_float(late.view_projection() * t.frusta[0]->view_projection().inverse());
+    const int w = t.size[0], h = t.size[1];
+
+    gl.BindFramebuffer(GL_FRAMEBUFFER, warp.fbo[0]);
+    gl.Viewport(0, 0, w, h);
+    gl.Disable(GL_SCISSOR_TEST);
+    gl.Disable(GL_BLEND);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.DepthMask(GL_TRUE);
+    gl.Enable(GL_PROGRAM_POINT_SIZE);
+    gl.ClearColor(0, 0, 0, 0);
+    gl.ClearDepth(1.0);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl.UseProgram(reproject.id);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, t.color[0]);
+    gl.ActiveTexture(GL_TEXTURE1);
+    gl.BindTexture(GL_TEXTURE_2D, t.depth);
+    gl.Uniform1i(reproject.loc(gl, "src_color"), 0);
+    gl.Uniform1i(reproject.loc(gl, "src_depth"), 1);
+    gl.Uniform2i(reproject.loc(gl, "size"), w, h);
+    gl.UniformMatrix4fv(reproject.loc(gl, "reproject"), 1, GL_FALSE, m.data());
+    gl.BindVertexArray(empty_vao);
+    gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(w) * h);
+
+    // The holes filled back into the view's own colour image (its depth stays P0's).
+    gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
+    gl.Viewport(0, 0, w, h);
+    gl.Disable(GL_DEPTH_TEST);
+    gl.UseProgram(fill.id);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, warp.color[0]);
+    gl.ActiveTexture(GL_TEXTURE1);
+    gl.BindTexture(GL_TEXTURE_2D, warp.depth);
+    gl.Uniform1i(fill.loc(gl, "splat_color"), 0);
+    gl.Uniform1i(fill.loc(gl, "splat_depth"), 1);
+    const auto& bg = scene.background;
+    const float k = static_cast<float>(std::clamp(view.intensity, 0.0, 1.0));
+    gl.Uniform3f(fill.loc(gl, "background"), float(bg[0]) * k, float(bg[1]) * k, float(bg[2]) * k);
+    gl.Uniform1i(fill.loc(gl, "radius"), kFillRadiusPx);
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl.BindVertexArray(0);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    t.frusta[0] = late;
+    view.eye_m = eye;
+    if (Status s = check("re-projecting the " + std::string(to_string(view.side)) + " view"); !s) return s.error();
+    return true;
+  }
+
   Result<Image> read(GLuint fbo, std::array<int, 2> size) {
     Image image{size[0], size[1], std::vector<uint8_t>(size_t(size[0]) * size[1] * 4)};
     std::vector<uint8_t> raw(image.rgba.size());
@@ -756,6 +836,15 @@ Status Renderer::Impl::draw_overlay_into(const Image& image, std::array<int, 4> 
 }
 
 Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) { return impl_->render(view, slot); }
+
+Result<bool> Renderer::reproject_view(ViewHandle view, const Vec3& eye_m) {
+  return impl_->reproject_to(view.slot, eye_m);
+}
+
+void Renderer::set_point_budget_per_view(size_t points) {
+  impl_->options.point_budget_per_view = std::max<size_t>(1, points);
+}
+size_t Renderer::point_budget_per_view() const { return impl_->options.point_budget_per_view; }
 
 Result<Image> Renderer::read_view(ViewHandle view) {
   auto t = impl_->rendered(view);

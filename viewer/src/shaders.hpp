@@ -127,4 +127,68 @@ void main() {
 }
 )";
 
+// Late re-projection, first pass: one point per pixel of a finished view. The pixel's centre and
+// its depth give its point in P0's normalised device coordinates; `reproject` (P1's view-projection
+// times the inverse of P0's) takes it to P1's clip space. Points behind P1's eye are clipped; the
+// background (depth 1) is re-projected too, so only true holes are left uncovered.
+inline constexpr const char* kReprojectVertex = R"(#version 330 core
+uniform sampler2D src_color;
+uniform sampler2D src_depth;
+uniform ivec2 size;
+uniform mat4 reproject;
+out vec4 v_color;
+void main() {
+  ivec2 px = ivec2(gl_VertexID % size.x, gl_VertexID / size.x);
+  float d = texelFetch(src_depth, px, 0).r;
+  vec3 ndc = vec3((vec2(px) + 0.5) / vec2(size) * 2.0 - 1.0, d * 2.0 - 1.0);
+  gl_Position = reproject * vec4(ndc, 1.0);
+  // What P0 showed at (or near) its far plane must not be clipped by P1's planes, fitted a little
+  // nearer: held just inside P1's far plane, it stays behind everything else.
+  gl_Position.z = min(gl_Position.z, gl_Position.w * 0.999999);
+  gl_PointSize = 1.0;
+  v_color = vec4(texelFetch(src_color, px, 0).rgb, 1.0);
+}
+)";
+
+inline constexpr const char* kReprojectFragment = R"(#version 330 core
+in vec4 v_color;
+out vec4 frag_color;
+void main() { frag_color = v_color; }
+)";
+
+// Second pass (full-screen triangle): pixels no point landed on (alpha 0: disocclusions, cracks
+// where the surface grew, the border P0 did not see) take the farthest of the nearest ring of
+// covered neighbours, so what was hidden is filled with what lies behind, not with the occluder;
+// holes wider than `radius` take the background colour.
+inline constexpr const char* kFillFragment = R"(#version 330 core
+uniform sampler2D splat_color;
+uniform sampler2D splat_depth;
+uniform vec3 background;
+uniform int radius;
+out vec4 frag_color;
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  ivec2 size = textureSize(splat_color, 0);
+  vec4 c = texelFetch(splat_color, px, 0);
+  if (c.a > 0.5) { frag_color = vec4(c.rgb, 1.0); return; }
+  for (int r = 1; r <= radius; ++r) {
+    float best = -1.0;
+    vec3 best_color = vec3(0.0);
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        if (max(abs(dx), abs(dy)) != r) continue;
+        ivec2 q = px + ivec2(dx, dy);
+        if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
+        vec4 s = texelFetch(splat_color, q, 0);
+        if (s.a < 0.5) continue;
+        float d = texelFetch(splat_depth, q, 0).r;
+        if (d > best) { best = d; best_color = s.rgb; }
+      }
+    }
+    if (best >= 0.0) { frag_color = vec4(best_color, 1.0); return; }
+  }
+  frag_color = vec4(background, 1.0);
+}
+)";
+
 }  // namespace fog::viewer::shaders

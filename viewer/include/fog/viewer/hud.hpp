@@ -40,12 +40,15 @@ struct HudDevice {
 
 // Everything the HUD shows for one frame.
 struct HudInfo {
-  std::string title;                   // installation name
-  std::string scene;                   // scene name
-  double fps = 0;                      // frames per second (recent average)
-  double frame_time_ms = 0;            // CPU time of the last frame (render + compose + present)
-  std::optional<double> head_age_ms;   // age of the newest head sample at this frame
-  std::optional<double> touch_age_ms;  // age of the newest touch event when it was drained
+  std::string title;                        // installation name
+  std::string scene;                        // scene name
+  double fps = 0;                           // frames per second (recent average)
+  double frame_time_ms = 0;                 // CPU time of the last frame (render + compose + present)
+  std::optional<double> head_age_ms;        // age of the newest head sample at this frame
+  std::optional<double> sample_to_swap_ms;  // last frame: head sample arrival to swap (or scan-out
+                                            // request off-screen), the late sample's if re-projected
+  bool reprojected = false;                 // last frame was re-projected to a late head sample
+  std::optional<double> touch_age_ms;       // age of the newest touch event when it was drained
   std::vector<HudDevice> devices;
   std::array<Vec3, 2> eyes{Vec3::Zero(), Vec3::Zero()};  // per Side: the planned eye midpoints
   std::array<std::string, 2> eye_sources;                // per Side: "tracked", "spectator", ...

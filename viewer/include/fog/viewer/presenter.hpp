@@ -7,6 +7,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -52,6 +53,25 @@ struct ViewOverlay {
   std::optional<Eigen::Vector3d> anchor_m;  // set: centred above this point of S instead
 };
 
+// When present() did what for one output's view (steady clock).
+struct ViewTiming {
+  size_t output = 0;  // index into installation.outputs
+  Side side = Side::kFront;
+  Time render_start{}, render_end{};      // render_end after the GL work finished (glFinish)
+  std::optional<Time> reproject_start{};  // set when the view was re-projected to a late eye
+  std::optional<Time> reproject_end{};
+  size_t points = 0;  // points the view drew (LOD selection and full clouds)
+};
+struct PresentTiming {
+  std::vector<ViewTiming> views;  // in the order rendered; empty when nothing was drawn
+  std::optional<Time> swap;       // windows: after the swaps; off-screen: once the images are done
+};
+
+// Late re-projection: after every view of the frame is rendered, present() asks once per output
+// for the eye to re-project that output's view to (the head sampled again, just before the
+// swap); nullopt keeps the view as rendered. Called on the presenter's (main) thread.
+using LateEye = std::function<std::optional<Vec3>(size_t output, const scenes::OutputConfig& config)>;
+
 struct PresentFrame {
   const scenes::Installation* installation = nullptr;
   const ViewPlan* plan = nullptr;
@@ -59,6 +79,11 @@ struct PresentFrame {
   const std::vector<ViewOverlay>* overlays = nullptr;
   uint64_t index = 0;
   Time t{};
+  LateEye late_eye;                 // empty: no re-projection
+  PresentTiming* timing = nullptr;  // filled by present() when set (costs a glFinish per view)
+  // Per-view point budget for this frame (the frame-deadline controller); nullopt = the
+  // renderer's RendererOptions::point_budget_per_view.
+  std::optional<size_t> point_budget_per_view;
 };
 
 // What an off-screen frame produced, for the sinks.

@@ -106,6 +106,17 @@ class Renderer {
   // side-by-side/top-bottom pack both eyes, anaglyph masks red/cyan, quad-buffer renders both eyes
   // for a stereo window (compose_output presents them) and the left eye for images.
   Result<ViewHandle> render_view(const ViewSpec& view, int slot = 0);
+  // Late re-projection: re-projects the finished view in its slot to `eye_m` (P1) through its
+  // depth buffer, per pixel — each pixel unprojected with the frustum it was rendered with (P0)
+  // and projected into P1's off-axis frustum (clip planes fitted for P1) — with the holes that
+  // leaves (disocclusions, cracks, the border P0 did not see) filled from their farthest
+  // neighbours. The slot's image and frustum() become P1's; its depth stays P0's. Mono views only:
+  // stereo and dark (intensity 0) views are left as they are and the result is false. Costs one
+  // point per pixel plus a full-screen pass, independent of the scene (docs/rendering.md).
+  Result<bool> reproject_view(ViewHandle view, const Vec3& eye_m);
+  // The points per view of the following renders (the frame-deadline budget); at least 1.
+  void set_point_budget_per_view(size_t points);
+  size_t point_budget_per_view() const;
   // The view image as a viewer on that side sees it (no mirroring, no warp).
   Result<Image> read_view(ViewHandle view);
   // The output image: `view` mirrored (mirror_x) and corner-pinned (warp_corners_px); the view must
