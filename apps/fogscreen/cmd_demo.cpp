@@ -1,5 +1,6 @@
 // fogscreen demo [--out DIR] [--duration S] [--offscreen] [--fps N] [--no-hud] [--no-video]
-//                [--stats FILE] [--unplug-at S] [--screenshot FILE]
+//                [--stats FILE] [--unplug-at S] [--screenshot FILE] [--reprojection MODE]
+//                [--target-fps N] [--load-points N]
 // The bundled default installation with emulated devices and no configuration: an LMS200
 // emulator on a pseudo-terminal (in-process thread) measures a booth and the scripted finger of
 // fog::runtime's demo script; the touch runtime reads that pty through the real driver; the
@@ -49,6 +50,9 @@ struct DemoArgs {
   double unplug_at_s = -1;
   std::string screenshot;
   double idle_reset_s = 2.0;
+  std::string reprojection;  // empty: the installation's (alternate with --stats)
+  double target_fps = -1;    // < 0: the installation's runtime.target_fps
+  size_t load_points = 0;    // a synthetic cloud of this many points added to every scene
 };
 
 // One JSON line per second of exhibit time: frames, RSS, frame times, CPU time per frame.
@@ -64,6 +68,9 @@ class StatsWriter {
     const auto& fm = rt.stats().frame_ms;
     std::vector<float> recent(fm.begin() + static_cast<std::ptrdiff_t>(std::min(from_, fm.size())), fm.end());
     from_ = fm.size();
+    const auto& ss = rt.stats().sample_to_swap_ms;
+    std::vector<float> swaps(ss.begin() + static_cast<std::ptrdiff_t>(std::min(swap_from_, ss.size())), ss.end());
+    swap_from_ = ss.size();
     // Process CPU time (all threads: the renderer's, the devices', llvmpipe's) per frame since the
     // last row: unlike wall time it does not grow when other programs load the machine.
     const double cpu = process_cpu_ms();
@@ -73,9 +80,9 @@ class StatsWriter {
     frames_ = frames;
     out_ << fmt::format(
                 R"({{"t_s": {:.2f}, "frames": {}, "rss_kb": {}, "frame_ms_p50": {:.3f}, "frame_ms_max": {:.3f}, )"
-                R"("cpu_ms_per_frame": {:.3f}}})",
+                R"("cpu_ms_per_frame": {:.3f}, "sample_to_swap_ms_p50": {:.3f}}})",
                 exhibit_s, frames, runtime::rss_kb(), runtime::percentile(recent, 50), runtime::percentile(recent, 100),
-                per_frame)
+                per_frame, runtime::percentile(swaps, 50))
          << std::endl;
     next_s_ += 1.0;
   }
@@ -83,6 +90,7 @@ class StatsWriter {
  private:
   std::ofstream out_;
   size_t from_ = 0;
+  size_t swap_from_ = 0;
   double cpu_ms_ = 0;
   uint64_t frames_ = 0;
   double next_s_ = 1.0;
@@ -174,10 +182,25 @@ int run_demo(const DemoArgs& args) {
   auto ro = runtime::runtime_options(site->runtime);
   ro.hud = !args.no_hud;
   ro.watch_scene = false;  // the bundled scene does not change
+  // --stats compares sample-to-swap with and without late re-projection in the same run.
+  const std::string reprojection = !args.reprojection.empty() ? args.reprojection
+                                   : !args.stats.empty()      ? "alternate"
+                                                              : "";
+  if (reprojection == "auto") ro.reprojection = runtime::Reprojection::kAuto;
+  if (reprojection == "on") ro.reprojection = runtime::Reprojection::kOn;
+  if (reprojection == "off") ro.reprojection = runtime::Reprojection::kOff;
+  if (reprojection == "alternate") ro.reprojection = runtime::Reprojection::kAlternate;
+  if (args.target_fps >= 0) ro.target_fps = args.target_fps;
+  log().info("demo: late re-projection {}, frame deadline {}", runtime::to_string(ro.reprojection),
+             ro.target_fps > 0 ? fmt::format("{:.1f} fps", ro.target_fps) : std::string("off"));
   runtime::Runtime rt(*site, **devices, *presenter, ro);
   viewer::InteractionOptions io;
   io.idle_reset_s = args.idle_reset_s;
   rt.add_exhibit(std::make_unique<runtime::DirectManipulation>(io));
+  if (args.load_points > 0) {
+    log().info("demo: adding a synthetic load of {} points to every scene", args.load_points);
+    rt.add_exhibit(std::make_unique<runtime::AddModelToEveryScene>(runtime::demo_load_cloud(args.load_points)));
+  }
   if (Status s = rt.load_first_scene(); !s) return fail(s.error().message);
 
   // Devices start last, so the scene upload does not eat into the exhibit's first seconds.
@@ -256,6 +279,15 @@ FOG_COMMAND(
       sub.add_option("--unplug-at", a->unplug_at_s, "unplug the emulated scanner for 2 s at this time")
           ->check(finite_range(0, 1e9));
       sub.add_option("--screenshot", a->screenshot, "window: write the last frame to this PNG")->check(writable_file());
+      sub.add_option("--reprojection", a->reprojection,
+                     "late re-projection: auto, on, off, or alternate (every other frame; the default with --stats)")
+          ->check(CLI::IsMember({"auto", "on", "off", "alternate"}));
+      sub.add_option("--target-fps", a->target_fps,
+                     "adapt the point budget to hold this frame rate (0: fixed budget; default: runtime.target_fps)")
+          ->check(finite_range(0, 1000));
+      sub.add_option("--load-points", a->load_points,
+                     "add a synthetic cloud of this many points to every scene (frame-deadline tests)")
+          ->check(CLI::Range(size_t{0}, size_t{100'000'000}));
       sub.add_option("--idle-reset", a->idle_reset_s, "seconds without input before the model eases back")
           ->capture_default_str()
           ->check(finite_range(0, 86400));

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 
 #include "fog/runtime/site.hpp"
 
@@ -121,6 +122,48 @@ void EmulatedScanner::tick() {
     ++scheduled_cycle_;
     emulator_->set_fingers(fingers_for(strokes_, *map_, scheduled_cycle_));
   }
+}
+
+std::shared_ptr<const scenes::Model> demo_load_cloud(size_t points) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::normal_distribution<float> g(0.0f, 0.2f);
+  auto m = std::make_shared<scenes::Model>();
+  m->positions.resize(points * 3);
+  m->colors.resize(points * 4);
+  for (size_t i = 0; i < points; ++i) {
+    float x = 3 * u(rng), y = 1.5f * u(rng), z = 4 * u(rng);
+    switch (i % 6) {
+      case 0:
+      case 1:
+        x = g(rng), y = g(rng), z = g(rng);  // the blob
+        break;
+      case 2:
+        x = i % 12 < 6 ? -3.0f : 3.0f;
+        break;
+      case 3:
+        y = -1.5f;
+        break;
+      case 4:
+        z = -4.0f;
+        break;
+      default:
+        z = 4.0f;
+        break;
+    }
+    m->positions[i * 3] = x, m->positions[i * 3 + 1] = y, m->positions[i * 3 + 2] = z;
+    m->colors[i * 4] = static_cast<uint8_t>(128 + 40 * x);
+    m->colors[i * 4 + 1] = static_cast<uint8_t>(128 + 80 * y);
+    m->colors[i * 4 + 2] = static_cast<uint8_t>(128 + 30 * z);
+    m->colors[i * 4 + 3] = 255;
+  }
+  m->recompute_bounds();
+  return m;
+}
+
+void AddModelToEveryScene::on_scene(ExhibitContext& context) {
+  auto added = context.add_model("load", model_, Eigen::Affine3d::Identity());
+  if (!added) error_ = added.error().message;
 }
 
 }  // namespace fog::runtime

@@ -143,28 +143,66 @@ void Devices::stop() {
   if (touch_) touch_->stop();
 }
 
-Devices::Head Devices::head_at(Time t) {
+namespace {
+// Never extrapolate a frame-clock sample further than this (the head filter's own default cap).
+constexpr double kMaxExtrapolationS = 0.2;
+
+// `newest` moved by the velocity from `previous` to it over (display_t - newest.stamp).
+Vec3 extrapolate(const tracking::HeadSample& newest, const std::optional<tracking::HeadSample>& previous,
+                 Time display_t) {
+  if (!previous) return newest.position_m;
+  const double dt = to_seconds(newest.stamp - previous->stamp);
+  if (!(dt > 1e-4) || dt > kMaxExtrapolationS) return newest.position_m;
+  const double ahead = std::clamp(to_seconds(display_t - newest.stamp), 0.0, kMaxExtrapolationS);
+  return newest.position_m + (newest.position_m - previous->position_m) * (ahead / dt);
+}
+}  // namespace
+
+Devices::Head Devices::head_at(Time t, std::optional<Time> display_t) {
   Head out;
   if (!tracker_) return out;
+  const Time display = display_t.value_or(t);
   std::lock_guard lock(head_mutex_);
   if (setup_.frame_clock) {
     // The newest sample that had arrived by t; later ones wait for their frame.
     size_t used = 0;
-    while (used < head_history_.size() && head_history_[used].stamp <= t) frame_head_ = head_history_[used++];
+    while (used < head_history_.size() && head_history_[used].stamp <= t) {
+      frame_head_prev_ = frame_head_;
+      frame_head_ = head_history_[used++];
+    }
     head_history_.erase(head_history_.begin(), head_history_.begin() + static_cast<std::ptrdiff_t>(used));
     if (frame_head_) {
-      out.sample = viewer::HeadSample{frame_head_->stamp, frame_head_->position_m};
+      out.sample = viewer::HeadSample{frame_head_->stamp, extrapolate(*frame_head_, frame_head_prev_, display)};
       out.age_s = to_seconds(t - frame_head_->stamp);
     }
     return out;
   }
   if (!newest_head_) return out;
   out.age_s = std::max(0.0, to_seconds(t - newest_head_->stamp));
-  // The filter's prediction for t while it tracks; else the last sample with its real stamp, so
-  // the view planner holds it and then times out to the default eyes.
-  const auto predicted = tracker_->at(t);
+  // The filter's prediction for the display time while it tracks; else the last sample with its
+  // real stamp, so the view planner holds it and then times out to the default eyes.
+  const auto predicted = tracker_->at(display);
   out.sample = viewer::HeadSample{newest_head_->stamp, predicted ? predicted->position_m : newest_head_->position_m};
   return out;
+}
+
+std::optional<viewer::HeadSample> Devices::head_late(Time arrival_by, Time display_t) {
+  if (!tracker_) return std::nullopt;
+  std::lock_guard lock(head_mutex_);
+  if (setup_.frame_clock) {
+    std::optional<tracking::HeadSample> newest = frame_head_, previous = frame_head_prev_;
+    for (const auto& s : head_history_) {
+      if (s.stamp > arrival_by) break;
+      previous = newest;
+      newest = s;
+    }
+    if (!newest) return std::nullopt;
+    return viewer::HeadSample{newest->stamp, extrapolate(*newest, previous, display_t)};
+  }
+  if (!newest_head_) return std::nullopt;
+  const auto predicted = tracker_->at(display_t);
+  if (!predicted) return std::nullopt;
+  return viewer::HeadSample{newest_head_->stamp, predicted->position_m};
 }
 
 std::vector<touch::TouchEvent> Devices::touches_until(Time t) {

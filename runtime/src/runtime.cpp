@@ -103,6 +103,8 @@ std::optional<double> ray_box(const Vec3& eye, const Vec3& dir, const Vec3& lo, 
 constexpr double kMessageShowS = 15.0;
 constexpr size_t kMaxFrameSamples = 1 << 20;  // per-frame figures kept for percentiles
 constexpr size_t kMaxOverlays = 64;           // an exhibit that never clears cannot grow this
+// A late eye closer than this to the planned one is not worth a re-projection pass (auto).
+constexpr double kMinLateMoveM = 1e-4;
 }  // namespace
 
 double percentile(std::vector<float> values, double p) {
@@ -121,13 +123,37 @@ long rss_kb() {
   return 0;
 }
 
+const char* to_string(Reprojection mode) {
+  switch (mode) {
+    case Reprojection::kAuto:
+      return "auto";
+    case Reprojection::kOn:
+      return "on";
+    case Reprojection::kOff:
+      return "off";
+    case Reprojection::kAlternate:
+      return "alternate";
+  }
+  return "?";
+}
+
+std::optional<double> FrameTiming::sample_to_swap_ms() const {
+  const auto stamp = reprojected && late_head_stamp ? late_head_stamp : head_stamp;
+  if (!stamp) return std::nullopt;
+  return to_seconds(swap - *stamp) * 1e3;
+}
+
 RuntimeOptions runtime_options(const RuntimeConfig& c) {
   RuntimeOptions o;
+  o.reprojection = c.reprojection == "on"    ? Reprojection::kOn
+                   : c.reprojection == "off" ? Reprojection::kOff
+                                             : Reprojection::kAuto;
   o.hud = c.hud;
   o.watch_scene = c.watch_scene;
   o.watch_interval_s = c.watch_interval_s;
   o.status_interval_s = c.status_interval_s;
   o.scene_load_timeout_s = c.scene_load_timeout_s;
+  o.target_fps = c.target_fps;
   return o;
 }
 
@@ -269,6 +295,11 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
               site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
   hud_visible_ = options_.hud;
+  if (options_.target_fps > 0) {
+    auto bo = options_.budget;
+    bo.target_frame_ms = 1e3 / options_.target_fps;
+    budget_.emplace(bo);
+  }
   plan_ = viewer::ViewPlanner::plan_static(planner_options(site.installation), std::nullopt);
 }
 
@@ -386,6 +417,29 @@ std::optional<size_t> Runtime::pick(const Vec3& eye, const Vec2& film, Vec3& hit
   return best;
 }
 
+std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, const viewer::HeadSample& p0, Time late_t,
+                                      std::optional<Time>& asked) {
+  const auto& planned = plan_.view(output.view);
+  const bool follows_head =
+      planned.source == viewer::EyeSource::kTracked || planned.source == viewer::EyeSource::kMirror;
+  if (options_.reprojection != Reprojection::kOn && !follows_head) return std::nullopt;
+  if (!asked) asked = late_t;
+  const Time display = late_t + from_seconds(late_to_swap_s_ + output.display_latency_ms * 1e-3);
+  const auto p1 = devices_.head_late(late_t, display);
+  if (!p1) return options_.reprojection == Reprojection::kOn ? std::optional<Vec3>(planned.eye_m) : std::nullopt;
+  // The plan's eye moved as the head moved between the two predictions (mirrored through the
+  // film for the mirror view), kept on its side of the film as the planner keeps it.
+  Vec3 delta = follows_head ? Vec3(p1->eye_m - p0.eye_m) : Vec3::Zero();
+  if (planned.source == viewer::EyeSource::kMirror) delta.z() = -delta.z();
+  if (options_.reprojection != Reprojection::kOn && delta.norm() < kMinLateMoveM) return std::nullopt;
+  Vec3 eye = planned.eye_m + delta;
+  const double side = output.view == Side::kFront ? 1.0 : -1.0;
+  const double min_z = std::min(std::abs(planned.eye_m.z()), site_.installation.viewer.crossing_zone_m);
+  if (side * eye.z() < min_z) eye.z() = side * min_z;
+  timing_.late_head_stamp = p1->stamp;
+  return eye;
+}
+
 std::vector<viewer::ViewOverlay> Runtime::overlays(Time t) {
   overlays_.erase(
       std::remove_if(overlays_.begin(), overlays_.end(), [&](const Overlay& o) { return o.until && t >= *o.until; }),
@@ -433,8 +487,19 @@ Result<bool> Runtime::frame(Time t) {
   }
   handle_loader(t);
 
-  // Eyes.
-  const auto head = devices_.head_at(t);
+  // Eyes, predicted to when this frame is expected to reach the film: the swap (as far ahead of
+  // the frame's start as recent frames took) plus the projector's own latency.
+  auto frame_clock = [&](Time wall) { return t + (wall - work_start); };
+  double latency_s = 0;
+  for (const auto& o : site_.installation.outputs) {
+    if (!plan_.tracked_side || o.view == *plan_.tracked_side)
+      latency_s = std::max(latency_s, o.display_latency_ms * 1e-3);
+  }
+  timing_ = FrameTiming{};
+  timing_.t = t;
+  timing_.predicted_for = t + from_seconds(expected_swap_s_ + latency_s);
+  const auto head = devices_.head_at(t, timing_.predicted_for);
+  if (head.sample) timing_.head_stamp = head.sample->stamp;
   plan_ = planner_.update(t, head.sample);
   const Side touch_side = plan_.tracked_side.value_or(devices_.default_touch_side());
 
@@ -531,6 +596,8 @@ Result<bool> Runtime::frame(Time t) {
     info.fps = fps;
     info.frame_time_ms = last_frame_ms_;
     if (head.age_s) info.head_age_ms = *head.age_s * 1e3;
+    info.sample_to_swap_ms = last_sample_to_swap_ms_;
+    info.reprojected = last_reprojected_;
     if (auto a = devices_.touch_age_s(t)) info.touch_age_ms = *a * 1e3;
     info.devices = devices;
     for (Side s : {Side::kFront, Side::kBack}) {
@@ -551,21 +618,78 @@ Result<bool> Runtime::frame(Time t) {
   pf.overlays = &view_overlays;
   pf.index = stats_.frames;
   pf.t = t;
+  viewer::PresentTiming present_timing;
+  pf.timing = &present_timing;
+  if (budget_) pf.point_budget_per_view = budget_->budget();
+  const bool late_pass = options_.reprojection == Reprojection::kOn || options_.reprojection == Reprojection::kAuto ||
+                         (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
+  std::optional<Time> late_asked;
+  if (late_pass && head.sample) {
+    pf.late_eye = [&](size_t, const scenes::OutputConfig& output) -> std::optional<Vec3> {
+      return late_eye(output, *head.sample, frame_clock(now()), late_asked);
+    };
+  }
   if (Status s = presenter_.present(pf); !s) return s.error();
 
-  last_frame_ms_ = to_seconds(now() - work_start) * 1e3;
+  const Time done = now();
+  last_frame_ms_ = to_seconds(done - work_start) * 1e3;
+  // On the frame clock, like every stamp of the timing.
+  timing_.swap = frame_clock(present_timing.swap.value_or(done));
+  for (auto v : present_timing.views) {
+    v.render_start = frame_clock(v.render_start);
+    v.render_end = frame_clock(v.render_end);
+    if (v.reproject_start) {
+      v.reproject_start = frame_clock(*v.reproject_start);
+      v.reproject_end = frame_clock(*v.reproject_end);
+      timing_.reprojected = true;
+    }
+    timing_.views.push_back(v);
+  }
+  if (!timing_.reprojected) timing_.late_head_stamp.reset();
+  const double to_swap_s = to_seconds(timing_.swap - t);
+  if (budget_) {
+    size_t points = 0;
+    for (const auto& v : timing_.views) points = std::max(points, v.points);
+    if (stats_.point_budget.size() < kMaxFrameSamples)
+      stats_.point_budget.push_back(uint32_t(std::min<size_t>(budget_->budget(), UINT32_MAX)));
+    budget_->update(to_swap_s * 1e3, points);
+  }
+  if (stats_.to_swap_ms.size() < kMaxFrameSamples) stats_.to_swap_ms.push_back(static_cast<float>(to_swap_s * 1e3));
+  expected_swap_s_ = stats_.frames == 0 ? to_swap_s : 0.8 * expected_swap_s_ + 0.2 * to_swap_s;
+  if (late_asked) {
+    const double late_s = std::max(0.0, to_seconds(timing_.swap - *late_asked));
+    late_to_swap_s_ = late_to_swap_s_ == 0 ? late_s : 0.8 * late_to_swap_s_ + 0.2 * late_s;
+  }
   ++stats_.frames;
+  const auto sample_to_swap = timing_.sample_to_swap_ms();
+  last_sample_to_swap_ms_ = sample_to_swap;
+  last_reprojected_ = timing_.reprojected;
   if (stats_.frame_ms.size() < kMaxFrameSamples) {
     stats_.frame_ms.push_back(static_cast<float>(last_frame_ms_));
     if (head.age_s) stats_.head_age_ms.push_back(static_cast<float>(*head.age_s * 1e3));
+    if (sample_to_swap) {
+      const auto ms = static_cast<float>(*sample_to_swap);
+      stats_.sample_to_swap_ms.push_back(ms);
+      (timing_.reprojected ? stats_.sample_to_swap_reprojected_ms : stats_.sample_to_swap_plain_ms).push_back(ms);
+    }
+    for (const auto& v : timing_.views) {
+      stats_.render_ms.push_back(static_cast<float>(to_seconds(v.render_end - v.render_start) * 1e3));
+      if (v.reproject_start) {
+        stats_.reproject_ms.push_back(static_cast<float>(to_seconds(*v.reproject_end - *v.reproject_start) * 1e3));
+      }
+    }
   }
   if (options_.status_interval_s > 0 &&
       (!last_status_ || to_seconds(t - *last_status_) >= options_.status_interval_s)) {
     last_status_ = t;
     std::string dev;
     for (const auto& d : devices) dev += fmt::format("; {} {}", d.name, d.status);
-    log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, RSS {} MB{}", fps, last_frame_ms_,
-               head.age_s ? fmt::format("{:.0f} ms", *head.age_s * 1e3) : std::string("-"), rss_kb() / 1024, dev);
+    log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, sample to swap {}, RSS {} MB{}", fps, last_frame_ms_,
+               head.age_s ? fmt::format("{:.0f} ms", *head.age_s * 1e3) : std::string("-"),
+               sample_to_swap
+                   ? fmt::format("{:.0f} ms{}", *sample_to_swap, timing_.reprojected ? " (re-projected)" : "")
+                   : std::string("-"),
+               rss_kb() / 1024, dev);
   }
   return true;
 }
@@ -585,6 +709,36 @@ std::vector<std::string> Runtime::summary(double wall_s) const {
     lines.push_back(fmt::format("head sample age per frame: p50 {:.1f} ms, p99 {:.1f} ms ({} frames)",
                                 percentile(stats_.head_age_ms, 50), percentile(stats_.head_age_ms, 99),
                                 stats_.head_age_ms.size()));
+  }
+  auto p50_p99 = [](const std::vector<float>& v) {
+    return fmt::format("p50 {:.1f} ms, p99 {:.1f} ms ({} frames)", percentile(v, 50), percentile(v, 99), v.size());
+  };
+  if (stats_.sample_to_swap_ms.empty()) {
+    lines.push_back("head sample to swap: no head samples");
+  } else {
+    lines.push_back("head sample to swap: " + p50_p99(stats_.sample_to_swap_ms));
+    if (!stats_.sample_to_swap_reprojected_ms.empty()) {
+      lines.push_back("head sample to swap with re-projection: " + p50_p99(stats_.sample_to_swap_reprojected_ms));
+      lines.push_back("head sample to swap without re-projection: " + p50_p99(stats_.sample_to_swap_plain_ms));
+    }
+  }
+  if (!stats_.render_ms.empty()) {
+    std::string line = fmt::format("render per view: p50 {:.1f} ms, p99 {:.1f} ms", percentile(stats_.render_ms, 50),
+                                   percentile(stats_.render_ms, 99));
+    if (!stats_.reproject_ms.empty()) {
+      line += fmt::format("; re-projection per view: p50 {:.1f} ms, p99 {:.1f} ms ({} views)",
+                          percentile(stats_.reproject_ms, 50), percentile(stats_.reproject_ms, 99),
+                          stats_.reproject_ms.size());
+    }
+    lines.push_back(line);
+  }
+  if (budget_ && !stats_.to_swap_ms.empty()) {
+    std::vector<float> budgets(stats_.point_budget.begin(), stats_.point_budget.end());
+    lines.push_back(fmt::format(
+        "frame deadline: target {:.1f} fps ({:.1f} ms), frame start to swap p50 {:.1f} ms, p99 {:.1f} ms; point "
+        "budget per view p50 {:.0f}, last {}",
+        options_.target_fps, 1e3 / options_.target_fps, percentile(stats_.to_swap_ms, 50),
+        percentile(stats_.to_swap_ms, 99), percentile(budgets, 50), budget_->budget()));
   }
   std::string touch =
       fmt::format("touch: {} events, {} touches, {} on a model", stats_.touch_events, stats_.touches, stats_.picks);

@@ -17,6 +17,8 @@ void parse_runtime_section(JsonObject& s, RuntimeConfig& out) {
   s.get("status_interval_s", out.status_interval_s, false, 0.0, 86400.0);
   s.get("device_retry_s", out.device_retry_s, false, 0.1, 3600.0);
   s.get("scene_load_timeout_s", out.scene_load_timeout_s, false, 1.0, 86400.0);
+  s.get_enum("reprojection", out.reprojection, {"auto", "on", "off"});
+  s.get("target_fps", out.target_fps, false, 0.0, 1000.0);
   s.finish();
 }
 

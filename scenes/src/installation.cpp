@@ -98,6 +98,7 @@ void parse_output(JsonObject& o, OutputConfig& out) {
                            std::to_string(kMaxOutputPixels) + " (8192 x 8192) for one output");
   }
   o.get("mirror_x", out.mirror_x);
+  o.get("display_latency_ms", out.display_latency_ms, false, 0.0, 1000.0);
   std::string stereo = "mono";
   if (o.get_enum("stereo", stereo, {"mono", "side-by-side", "top-bottom", "anaglyph", "quad-buffer"})) {
     out.stereo = stereo == "mono"           ? StereoMode::kMono

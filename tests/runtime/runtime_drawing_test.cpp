@@ -19,5 +19,45 @@ TEST(RuntimeDrawing, TextOnOneSideIsDrawnOnThatSidesOutputOnly) {
   EXPECT_GT(test::caption_pixels(h.sink.last[1]), 20u) << "back output";
 }
 
+TEST(RuntimeDrawing, AlternateFramesAreReProjectedToTheLateHeadSample) {
+  // A tracked viewer walking along the film: with Reprojection::kAlternate every other frame's
+  // tracked view is re-projected (its late eye moved), and the run keeps sample-to-swap apart
+  // for frames with and without it.
+  RuntimeOptions options;
+  options.reprojection = Reprojection::kAlternate;
+  Harness h({{0.0, 3.0, {-0.5, 0.0, 1.5}, {0.5, 0.0, 0.0}}}, {}, options, nullptr, true);
+  h.sink.keep = true;
+  h.frames(0, 1.0);
+  const auto& stats = h.runtime->stats();
+  EXPECT_FALSE(stats.sample_to_swap_reprojected_ms.empty());
+  EXPECT_FALSE(stats.sample_to_swap_plain_ms.empty());
+  EXPECT_FALSE(stats.reproject_ms.empty());
+  EXPECT_EQ(stats.render_ms.size(), 2 * stats.frames) << "two outputs, one view each";
+  const auto& timing = h.runtime->last_timing();
+  ASSERT_EQ(timing.views.size(), 2u);
+  for (const auto& v : timing.views) {
+    EXPECT_LE(timing.t, v.render_start);
+    EXPECT_LE(v.render_start, v.render_end);
+    EXPECT_LE(v.render_end, timing.swap);
+  }
+  bool with = false, without = false;
+  for (const auto& line : h.runtime->summary(1.0)) {
+    with = with || line.rfind("head sample to swap with re-projection", 0) == 0;
+    without = without || line.rfind("head sample to swap without re-projection", 0) == 0;
+  }
+  EXPECT_TRUE(with && without);
+}
+
+TEST(RuntimeDrawing, ReprojectionOffNeverReProjects) {
+  RuntimeOptions options;
+  options.reprojection = Reprojection::kOff;
+  Harness h({{0.0, 3.0, {-0.5, 0.0, 1.5}, {0.5, 0.0, 0.0}}}, {}, options, nullptr, true);
+  h.sink.keep = true;
+  h.frames(0, 0.5);
+  EXPECT_TRUE(h.runtime->stats().reproject_ms.empty());
+  EXPECT_TRUE(h.runtime->stats().sample_to_swap_reprojected_ms.empty());
+  EXPECT_FALSE(h.runtime->stats().sample_to_swap_plain_ms.empty());
+}
+
 }  // namespace
 }  // namespace fog::runtime

@@ -20,8 +20,8 @@ Status FakeHeadSource::start(tracking::SampleCallback cb) {
       for (double t = s.from_s; t <= s.to_s; t += 1.0 / 60.0) {
         tracking::HeadSample h;
         h.stamp = at(t);
-        h.position_m = s.eye_m;
-        h.side = side_of_z(s.eye_m.z());
+        h.position_m = s.eye_m + s.velocity_mps * (t - s.from_s);
+        h.side = side_of_z(h.position_m.z());
         cb(h);
         ++delivered_;
       }

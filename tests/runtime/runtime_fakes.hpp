@@ -27,7 +27,8 @@ class FakeHeadSource final : public tracking::HeadSource {
  public:
   struct Span {
     double from_s, to_s;
-    Vec3 eye_m;
+    Vec3 eye_m;                        // at from_s
+    Vec3 velocity_mps = Vec3::Zero();  // the eye moves linearly from there
   };
   explicit FakeHeadSource(std::vector<Span> spans, std::shared_ptr<std::atomic<bool>> connected = nullptr);
   ~FakeHeadSource() override;

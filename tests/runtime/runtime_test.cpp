@@ -169,6 +169,85 @@ TEST(Runtime, ExhibitsCanHideAndAddModels) {
 namespace fog::runtime {
 namespace {
 
+TEST(Runtime, EveryFrameKeepsItsTiming) {
+  test::Harness h({{0.0, 3.0, {0.1, 0.0, 1.5}}});
+  h.frames(0.0, 2.0);
+  const auto& timing = h.runtime->last_timing();
+  ASSERT_TRUE(timing.head_stamp.has_value());
+  EXPECT_LE(*timing.head_stamp, timing.t) << "a frame-clock frame only sees samples arrived by its time";
+  EXPECT_GE(timing.predicted_for, timing.t);
+  EXPECT_GE(timing.swap, timing.t);
+  ASSERT_TRUE(timing.sample_to_swap_ms().has_value());
+  EXPECT_NEAR(*timing.sample_to_swap_ms(), to_seconds(timing.swap - *timing.head_stamp) * 1e3, 1e-9);
+  EXPECT_FALSE(timing.reprojected) << "the null presenter draws no views";
+  const auto& stats = h.runtime->stats();
+  EXPECT_EQ(stats.sample_to_swap_ms.size(), stats.head_age_ms.size());
+  EXPECT_EQ(stats.sample_to_swap_plain_ms.size(), stats.sample_to_swap_ms.size());
+  bool found = false;
+  for (const auto& line : h.runtime->summary(1.0)) found = found || line.rfind("head sample to swap: p50", 0) == 0;
+  EXPECT_TRUE(found);
+  bool hud = false;
+  for (const auto& line : h.runtime->hud_lines()) hud = hud || line.find("sample-swap") != std::string::npos;
+  EXPECT_TRUE(hud) << "the HUD shows sample-to-swap";
+}
+
+TEST(Devices, FrameClockSamplesArePredictedToTheDisplayTime) {
+  // A head moving at 0.5 m/s along x: the late sample predicted 100 ms ahead leads the one for
+  // now by 5 cm (the filter's smoothing lags both alike).
+  test::Harness h({{0.0, 3.0, {-0.5, 0.0, 1.5}, {0.5, 0.0, 0.0}}});
+  h.frames(0.0, 1.0);
+  const Time t = test::at(1.5);
+  const auto now_sample = h.devices->head_late(t, t);
+  const auto ahead = h.devices->head_late(t, t + from_seconds(0.1));
+  ASSERT_TRUE(now_sample && ahead);
+  EXPECT_EQ(now_sample->stamp, ahead->stamp);
+  EXPECT_NEAR(ahead->eye_m.x() - now_sample->eye_m.x(), 0.05, 0.005);
+  EXPECT_NEAR(ahead->eye_m.y(), now_sample->eye_m.y(), 1e-6);
+  EXPECT_LE(now_sample->stamp, t);
+  // Never further than 0.2 s past the sample.
+  const auto far = h.devices->head_late(t, t + from_seconds(5.0));
+  ASSERT_TRUE(far);
+  EXPECT_LT(far->eye_m.x() - now_sample->eye_m.x(), 0.5 * 0.25);
+}
+
+TEST(Runtime, TheHeadIsPredictedToSwapPlusTheProjectorsLatency) {
+  // The same moving head with and without 80 ms of display latency on every output: the planned
+  // eye leads by the head's speed times those 80 ms.
+  const std::vector<test::FakeHeadSource::Span> head{{0.0, 3.0, {-0.5, 0.0, 1.5}, {0.25, 0.0, 0.0}}};
+  test::Harness plain(head);
+  test::Harness late(head);
+  for (auto& o : late.site.installation.outputs) o.display_latency_ms = 80;
+  plain.frames(0.0, 2.0);
+  late.frames(0.0, 2.0);
+  const auto& a = plain.runtime->last_timing();
+  const auto& b = late.runtime->last_timing();
+  EXPECT_GE(to_seconds(b.predicted_for - b.t), 0.08);
+  EXPECT_LT(to_seconds(a.predicted_for - a.t), 0.08);
+  const double lead =
+      late.runtime->plan().view(Side::kFront).eye_m.x() - plain.runtime->plan().view(Side::kFront).eye_m.x();
+  EXPECT_NEAR(lead, 0.25 * 0.08, 0.005);
+}
+
+TEST(Site, ReprojectionAndDisplayLatencyAreRead) {
+  fog::test::TempDir dir;
+  (void)test::write_test_site(dir.path());
+  fog::test::write_text(dir.path() / "m2p.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front", "size_px": [64, 48], "display_latency_ms": 35}], "scene": "first.json",
+    "runtime": {"reprojection": "off", "target_fps": 20}})");
+  auto site = load_site(dir.path() / "m2p.json");
+  ASSERT_TRUE(site.ok()) << site.error().message;
+  EXPECT_DOUBLE_EQ(site->installation.outputs[0].display_latency_ms, 35.0);
+  EXPECT_EQ(runtime_options(site->runtime).reprojection, Reprojection::kOff);
+  EXPECT_DOUBLE_EQ(site->runtime.target_fps, 20.0);
+  fog::test::write_text(dir.path() / "bad_m2p.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front", "size_px": [64, 48], "display_latency_ms": -3}], "scene": "first.json",
+    "runtime": {"reprojection": "sometimes"}})");
+  auto bad = load_site(dir.path() / "bad_m2p.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("display_latency_ms"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("reprojection"), std::string::npos) << bad.error().message;
+}
+
 TEST(Site, OneReaderValidatesEverySectionAndResolvesPaths) {
   fog::test::TempDir dir;
   const auto file = test::write_test_site(dir.path());

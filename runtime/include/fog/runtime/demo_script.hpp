@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "fog/core/result.hpp"
+#include "fog/runtime/exhibit.hpp"
+#include "fog/scenes/model.hpp"
 
 #include "fog/core/eye_path.hpp"
 #include "fog/touch/lms200_emulator.hpp"
@@ -39,6 +41,22 @@ std::vector<touch::Finger> fingers_for(const std::vector<Stroke>& strokes, const
 // The booth around the film as the scan plane cuts it (the fog unit's pillars and top), with the
 // strokes' fingers of cycle 0.
 touch::EmulatorWorld demo_world(const touch::ScanToScreen& map, const std::vector<Stroke>& strokes);
+
+// A synthetic load for the frame deadline (`demo --load-points N`): `points` coloured points, a
+// third in a blob around the film's centre and the rest on the walls of a 6 x 3 x 8 m room around
+// it (fixed seed: the same cloud every run), in S.
+std::shared_ptr<const scenes::Model> demo_load_cloud(size_t points);
+// Adds `model` to every scene shown (as "load"), so a scene switch keeps the load.
+class AddModelToEveryScene final : public Exhibit {
+ public:
+  explicit AddModelToEveryScene(std::shared_ptr<const scenes::Model> model) : model_(std::move(model)) {}
+  void on_scene(ExhibitContext& context) override;
+  std::string summary() const override { return error_.empty() ? std::string() : "load model: " + error_; }
+
+ private:
+  std::shared_ptr<const scenes::Model> model_;
+  std::string error_;
+};
 
 // A private folder (mkdtemp under $TMPDIR) removed with everything in it on destruction: where the
 // emulated scanner's stable link lives (what /dev/serial/by-id is on site; pty numbers are shared

@@ -77,7 +77,14 @@ class Devices {
     std::optional<viewer::HeadSample> sample;  // eye in S; stamp = arrival of the newest sample
     std::optional<double> age_s;               // frame time - that arrival
   };
-  Head head_at(Time t);
+  // The newest sample that had arrived by `t` (frame_clock: by frame time t; live: now), its
+  // position predicted to `display_t` (default t): the time the frame is expected to reach the
+  // film. Live: the head filter's prediction; frame_clock: the velocity of the last two samples
+  // arrived by t (both extrapolate at most 0.2 s). Hands the sample to this frame (frame_clock).
+  Head head_at(Time t, std::optional<Time> display_t = std::nullopt);
+  // The same without handing anything over: the late head sample for re-projection just before
+  // the swap (`arrival_by`: the frame clock's now), predicted to `display_t`. nullopt: no sample.
+  std::optional<viewer::HeadSample> head_late(Time arrival_by, Time display_t);
   // Touch events up to t (frame_clock) or all queued. They carry no side: the runtime assigns it
   // from the view plan.
   std::vector<touch::TouchEvent> touches_until(Time t);
@@ -106,9 +113,10 @@ class Devices {
   std::string touch_error_;  // why there is no touch runtime although the installation has touch
 
   mutable std::mutex head_mutex_;
-  std::optional<tracking::HeadSample> newest_head_;  // newest filtered sample (S)
-  std::vector<tracking::HeadSample> head_history_;   // frame_clock: not yet handed to a frame
-  std::optional<tracking::HeadSample> frame_head_;   // frame_clock: what the last frame used
+  std::optional<tracking::HeadSample> newest_head_;      // newest filtered sample (S)
+  std::vector<tracking::HeadSample> head_history_;       // frame_clock: not yet handed to a frame
+  std::optional<tracking::HeadSample> frame_head_;       // frame_clock: what the last frame used
+  std::optional<tracking::HeadSample> frame_head_prev_;  // frame_clock: the sample before it
 
   std::vector<touch::TouchEvent> pending_touches_;  // drained, later than the last frame
   std::optional<Time> newest_touch_scan_;

@@ -18,9 +18,19 @@
 #include "fog/runtime/exhibit.hpp"
 #include "fog/runtime/scene_loader.hpp"
 #include "fog/runtime/site.hpp"
+#include "fog/viewer/frame_budget.hpp"
 #include "fog/viewer/presenter.hpp"
 
 namespace fog::runtime {
+
+// Late re-projection of each view to a head sample taken just before the swap (docs/runtime.md).
+enum class Reprojection {
+  kAuto,       // views whose eye follows the head (tracked, mirror) when the late eye moved
+  kOn,         // every mono view, every frame (benchmarks)
+  kOff,        // never
+  kAlternate,  // kAuto on even frames, kOff on odd ones: both figures from one run (demo --stats)
+};
+const char* to_string(Reprojection mode);
 
 struct RuntimeOptions {
   bool hud = false;  // shown at start (H toggles)
@@ -28,18 +38,45 @@ struct RuntimeOptions {
   double watch_interval_s = 1.0;
   double status_interval_s = 10.0;  // a status line in the log this often; 0 = never
   double scene_load_timeout_s = 120.0;
+  Reprojection reprojection = Reprojection::kAuto;
+  // Frame-deadline point budget: > 0 adapts every view's point budget to hold this frame rate
+  // (frame start to swap); 0 keeps the renderer's fixed budget (RendererOptions).
+  double target_fps = 0;
+  viewer::FrameBudgetOptions budget;                  // its target_frame_ms is set from target_fps
   viewer::ModelLoader load_model = load_model_entry;  // tests hand in their own
 };
 // The options an installation's `runtime` section gives.
 RuntimeOptions runtime_options(const RuntimeConfig& config);
 
+// When one frame did what. Times are on the frame's clock: its time t plus the steady time since
+// frame() began, so a fixed-step frame drawn late (run_loop's device margin) reads as if it had
+// started at t; for live frames this is the steady clock.
+struct FrameTiming {
+  Time t{};                               // the frame's time (frame() start)
+  std::optional<Time> head_stamp;         // arrival of the head sample the views were planned with (P0)
+  Time predicted_for{};                   // P0 was predicted to this: expected swap + display latency
+  std::optional<Time> late_head_stamp;    // arrival of the late sample (P1) the re-projection used
+  std::vector<viewer::ViewTiming> views;  // per output view: render start/end, re-projection
+  Time swap{};                            // the swap (off-screen: the images done)
+  bool reprojected = false;               // at least one view was re-projected
+  // Head sample arrival (the late one when re-projected) to the swap, milliseconds.
+  std::optional<double> sample_to_swap_ms() const;
+};
+
 struct RuntimeStats {
   uint64_t frames = 0;
   std::vector<float> frame_ms;     // CPU time per frame (plan, exhibits, render, present)
   std::vector<float> head_age_ms;  // head sample age per frame (frames with a sample)
-  uint64_t touch_events = 0;       // down/move/up events handed to the exhibits
-  uint64_t touches = 0;            // downs
-  uint64_t picks = 0;              // downs on a model
+  // Head sample to swap per frame with a sample, all, and split by whether the frame was
+  // re-projected (kAlternate gives both from one run).
+  std::vector<float> sample_to_swap_ms, sample_to_swap_reprojected_ms, sample_to_swap_plain_ms;
+  std::vector<float> render_ms;        // per view rendered: render start to end (GL finished)
+  std::vector<float> reproject_ms;     // per view re-projected: its late pass
+  std::vector<float> to_swap_ms;       // per frame: frame start to swap (what target_fps holds)
+  std::vector<uint32_t> point_budget;  // per frame with target_fps: the per-view budget used
+  uint64_t touch_events = 0;           // down/move/up events handed to the exhibits
+  uint64_t touches = 0;                // downs
+  uint64_t picks = 0;                  // downs on a model
   uint64_t scene_loads = 0, scene_load_failures = 0;
   uint64_t reloads_coalesced = 0;  // SIGHUPs folded into another reload
 };
@@ -67,13 +104,16 @@ class Runtime {
   Result<bool> frame(Time t);
 
   const RuntimeStats& stats() const { return stats_; }
+  const FrameTiming& last_timing() const { return timing_; }
   const viewer::ViewPlan& plan() const { return plan_; }
   const std::string& scene_name() const { return scene_name_; }
   size_t scene_index() const { return scene_index_; }
   bool scene_loading() const { return loader_.busy(); }
   // The HUD lines of the last frame (also when the HUD is hidden), for tests and logs.
   const std::vector<std::string>& hud_lines() const { return hud_; }
-  // Log lines of the run's figures (fps over `wall_s`, frame time and head age p50/p99, touches).
+  // Log lines of the run's figures (fps over `wall_s`, frame time, head age and sample-to-swap
+  // p50/p99 — with and without re-projection when the run had both — render and re-projection
+  // time per view, touches).
   std::vector<std::string> summary(double wall_s) const;
 
  private:
@@ -87,6 +127,8 @@ class Runtime {
   void handle_loader(Time t);
   std::optional<size_t> pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const;
   std::vector<viewer::ViewOverlay> overlays(Time t);
+  std::optional<Vec3> late_eye(const scenes::OutputConfig& output, const viewer::HeadSample& p0, Time late_t,
+                               std::optional<Time>& asked);
 
   const Site& site_;
   Devices& devices_;
@@ -118,6 +160,12 @@ class Runtime {
   std::vector<uint32_t> live_touches_;
   std::vector<std::string> hud_;
   double last_frame_ms_ = 0;
+  double expected_swap_s_ = 0;  // frame start to swap, low-passed: how far ahead P0 is predicted
+  double late_to_swap_s_ = 0;   // late head sample to swap, low-passed: how far ahead P1 is predicted
+  FrameTiming timing_;
+  std::optional<viewer::FrameBudget> budget_;     // with target_fps
+  std::optional<double> last_sample_to_swap_ms_;  // for the HUD
+  bool last_reprojected_ = false;
   RuntimeStats stats_;
 };
 

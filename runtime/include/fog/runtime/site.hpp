@@ -28,6 +28,8 @@ struct RuntimeConfig {
   double status_interval_s = 10.0;      // a status line in the log this often; 0 = never
   double device_retry_s = 2.0;          // a head tracker that cannot start is retried this often
   double scene_load_timeout_s = 120.0;  // a scene load running longer is abandoned (logged)
+  std::string reprojection = "auto";    // late re-projection: "auto", "on", "off" (docs/runtime.md)
+  double target_fps = 0;                // frame-deadline point budget; 0 = off (fixed budget)
 };
 void parse_runtime_section(JsonObject& section, RuntimeConfig& out);
 

@@ -35,6 +35,9 @@ struct OutputConfig {
   // (origin top-left). nullopt = no warp.
   std::optional<std::array<std::array<double, 2>, 4>> warp_corners_px;
   std::string monitor;  // name or index as text; empty = preview window
+  // The projector's own delay from a swap to light on the film (input lag, milliseconds): the
+  // runtime predicts the head to swap + this.
+  double display_latency_ms = 0;
 };
 
 struct ViewerConfig {
