@@ -105,6 +105,8 @@ constexpr size_t kMaxFrameSamples = 1 << 20;  // per-frame figures kept for perc
 constexpr size_t kMaxOverlays = 64;           // an exhibit that never clears cannot grow this
 // A late eye closer than this to the planned one is not worth a re-projection pass (auto).
 constexpr double kMinLateMoveM = 1e-4;
+// Auto re-projection runs while its late pass costs less than this part of rendering the views.
+constexpr double kReprojectionPaysFraction = 0.25;
 }  // namespace
 
 double percentile(std::vector<float> values, double p) {
@@ -417,6 +419,13 @@ std::optional<size_t> Runtime::pick(const Vec3& eye, const Vec2& film, Vec3& hit
   return best;
 }
 
+bool Runtime::reprojection_pays() const {
+  // Re-projection moves the image's head sample from before the views were rendered to after:
+  // worth it while it costs a small part of what it hides (and of the frame rate).
+  if (reproject_frame_ms_ == 0 || render_frame_ms_ == 0) return true;  // not measured yet
+  return reproject_frame_ms_ < kReprojectionPaysFraction * render_frame_ms_;
+}
+
 std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, const viewer::HeadSample& p0, Time late_t,
                                       std::optional<Time>& asked) {
   const auto& planned = plan_.view(output.view);
@@ -621,8 +630,10 @@ Result<bool> Runtime::frame(Time t) {
   viewer::PresentTiming present_timing;
   pf.timing = &present_timing;
   if (budget_) pf.point_budget_per_view = budget_->budget();
-  const bool late_pass = options_.reprojection == Reprojection::kOn || options_.reprojection == Reprojection::kAuto ||
-                         (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
+  const bool late_pass =
+      options_.reprojection == Reprojection::kOn ||
+      (options_.reprojection == Reprojection::kAuto && (reprojection_pays() || stats_.frames % 100 == 0)) ||
+      (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
   std::optional<Time> late_asked;
   if (late_pass && head.sample) {
     pf.late_eye = [&](size_t, const scenes::OutputConfig& output) -> std::optional<Vec3> {
@@ -646,6 +657,16 @@ Result<bool> Runtime::frame(Time t) {
     timing_.views.push_back(v);
   }
   if (!timing_.reprojected) timing_.late_head_stamp.reset();
+  {
+    double render_ms = 0, reproject_ms = 0;
+    for (const auto& v : timing_.views) {
+      render_ms += to_seconds(v.render_end - v.render_start) * 1e3;
+      if (v.reproject_start) reproject_ms += to_seconds(*v.reproject_end - *v.reproject_start) * 1e3;
+    }
+    auto low_pass = [](double& state, double value) { state = state == 0 ? value : 0.8 * state + 0.2 * value; };
+    if (!timing_.views.empty()) low_pass(render_frame_ms_, render_ms);
+    if (timing_.reprojected) low_pass(reproject_frame_ms_, reproject_ms);
+  }
   const double to_swap_s = to_seconds(timing_.swap - t);
   if (budget_) {
     size_t points = 0;

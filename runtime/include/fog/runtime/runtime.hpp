@@ -25,7 +25,9 @@ namespace fog::runtime {
 
 // Late re-projection of each view to a head sample taken just before the swap (docs/runtime.md).
 enum class Reprojection {
-  kAuto,       // views whose eye follows the head (tracked, mirror) when the late eye moved
+  kAuto,       // views whose eye follows the head (tracked, mirror) when the late eye moved, while
+               // it pays: the measured re-projection of a frame's views costs under a quarter of
+               // rendering them (else only one frame in 100 re-projects, to measure again)
   kOn,         // every mono view, every frame (benchmarks)
   kOff,        // never
   kAlternate,  // kAuto on even frames, kOff on odd ones: both figures from one run (demo --stats)
@@ -160,8 +162,11 @@ class Runtime {
   std::vector<uint32_t> live_touches_;
   std::vector<std::string> hud_;
   double last_frame_ms_ = 0;
-  double expected_swap_s_ = 0;  // frame start to swap, low-passed: how far ahead P0 is predicted
-  double late_to_swap_s_ = 0;   // late head sample to swap, low-passed: how far ahead P1 is predicted
+  double expected_swap_s_ = 0;     // frame start to swap, low-passed: how far ahead P0 is predicted
+  double late_to_swap_s_ = 0;      // late head sample to swap, low-passed: how far ahead P1 is predicted
+  double render_frame_ms_ = 0;     // all views of a frame rendered, low-passed (auto re-projection)
+  double reproject_frame_ms_ = 0;  // the late pass of a frame that re-projected, low-passed
+  bool reprojection_pays() const;
   FrameTiming timing_;
   std::optional<viewer::FrameBudget> budget_;     // with target_fps
   std::optional<double> last_sample_to_swap_ms_;  // for the HUD
