@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 
 #include "fog/viewer/projection.hpp"
 #include "fog/viewer/renderer.hpp"
@@ -120,10 +119,6 @@ TEST_F(ReprojectionTest, MarkersLandWithinOnePixelOfAFullRenderAtTheNewEye) {
     EXPECT_LT((late_frustum->eye_m - p1).norm(), 1e-9) << m.name << ": the slot's frustum is P1's";
 
     int checked = 0;
-    if (std::getenv("FOG_DUMP")) {
-      (void)write_png(std::string("/tmp/m2p_full_") + std::to_string(&m - kMoves) + ".png", *full_image);
-      (void)write_png(std::string("/tmp/m2p_late_") + std::to_string(&m - kMoves) + ".png", *late_image);
-    }
     for (const auto& marker : markers()) {
       const auto p = project_to_pixel(*f1, marker.position_m, kW, kH);
       if (!p || p->x() < 6 || p->y() < 6 || p->x() > kW - 6 || p->y() > kH - 6) continue;
