@@ -105,6 +105,9 @@ constexpr size_t kMaxFrameSamples = 1 << 20;  // per-frame figures kept for perc
 constexpr size_t kMaxOverlays = 64;           // an exhibit that never clears cannot grow this
 // A late eye closer than this to the planned one is not worth a re-projection pass (auto).
 constexpr double kMinLateMoveM = 1e-4;
+// A late eye further than this from the planned one is not re-projected to (disocclusions grow
+// with the move; the geometric tests cover moves of a few centimetres).
+constexpr double kMaxLateMoveM = 0.10;
 // Auto re-projection runs while its late pass costs less than this part of rendering the views.
 constexpr double kReprojectionPaysFraction = 0.25;
 }  // namespace
@@ -441,6 +444,9 @@ std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, const 
   Vec3 delta = follows_head ? Vec3(p1->eye_m - p0.eye_m) : Vec3::Zero();
   if (planned.source == viewer::EyeSource::kMirror) delta.z() = -delta.z();
   if (options_.reprojection != Reprojection::kOn && delta.norm() < kMinLateMoveM) return std::nullopt;
+  // A frame that took long (a first frame compiling shaders, a fixed-step frame behind its time)
+  // may see the head far from P0: re-projection is for centimetres, not for a walk.
+  if (delta.norm() > kMaxLateMoveM) return std::nullopt;
   Vec3 eye = planned.eye_m + delta;
   const double side = output.view == Side::kFront ? 1.0 : -1.0;
   const double min_z = std::min(std::abs(planned.eye_m.z()), site_.installation.viewer.crossing_zone_m);

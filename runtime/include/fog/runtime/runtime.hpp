@@ -29,6 +29,7 @@ enum class Reprojection {
                // it pays: the measured re-projection of a frame's views costs under a quarter of
                // rendering them (else only one frame in 100 re-projects, to measure again)
   kOn,         // every mono view, every frame (benchmarks)
+               // (all modes: never to a late eye more than 10 cm from the planned one)
   kOff,        // never
   kAlternate,  // kAuto on even frames, kOff on odd ones: both figures from one run (demo --stats)
 };
