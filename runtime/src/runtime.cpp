@@ -300,6 +300,10 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
               site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
   hud_visible_ = options_.hud;
+  // Software rasterisers: the late pass costs one to three renders there, and its first use
+  // compiles the pass for seconds (measured: 5-18 s under load), so `auto` never tries it.
+  const std::string gl = presenter_.describe();
+  software_gl_ = gl.find("llvmpipe") != std::string::npos || gl.find("softpipe") != std::string::npos;
   if (options_.target_fps > 0) {
     auto bo = options_.budget;
     bo.target_frame_ms = 1e3 / options_.target_fps;
@@ -636,10 +640,10 @@ Result<bool> Runtime::frame(Time t) {
   viewer::PresentTiming present_timing;
   pf.timing = &present_timing;
   if (budget_) pf.point_budget_per_view = budget_->budget();
-  const bool late_pass =
-      options_.reprojection == Reprojection::kOn ||
-      (options_.reprojection == Reprojection::kAuto && (reprojection_pays() || stats_.frames % 100 == 0)) ||
-      (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
+  const bool late_pass = options_.reprojection == Reprojection::kOn ||
+                         (options_.reprojection == Reprojection::kAuto && !software_gl_ &&
+                          (reprojection_pays() || stats_.frames % 100 == 0)) ||
+                         (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
   std::optional<Time> late_asked;
   if (late_pass && head.sample) {
     pf.late_eye = [&](size_t, const scenes::OutputConfig& output) -> std::optional<Vec3> {

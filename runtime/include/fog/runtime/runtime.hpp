@@ -27,7 +27,8 @@ namespace fog::runtime {
 enum class Reprojection {
   kAuto,       // views whose eye follows the head (tracked, mirror) when the late eye moved, while
                // it pays: the measured re-projection of a frame's views costs under a quarter of
-               // rendering them (else only one frame in 100 re-projects, to measure again)
+               // rendering them (else only one frame in 100 re-projects, to measure again); never
+               // on a software rasteriser (llvmpipe: the pass costs more than a render)
   kOn,         // every mono view, every frame (benchmarks)
                // (all modes: never to a late eye more than 10 cm from the planned one)
   kOff,        // never
@@ -168,6 +169,7 @@ class Runtime {
   double render_frame_ms_ = 0;     // all views of a frame rendered, low-passed (auto re-projection)
   double reproject_frame_ms_ = 0;  // the late pass of a frame that re-projected, low-passed
   bool reprojection_pays() const;
+  bool software_gl_ = false;  // the presenter draws with llvmpipe/softpipe: auto never re-projects
   FrameTiming timing_;
   std::optional<viewer::FrameBudget> budget_;     // with target_fps
   std::optional<double> last_sample_to_swap_ms_;  // for the HUD
