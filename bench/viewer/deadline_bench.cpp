@@ -16,6 +16,7 @@
 #include <random>
 
 #include "fog/viewer/frame_budget.hpp"
+#include "bench_support.hpp"
 #include "fog/viewer/gl_context.hpp"
 #include "fog/viewer/renderer.hpp"
 
@@ -30,18 +31,7 @@ double target_fps() {
   return e ? std::max(0.5, std::atof(e)) : 8.0;
 }
 
-GlContext& context() {
-  static std::unique_ptr<GlContext> c = [] {
-    auto r = create_offscreen_context();
-    if (!r) {
-      std::fprintf(stderr, "%s\n", r.error().message.c_str());
-      std::abort();
-    }
-    return std::move(*r);
-  }();
-  (void)c->make_current();
-  return *c;
-}
+using bench::context;
 
 // A room-sized cloud around the film: walls and a sculpture-like blob, so the LOD selection has
 // near and far nodes like a real scan.

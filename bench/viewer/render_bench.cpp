@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "bench_support.hpp"
 #include "fog/viewer/gl_context.hpp"
 #include "fog/viewer/renderer.hpp"
 #include "gl_functions.hpp"
@@ -22,18 +23,7 @@ namespace {
 constexpr int kW = 1280, kH = 800;
 constexpr size_t kLodBudget = 1'000'000;
 
-GlContext& context() {
-  static std::unique_ptr<GlContext> c = [] {
-    auto r = create_offscreen_context();
-    if (!r) {
-      std::fprintf(stderr, "%s\n", r.error().message.c_str());
-      std::abort();
-    }
-    return std::move(*r);
-  }();
-  (void)c->make_current();
-  return *c;
-}
+using bench::context;
 
 scenes::Model random_cloud(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -93,13 +83,7 @@ void run_renderer(benchmark::State& state, const std::string& key, const Rendere
                   scenes::PointStyle style) {
   auto r = Renderer::create(context(), options);
   if (!r) return state.SkipWithError(r.error().message.c_str());
-  SceneContent content;
-  SceneModel m;
-  m.name = key;
-  m.model = std::shared_ptr<const scenes::Model>(&cached_model(key), [](const scenes::Model*) {});
-  m.point_size_px = 1;
-  m.point_style = style;
-  content.models.push_back(m);
+  SceneContent content = bench::one_model(cached_model(key), key, style);
   const auto t0 = std::chrono::steady_clock::now();
   if (Status s = (*r)->set_scene(content); !s) return state.SkipWithError(s.error().message.c_str());
   (*r)->finish();
@@ -244,13 +228,7 @@ void BM_Lod(benchmark::State& state) {
 void BM_Reproject(benchmark::State& state, const std::string& key) {
   auto r = Renderer::create(context(), no_lod());
   if (!r) return state.SkipWithError(r.error().message.c_str());
-  SceneContent content;
-  SceneModel m;
-  m.name = key;
-  m.model = std::shared_ptr<const scenes::Model>(&cached_model(key), [](const scenes::Model*) {});
-  m.point_size_px = 1;
-  m.point_style = scenes::PointStyle::kFixed;
-  content.models.push_back(m);
+  SceneContent content = bench::one_model(cached_model(key), key, scenes::PointStyle::kFixed);
   if (Status s = (*r)->set_scene(content); !s) return state.SkipWithError(s.error().message.c_str());
   const ViewSpec v0 = view(Side::kFront);
   const Vec3 p1 = v0.eye_m + Vec3(0.03, 0.0, 0.0);
