@@ -110,6 +110,9 @@ constexpr double kMinLateMoveM = 1e-4;
 constexpr double kMaxLateMoveM = 0.10;
 // Auto re-projection runs while its late pass costs less than this part of rendering the views.
 constexpr double kReprojectionPaysFraction = 0.25;
+
+// A running estimate: the first value as it is, then 80 % of the old estimate and 20 % of the new.
+void low_pass(double& state, double value) { state = state == 0 ? value : 0.8 * state + 0.2 * value; }
 }  // namespace
 
 double percentile(std::vector<float> values, double p) {
@@ -673,7 +676,6 @@ Result<bool> Runtime::frame(Time t) {
       render_ms += to_seconds(v.render_end - v.render_start) * 1e3;
       if (v.reproject_start) reproject_ms += to_seconds(*v.reproject_end - *v.reproject_start) * 1e3;
     }
-    auto low_pass = [](double& state, double value) { state = state == 0 ? value : 0.8 * state + 0.2 * value; };
     if (!timing_.views.empty()) low_pass(render_frame_ms_, render_ms);
     if (timing_.reprojected) low_pass(reproject_frame_ms_, reproject_ms);
   }
@@ -689,7 +691,7 @@ Result<bool> Runtime::frame(Time t) {
   expected_swap_s_ = stats_.frames == 0 ? to_swap_s : 0.8 * expected_swap_s_ + 0.2 * to_swap_s;
   if (late_asked) {
     const double late_s = std::max(0.0, to_seconds(timing_.swap - *late_asked));
-    late_to_swap_s_ = late_to_swap_s_ == 0 ? late_s : 0.8 * late_to_swap_s_ + 0.2 * late_s;
+    low_pass(late_to_swap_s_, late_s);
   }
   ++stats_.frames;
   const auto sample_to_swap = timing_.sample_to_swap_ms();
