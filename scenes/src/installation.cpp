@@ -41,6 +41,38 @@ std::filesystem::path Installation::resolve(const std::filesystem::path& relativ
   return (file.parent_path() / relative).lexically_normal();
 }
 
+Isometry3 FilmConfig::T_R_from_S() const { return make_transform(position_m, rotation_deg); }
+
+const FilmConfig* Installation::film(const std::string& name) const {
+  for (const auto& f : films) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+Isometry3 Installation::T_R_from_S(size_t film_index) const {
+  return film_index < films.size() ? films[film_index].T_R_from_S() : Isometry3::Identity();
+}
+
+Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, int rank, int size) {
+  if (size < 1 || rank < 0 || rank >= size) {
+    return Error("cluster: rank " + std::to_string(rank) + " is not in a job of " + std::to_string(size) + " ranks");
+  }
+  std::vector<size_t> mine;
+  if (installation.cluster.ranks.empty()) {
+    for (size_t i = 0; i < installation.outputs.size(); ++i) {
+      if (i % size_t(size) == size_t(rank)) mine.push_back(i);
+    }
+    return mine;
+  }
+  if (installation.cluster.ranks.size() != size_t(size)) {
+    return Error(installation.file.string() + ": cluster.ranks: lists " +
+                 std::to_string(installation.cluster.ranks.size()) + " ranks but the job has " + std::to_string(size) +
+                 " (start it with mpirun -np " + std::to_string(installation.cluster.ranks.size()) + ")");
+  }
+  return installation.cluster.ranks[size_t(rank)];
+}
+
 const OutputConfig* Installation::first_output_for(Side side) const {
   for (const auto& o : outputs) {
     if (o.view == side) return &o;
@@ -87,8 +119,94 @@ void parse_viewer(JsonObject& v, ViewerConfig& cfg) {
   v.finish();
 }
 
+void parse_film(JsonObject& f, FilmConfig& film) {
+  if (f.get("name", film.name, true) && film.name.empty()) f.error("name", "must not be empty");
+  f.get("width_m", film.width_m, true, 0.01, kMaxScreenM);
+  f.get("height_m", film.height_m, true, 0.01, kMaxScreenM);
+  std::array<double, 3> v{};
+  if (f.get("position_m", v, false, -1000.0, 1000.0)) film.position_m = Vec3(v[0], v[1], v[2]);
+  if (f.get("rotation_deg", v, false, -360.0, 360.0)) film.rotation_deg = Vec3(v[0], v[1], v[2]);
+  film.touch_section.clear();
+  if (f.get("touch", film.touch_section) && film.touch_section.empty()) {
+    f.error("touch", "must name a top-level section (e.g. \"touch_left\")");
+  }
+}
+
+// A list of names (`outputs` or `films` of a cluster rank); false when absent.
+bool get_names(JsonObject& obj, const std::string& key, std::vector<std::string>& out) {
+  const Json* list = obj.raw(key);
+  if (!list) return false;
+  if (!list->is_array()) {
+    obj.error(key, "expected an array of names, got " + describe_json(*list));
+    return false;
+  }
+  for (size_t i = 0; i < list->size(); ++i) {
+    if (!(*list)[i].is_string()) {
+      obj.diagnostics().error(obj.child_path(key) + "[" + std::to_string(i) + "]",
+                              "expected a name, got " + describe_json((*list)[i]));
+      continue;
+    }
+    out.push_back((*list)[i].get<std::string>());
+  }
+  return true;
+}
+
+void parse_cluster(JsonObject& c, Installation& inst) {
+  c.get("frame_timeout_s", inst.cluster.frame_timeout_s, false, 0.01, 600.0);
+  c.get("startup_timeout_s", inst.cluster.startup_timeout_s, false, 0.1, 3600.0);
+  auto ranks = c.objects("ranks");
+  std::vector<int> owner(inst.outputs.size(), -1);
+  for (size_t r = 0; r < ranks.size(); ++r) {
+    auto& rank = ranks[r];
+    std::vector<size_t> mine;
+    auto claim = [&](size_t index, const std::string& key) {
+      if (owner[index] >= 0) {
+        rank.error(key, "output \"" + inst.outputs[index].name + "\" is already rendered by rank " +
+                            std::to_string(owner[index]));
+        return;
+      }
+      owner[index] = int(r);
+      mine.push_back(index);
+    };
+    std::vector<std::string> names;
+    const bool has_outputs = get_names(rank, "outputs", names);
+    for (const auto& name : names) {
+      size_t i = 0;
+      while (i < inst.outputs.size() && inst.outputs[i].name != name) ++i;
+      if (i == inst.outputs.size()) {
+        rank.error("outputs", "unknown output \"" + name + "\"");
+      } else {
+        claim(i, "outputs");
+      }
+    }
+    names.clear();
+    const bool has_films = get_names(rank, "films", names);
+    for (const auto& name : names) {
+      if (!inst.film(name)) {
+        rank.error("films", "unknown film \"" + name + "\"");
+        continue;
+      }
+      for (size_t i = 0; i < inst.outputs.size(); ++i) {
+        if (inst.outputs[i].film == name) claim(i, "films");
+      }
+    }
+    if (!has_outputs && !has_films) rank.error("", "needs \"outputs\" or \"films\" (what this rank renders)");
+    rank.finish();
+    std::sort(mine.begin(), mine.end());
+    inst.cluster.ranks.push_back(std::move(mine));
+  }
+  if (c.has("ranks") && c.raw("ranks")->is_array() && ranks.empty()) c.error("ranks", "needs at least one rank");
+  if (!ranks.empty()) {
+    for (size_t i = 0; i < owner.size(); ++i) {
+      if (owner[i] < 0) c.error("ranks", "output \"" + inst.outputs[i].name + "\" is rendered by no rank");
+    }
+  }
+  c.finish();
+}
+
 void parse_output(JsonObject& o, OutputConfig& out) {
   o.get("name", out.name, true);
+  o.get("film", out.film);
   std::string view = "front";
   if (o.get_enum("view", view, {"front", "back"}, true)) out.view = view == "front" ? Side::kFront : Side::kBack;
   if (o.get("size_px", out.size_px, true, 1, kMaxOutputPx) &&
@@ -157,10 +275,57 @@ Result<Installation> parse_installation(const std::string& text, const std::file
   get_version(root, "version", inst.version, 1);
   root.get("name", inst.name);
 
-  if (auto screen = root.object("screen", true)) {
+  if (root.has("films")) {
+    if (root.has("screen")) {
+      root.error("screen", "give either \"screen\" (one film) or \"films\" (several), not both");
+      root.allow("screen");
+    }
+    auto films = root.objects("films", true);
+    for (size_t i = 0; i < films.size(); ++i) {
+      FilmConfig film;
+      parse_film(films[i], film);
+      for (const auto& prev : inst.films) {
+        if (prev.name == film.name) films[i].error("name", "duplicate film name \"" + film.name + "\"");
+        if (!film.touch_section.empty() && prev.touch_section == film.touch_section) {
+          films[i].error("touch",
+                         "section \"" + film.touch_section + "\" is already film \"" + prev.name + "\"'s scanner");
+        }
+      }
+      if (!film.touch_section.empty() && film.touch_section != "touch") {
+        static const std::vector<std::string> kReserved{
+            "version", "name",    "screen",   "films",   "viewer",      "outputs",     "scene",
+            "scenes",  "cluster", "tracking", "runtime", "calibration", "asset_roots", "allow_paths_outside"};
+        const Json* section = root.raw(film.touch_section);
+        if (std::find(kReserved.begin(), kReserved.end(), film.touch_section) != kReserved.end()) {
+          films[i].error("touch", "\"" + film.touch_section + "\" is not a touch section");
+        } else if (!section || !section->is_object()) {
+          films[i].error("touch", "names the top-level section \"" + film.touch_section +
+                                      "\", which the file does not have as an object");
+        }
+      }
+      films[i].finish();
+      inst.films.push_back(std::move(film));
+    }
+    if (films.empty() && root.raw("films")->is_array()) root.error("films", "needs at least one film");
+    // The `touch` section is the first film's scanner unless a film names it explicitly.
+    const bool touch_claimed = std::any_of(inst.films.begin(), inst.films.end(),
+                                           [](const FilmConfig& f) { return f.touch_section == "touch"; });
+    if (!inst.films.empty() && root.has("touch") && !touch_claimed && inst.films[0].touch_section.empty()) {
+      inst.films[0].touch_section = "touch";
+    }
+  } else if (auto screen = root.object("screen", true)) {
     screen->get("width_m", inst.screen_width_m, true, 0.01, kMaxScreenM);
     screen->get("height_m", inst.screen_height_m, true, 0.01, kMaxScreenM);
     screen->finish();
+    FilmConfig film;
+    film.width_m = inst.screen_width_m;
+    film.height_m = inst.screen_height_m;
+    if (root.has("touch")) film.touch_section = "touch";
+    inst.films.push_back(std::move(film));
+  }
+  if (!inst.films.empty()) {
+    inst.screen_width_m = inst.films[0].width_m;
+    inst.screen_height_m = inst.films[0].height_m;
   }
   if (auto viewer = root.object("viewer")) parse_viewer(*viewer, inst.viewer);
 
@@ -168,6 +333,15 @@ Result<Installation> parse_installation(const std::string& text, const std::file
   for (auto& o : outputs) {
     OutputConfig out;
     parse_output(o, out);
+    if (out.film.empty()) {
+      if (!inst.films.empty()) out.film = inst.films[0].name;
+    } else if (const FilmConfig* film = inst.film(out.film)) {
+      out.film_index = size_t(film - inst.films.data());
+    } else if (!inst.films.empty()) {
+      std::string known;
+      for (const auto& f : inst.films) known += (known.empty() ? "" : ", ") + f.name;
+      o.error("film", "unknown film \"" + out.film + "\" (the films are: " + known + ")");
+    }
     for (const auto& prev : inst.outputs) {
       if (!out.name.empty() && prev.name == out.name) o.error("name", "duplicate output name \"" + out.name + "\"");
     }
@@ -175,6 +349,10 @@ Result<Installation> parse_installation(const std::string& text, const std::file
   }
   if (root.has("outputs") && outputs.empty() && root.raw("outputs")->is_array()) {
     root.error("outputs", "needs at least one output");
+  }
+
+  if (root.has("cluster")) {
+    if (auto cluster = root.object("cluster")) parse_cluster(*cluster, inst);
   }
 
   std::string scene;

@@ -1,4 +1,4 @@
-fog_test(scenes_test SOURCES ply_test.cpp pcd_test.cpp obj_gltf_test.cpp installation_test.cpp scene_test.cpp
+fog_test(scenes_test SOURCES ply_test.cpp pcd_test.cpp obj_gltf_test.cpp installation_test.cpp films_test.cpp scene_test.cpp
          shared_models_test.cpp default_content_test.cpp hostile_scene_test.cpp placement_test.cpp
          LIBS fog::scenes PkgConfig::STB ZLIB::ZLIB LABELS unit)
 # The loaders' fast paths (threads, word-wise copies, number parsing) against reference decodings.

@@ -12,6 +12,12 @@ fog_test(viewer_render_test
 target_compile_definitions(viewer_render_test PRIVATE
   FOG_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 
+# Several films in one room (issue #18): the three-film site's markers in R on every output.
+fog_test(viewer_films_test
+  SOURCES films_render_test.cpp render_fixtures.cpp
+  LIBS fog::viewer fog::scenes
+  LABELS integration TIMEOUT 120)
+
 # Scene entries' units / up_axis / fit against the default eyes: warnings, clip planes, and the
 # real models of ../shared/data/models rendered from both sides (skips without the data).
 fog_test(viewer_placement_test

@@ -1,5 +1,6 @@
-// The installation file (JSON, "version": 1): the film's size, the viewer defaults, the projector
-// outputs, the scene, and the sections of the tracking and touch modules. See docs/files.md.
+// The installation file (JSON, "version": 1): the film (or several films posed in a room frame R),
+// the viewer defaults, the projector outputs, the scene, the cluster's rank map, and the sections
+// of the tracking and touch modules. See docs/files.md and docs/cluster.md.
 #pragma once
 
 #include <array>
@@ -27,7 +28,11 @@ const char* to_string(StereoMode mode);  // "mono", "side-by-side", ...
 
 struct OutputConfig {
   std::string name;
-  Side view = Side::kFront;
+  // The film this output shows (FilmConfig::name) and its index in Installation::films; an output
+  // without `film` in the file shows the first film.
+  std::string film;
+  size_t film_index = 0;
+  Side view = Side::kFront;  // which side of that film
   std::array<int, 2> size_px{1280, 800};
   bool mirror_x = false;
   StereoMode stereo = StereoMode::kMono;
@@ -52,12 +57,40 @@ struct ViewerConfig {
   double far_m = 200.0;
 };
 
+// One fog film of the installation, posed in the room frame R. The film's own screen frame S_i is
+// DESIGN.md's S (centre of the film, +x right as seen from its front, +y up, +z to its front).
+// The single-film file (`screen`, no `films`) has one film named "screen" with S = R.
+struct FilmConfig {
+  std::string name = "screen";  // unique within the file
+  double width_m = 2.0;
+  double height_m = 1.5;
+  Vec3 position_m = Vec3::Zero();    // the film's centre in R
+  Vec3 rotation_deg = Vec3::Zero();  // S_i's axes in R: about x, then y, then z (fog::make_transform)
+  // The top-level section of the file holding this film's touch scanner (the `touch` module's
+  // format); empty: the film has no scanner. Default: "touch" for the first film, none for others.
+  std::string touch_section;
+  Isometry3 T_R_from_S() const;  // film frame S_i -> room frame R
+};
+
+// Which cluster rank renders which outputs (`cluster` section; docs/cluster.md). Empty `ranks`:
+// no section, outputs are dealt round-robin over however many ranks the job has.
+struct ClusterConfig {
+  std::vector<std::vector<size_t>> ranks;  // per rank: indices into Installation::outputs
+  double frame_timeout_s = 2.0;            // a frame-state broadcast or swap barrier slower than this: a rank is lost
+  double startup_timeout_s = 60.0;         // how long the start-up handshake waits for late ranks
+};
+
 struct Installation {
   int version = 1;
   std::string name;            // free text for logs and the HUD
   std::filesystem::path file;  // the installation file itself (absolute)
+  // The first film's size (the only film of a single-film file): what single-film callers use.
   double screen_width_m = 2.0;
   double screen_height_m = 1.5;
+  // Every film, at least one; films[0] is the one of screen_width_m/screen_height_m. With one film
+  // from a single-film file, S = R (T_R_from_S is the identity).
+  std::vector<FilmConfig> films;
+  ClusterConfig cluster;
   ViewerConfig viewer;
   std::vector<OutputConfig> outputs;
   std::filesystem::path scene;                // resolved against the installation file's folder
@@ -69,7 +102,16 @@ struct Installation {
 
   std::filesystem::path resolve(const std::filesystem::path& relative) const;  // against file's folder
   const OutputConfig* first_output_for(Side side) const;
+  // The film named `name`, else nullptr.
+  const FilmConfig* film(const std::string& name) const;
+  // Film `index`'s pose (S_i -> R); the identity for an index out of range.
+  Isometry3 T_R_from_S(size_t film_index) const;
 };
+
+// The indices (into installation.outputs) of the outputs rank `rank` of a job of `size` ranks
+// renders: the `cluster` section's list, or without one output i goes to rank i % size. An error
+// when the section lists a different number of ranks than `size`, or rank is not in 0..size-1.
+Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, int rank, int size);
 
 // A module that owns a top-level section validates it in the same pass, so every error of the
 // file is reported at once. Sections without a parser are kept in `raw` unvalidated.
