@@ -52,6 +52,17 @@ set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer run
 foreach(module IN LISTS FOG_MODULES)
   add_subdirectory(${module})
 endforeach()
+# The cluster mode (several machines, one MPI job; docs/cluster.md): optional, on by default when
+# FindMPI finds an MPI C library. Without it the single-process runtime is unchanged.
+find_package(MPI COMPONENTS C QUIET)
+option(FOG_WITH_MPI "Build fog::cluster (MPI frame-state sync for several machines)" ${MPI_C_FOUND})
+if(FOG_WITH_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "FOG_WITH_MPI is ON but no MPI C library was found (apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  add_subdirectory(cluster)
+  list(APPEND FOG_MODULES cluster)
+endif()
 add_subdirectory(apps/fogscreen)
 add_subdirectory(apps/fogscreen-calibrate)
 add_subdirectory(examples)

@@ -76,7 +76,7 @@ struct FilmConfig {
 // no section, outputs are dealt round-robin over however many ranks the job has.
 struct ClusterConfig {
   std::vector<std::vector<size_t>> ranks;  // per rank: indices into Installation::outputs
-  double frame_timeout_s = 2.0;            // a frame-state broadcast or swap barrier slower than this: a rank is lost
+  double frame_timeout_s = 1.5;            // a frame-state broadcast or swap barrier slower than this: a rank is lost
   double startup_timeout_s = 60.0;         // how long the start-up handshake waits for late ranks
 };
 

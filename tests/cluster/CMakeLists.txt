@@ -1,0 +1,20 @@
+# cluster tests: the frame-state codec (unit), and MPI jobs of several ranks on this one machine
+# (mpirun --oversubscribe, label cluster): lockstep with a scene switch, a killed rank, a hung
+# rank, a late rank, and three ranks rendering the three-film site byte-identical to one process.
+fog_test(cluster_frame_state_test SOURCES frame_state_test.cpp LIBS fog::cluster LABELS unit TIMEOUT 60)
+fog_fuzzer(fuzz_frame_state SOURCES fuzz_frame_state.cpp LIBS fog::cluster
+           CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/frame_state)
+
+add_executable(cluster_ranks cluster_ranks.cpp ${CMAKE_SOURCE_DIR}/tests/viewer/render_fixtures.cpp)
+target_include_directories(cluster_ranks PRIVATE ${CMAKE_SOURCE_DIR}/tests/viewer)
+target_link_libraries(cluster_ranks PRIVATE fog::cluster fog::viewer fog::scenes MPI::MPI_C)
+target_compile_definitions(cluster_ranks PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+fog_project_warnings(cluster_ranks)
+
+# Each test runs tests/cluster/run_ranks.sh: mpirun with --oversubscribe (and --allow-run-as-root
+# when root), shared memory only, and the documented exit status checked.
+set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_ranks.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:cluster_ranks>)
+foreach(_case lockstep kill hang late render)
+  add_test(NAME cluster.${_case} COMMAND ${_run} ${_case} ${CMAKE_CURRENT_BINARY_DIR}/${_case})
+  set_tests_properties(cluster.${_case} PROPERTIES LABELS "integration;cluster" TIMEOUT 90 RUN_SERIAL TRUE)
+endforeach()

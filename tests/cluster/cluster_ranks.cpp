@@ -1,0 +1,344 @@
+// The cluster test program: one scenario per run, started by tests/cluster/run_ranks.sh under
+// `mpirun --oversubscribe -np N` (and once without mpirun for the single-process reference).
+//   lockstep FRAMES            every rank sees the same frame state every frame; a scene load
+//                              asked for at frame 20 switches on every rank on the same frame,
+//                              after the slowest rank has loaded it
+//   kill FRAME RANK            rank RANK raise(SIGKILL)s at FRAME; the others must exit 75
+//   hang FRAME RANK SECONDS    rank RANK sleeps at FRAME; the others must exit 75
+//   late RANK SECONDS          rank RANK starts SECONDS late; rank 0 logs that it waits
+//   render DIR FRAMES          every rank renders its outputs of the three-film site from the
+//                              broadcast eye path into DIR/<output>-<frame>.rgba
+//   reference DIR FRAMES       (no mpirun) one process renders every output and compares bytes
+// Exit status: 0 pass, 1 check failed, 75 (kExitRankLost) a rank was lost.
+#include <mpi.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "fog/cluster/cluster_sync.hpp"
+#include "fog/cluster/frame_state.hpp"
+#include "fog/core/log.hpp"
+#include "fog/scenes/installation.hpp"
+#include "fog/viewer/films.hpp"
+#include "fog/viewer/renderer.hpp"
+#include "render_fixtures.hpp"
+#include "three_film_site.hpp"
+
+namespace fog::cluster {
+namespace {
+
+// A deterministic frame state of frame k as the device rank would build it: a viewer walking a
+// loop through the room, touches now and then, a model turning.
+FrameState make_state(uint64_t k) {
+  FrameState s;
+  s.frame = k;
+  s.time_s = double(k) / 60.0;
+  const double a = 0.05 * double(k);
+  s.viewers.push_back({1, Vec3(1.5 * std::cos(a), 0.1 * std::sin(3 * a), 2.2 * std::sin(a)), 0.063});
+  if (k % 7 < 3) s.viewers.push_back({2, Vec3(-1.0, 0.0, -1.5 + 0.01 * double(k % 50)), 0});
+  for (uint32_t o = 0; o < 6; ++o) s.views.push_back({o, Vec3(0.1 * o, 0.0, o % 2 ? -2.0 : 2.0), 1.0, 0});
+  ModelPose pose;
+  pose.affine[3] = 0.001 * double(k);
+  s.models.push_back(pose);
+  if (k % 11 < 4)
+    s.touches.push_back(
+        {int32_t(k / 11), uint32_t(k % 3), k % 2 ? Side::kBack : Side::kFront, Vec2(0.1 * double(k % 5), -0.2), 1});
+  return s;
+}
+
+int check_all_equal(MPI_Comm comm, uint64_t value, const char* what, uint64_t frame) {
+  uint64_t lo = 0, hi = 0;
+  MPI_Allreduce(&value, &lo, 1, MPI_UINT64_T, MPI_MIN, comm);
+  MPI_Allreduce(&value, &hi, 1, MPI_UINT64_T, MPI_MAX, comm);
+  if (lo != hi) {
+    std::fprintf(stderr, "FAIL: frame %llu: %s differs between ranks (%llu .. %llu)\n", (unsigned long long)frame, what,
+                 (unsigned long long)lo, (unsigned long long)hi);
+    return 1;
+  }
+  return 0;
+}
+
+uint64_t hash_bytes(const std::vector<uint8_t>& b) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (uint8_t c : b) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+int lost(ClusterSync& sync, const Status& s) {
+  std::fprintf(stderr, "rank %d: exiting with %d: %s\n", sync.rank(), kExitRankLost, s.error().message.c_str());
+  std::fflush(stderr);
+  std::_Exit(kExitRankLost);  // no MPI_Finalize: a peer is gone
+}
+
+int lockstep(ClusterSync& sync, uint64_t frames) {
+  const int rank = sync.rank();
+  constexpr uint64_t kAskAt = 20;
+  uint32_t loaded = 0;        // the newest generation this rank has finished loading
+  uint64_t load_started = 0;  // frame this rank saw the request
+  bool loading = false;
+  int32_t shown_scene = 0;
+  uint64_t switched_at = 0;
+  int failures = 0;
+  for (uint64_t k = 0; k < frames; ++k) {
+    FrameState state;
+    if (rank == 0) {
+      state = make_state(k);
+      state.scene_index = shown_scene;
+      if (k >= kAskAt) {
+        state.load_scene_index = 1;
+        state.load_generation = 1;
+      }
+    }
+    if (auto s = sync.broadcast(state); !s) return lost(sync, s);
+    if (state.frame != k) {
+      std::fprintf(stderr, "FAIL: rank %d: frame %llu got state of frame %llu\n", rank, (unsigned long long)k,
+                   (unsigned long long)state.frame);
+      return 1;
+    }
+    // Every rank must hold the same state, byte for byte.
+    if (k % 10 == 0) failures += check_all_equal(MPI_COMM_WORLD, hash_bytes(*encode_frame_state(state)), "state", k);
+    if (rank != 0 && !(state == make_state(k) || k >= kAskAt)) {
+      std::fprintf(stderr, "FAIL: rank %d: frame %llu state differs from the device rank's\n", rank,
+                   (unsigned long long)k);
+      return 1;
+    }
+    // A scene load: each rank "loads" for 3 + 4 * rank frames, so rank size-1 is the slowest.
+    if (state.load_generation > loaded && !loading) {
+      loading = true;
+      load_started = k;
+    }
+    if (loading && k >= load_started + 3 + 4 * uint64_t(rank)) {
+      loading = false;
+      loaded = state.load_generation;
+    }
+    auto all = sync.all_loaded(loaded);
+    if (!all) return lost(sync, all.error());
+    if (*all >= 1 && shown_scene != 1) {
+      shown_scene = 1;
+      switched_at = k;
+      if (loaded < 1) {
+        std::fprintf(stderr, "FAIL: rank %d switched at frame %llu before loading\n", rank, (unsigned long long)k);
+        return 1;
+      }
+    }
+    if (auto s = sync.barrier_before_swap(); !s) return lost(sync, s);
+  }
+  failures += check_all_equal(MPI_COMM_WORLD, switched_at, "scene switch frame", frames);
+  const uint64_t slowest = kAskAt + 3 + 4 * uint64_t(sync.size() - 1);
+  if (switched_at != slowest) {
+    std::fprintf(stderr, "FAIL: rank %d switched at frame %llu, expected %llu (the slowest rank's load)\n", rank,
+                 (unsigned long long)switched_at, (unsigned long long)slowest);
+    ++failures;
+  }
+  if (rank == 0 && failures == 0) {
+    std::printf("lockstep: %d ranks, %llu frames in lockstep, scene switched on frame %llu on every rank\n",
+                sync.size(), (unsigned long long)frames, (unsigned long long)switched_at);
+  }
+  return failures ? 1 : 0;
+}
+
+// kill / hang: runs frames until the fault; the faulty rank dies or sleeps, the others detect it.
+int fault(ClusterSync& sync, uint64_t at, int faulty, double sleep_s) {
+  for (uint64_t k = 0; k < at + 1000; ++k) {
+    if (k == at && sync.rank() == faulty) {
+      std::fprintf(stderr, "rank %d: %s at frame %llu\n", faulty, sleep_s > 0 ? "hanging" : "killing myself",
+                   (unsigned long long)k);
+      std::fflush(stderr);
+      if (sleep_s > 0) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(sleep_s));
+        return 0;
+      }
+      raise(SIGKILL);
+    }
+    FrameState state;
+    if (sync.rank() == 0) state = make_state(k);
+    if (auto s = sync.broadcast(state); !s) return lost(sync, s);
+    if (auto s = sync.barrier_before_swap(); !s) return lost(sync, s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::fprintf(stderr, "FAIL: rank %d: nobody noticed the fault\n", sync.rank());
+  return 1;
+}
+
+// The three-film site's outputs of one frame, rendered from the state's eye path.
+struct SiteRenderer {
+  scenes::Installation inst;
+  std::vector<viewer::FilmGeometry> films;
+  viewer::SceneContent content;
+  std::unique_ptr<viewer::Renderer> renderer;
+
+  Status open() {
+    auto r = scenes::parse_installation(viewer::testing::kThreeFilmSite, "/test/three_films.json");
+    if (!r) return r.error();
+    inst = *r;
+    films = viewer::film_geometry(inst);
+    std::vector<Isometry3> poses;
+    for (const auto& f : films) poses.push_back(f.T_R_from_S);
+    content.models.push_back(
+        viewer::testing::place(viewer::testing::marker_cloud(viewer::testing::site_markers(poses)), 3));
+    std::string why;
+    viewer::GlContext* context = viewer::testing::offscreen(&why);
+    if (!context) return Error("no OSMesa context: " + why);
+    auto created = viewer::Renderer::create(*context);
+    if (!created) return created.error();
+    renderer = std::move(*created);
+    return renderer->set_scene(content);
+  }
+  // The device rank's plan for frame k: every output's eye from the walking viewer (its mirror
+  // image on the other side), in the output's film frame.
+  std::vector<OutputView> plan(uint64_t k) const {
+    const Vec3 eye_r = make_state(k).viewers[0].eye_m;
+    std::vector<OutputView> views;
+    for (uint32_t o = 0; o < inst.outputs.size(); ++o) {
+      const auto& out = inst.outputs[o];
+      auto e = viewer::eye_in_film(films[out.film_index], eye_r);
+      Vec3 eye = e.side == out.view ? e.eye_m : Vec3(e.eye_m.x(), e.eye_m.y(), -e.eye_m.z());
+      views.push_back({o, eye, 1.0, 0});
+    }
+    return views;
+  }
+  Result<viewer::Image> render(const FrameState& state, size_t output) {
+    const auto& out = inst.outputs[output];
+    std::vector<viewer::SceneModel> models = content.models;
+    for (size_t m = 0; m < models.size() && m < state.models.size(); ++m) {
+      const auto& a = state.models[m].affine;
+      Eigen::Affine3d t = Eigen::Affine3d::Identity();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 4; ++c) t.matrix()(r, c) = a[size_t(r * 4 + c)];
+      }
+      models[m].model_to_screen = t;
+    }
+    if (auto s = viewer::place_scene_for_film(*renderer, models, films[out.film_index]); !s) return s.error();
+    viewer::PlannedView planned;
+    for (const auto& v : state.views) {
+      if (v.output == output) {
+        planned.eye_m = v.eye_m;
+        planned.intensity = v.intensity;
+      }
+    }
+    auto view = renderer->render_view(viewer::make_film_view_spec(inst, out, planned));
+    if (!view) return view.error();
+    return renderer->render_output_image(*view, out);
+  }
+  FrameState state(uint64_t k) const {
+    FrameState s = make_state(k);
+    s.views = plan(k);
+    return s;
+  }
+};
+
+std::filesystem::path frame_file(const std::filesystem::path& dir, const std::string& output, uint64_t k) {
+  return dir / (output + "-" + std::to_string(k) + ".rgba");
+}
+
+int render(ClusterSync& sync, const std::filesystem::path& dir, uint64_t frames) {
+  SiteRenderer site;
+  if (auto s = site.open(); !s) {
+    std::fprintf(stderr, "rank %d: %s\n", sync.rank(), s.error().message.c_str());
+    return 1;
+  }
+  auto mine = scenes::outputs_of_rank(site.inst, sync.rank(), sync.size());
+  if (!mine) {
+    std::fprintf(stderr, "rank %d: %s\n", sync.rank(), mine.error().message.c_str());
+    return 1;
+  }
+  for (uint64_t k = 0; k < frames; ++k) {
+    FrameState state;
+    if (sync.rank() == 0) state = site.state(k);
+    if (auto s = sync.broadcast(state); !s) return lost(sync, s);
+    for (size_t o : *mine) {
+      auto image = site.render(state, o);
+      if (!image) {
+        std::fprintf(stderr, "rank %d: %s\n", sync.rank(), image.error().message.c_str());
+        return 1;
+      }
+      std::ofstream f(frame_file(dir, site.inst.outputs[o].name, state.frame), std::ios::binary);
+      f.write(reinterpret_cast<const char*>(image->rgba.data()), std::streamsize(image->rgba.size()));
+    }
+    if (auto s = sync.barrier_before_swap(); !s) return lost(sync, s);
+  }
+  return 0;
+}
+
+int reference(const std::filesystem::path& dir, uint64_t frames) {
+  SiteRenderer site;
+  if (auto s = site.open(); !s) {
+    std::fprintf(stderr, "reference: %s\n", s.error().message.c_str());
+    return 1;
+  }
+  int compared = 0, failures = 0;
+  for (uint64_t k = 0; k < frames; ++k) {
+    const FrameState state = site.state(k);
+    for (size_t o = 0; o < site.inst.outputs.size(); ++o) {
+      auto image = site.render(state, o);
+      if (!image) {
+        std::fprintf(stderr, "reference: %s\n", image.error().message.c_str());
+        return 1;
+      }
+      const auto path = frame_file(dir, site.inst.outputs[o].name, k);
+      std::ifstream f(path, std::ios::binary);
+      std::vector<uint8_t> got((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      if (got != image->rgba) {
+        std::fprintf(stderr, "FAIL: %s differs from the single-process rendering (%zu vs %zu bytes)\n", path.c_str(),
+                     got.size(), image->rgba.size());
+        ++failures;
+      }
+      ++compared;
+    }
+  }
+  std::printf("reference: %d cluster images compared with the single-process rendering, %d differ\n", compared,
+              failures);
+  return failures ? 1 : 0;
+}
+
+}  // namespace
+}  // namespace fog::cluster
+
+int main(int argc, char** argv) {
+  using namespace fog::cluster;
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: cluster_ranks SCENARIO ARGS...\n");
+    return 2;
+  }
+  const std::string scenario = argv[1];
+  if (scenario == "reference" && argc == 4) return reference(argv[2], std::stoull(argv[3]));
+  ClusterOptions options;
+  // Short, so the fault tests take a second; CLUSTER_RANKS_DEFAULT_TIMEOUTS=1 keeps the defaults
+  // (to see how long a real job takes to end).
+  if (!std::getenv("CLUSTER_RANKS_DEFAULT_TIMEOUTS")) options.frame_timeout_s = 0.5;
+  options.startup_timeout_s = 20;
+  options.startup_log_every_s = 0.5;
+  auto sync = ClusterSync::init(&argc, &argv, options);
+  if (!sync) {
+    std::fprintf(stderr, "%s\n", sync.error().message.c_str());
+    return 1;
+  }
+  if (scenario == "late" && argc == 4 && (*sync)->rank() == std::atoi(argv[2])) {
+    // A rank whose own start-up (devices, the first scene) takes longer than the others'. (A
+    // rank late into MPI_Init holds the others inside MPI_Init, which is collective in Open MPI.)
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::atof(argv[3])));
+  }
+  if (auto s = (*sync)->startup(); !s) return lost(**sync, s);
+  int rc = 2;
+  if (scenario == "lockstep" && argc == 3)
+    rc = lockstep(**sync, std::stoull(argv[2]));
+  else if (scenario == "kill" && argc == 4)
+    rc = fault(**sync, std::stoull(argv[2]), std::atoi(argv[3]), 0);
+  else if (scenario == "hang" && argc == 5)
+    rc = fault(**sync, std::stoull(argv[2]), std::atoi(argv[3]), std::atof(argv[4]));
+  else if (scenario == "late" && argc == 4)
+    rc = lockstep(**sync, 60);
+  else if (scenario == "render" && argc == 4)
+    rc = render(**sync, argv[2], std::stoull(argv[3]));
+  else
+    std::fprintf(stderr, "unknown scenario or arguments: %s\n", scenario.c_str());
+  return rc;
+}
