@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <thread>
@@ -41,6 +42,9 @@ std::string mpi_error_text(int code) {
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+std::atomic<bool> g_stop_signal{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
 std::string rank_list(const std::vector<int>& ranks) {
   std::string s;
   for (int r : ranks) s += (s.empty() ? "" : ", ") + std::to_string(r);
@@ -70,7 +74,7 @@ struct ClusterSync::Impl {
 
   // Polls `request` until it completes or `timeout_s` passes; spins briefly, then sleeps in short
   // steps so that ranks sharing a core (tests, --oversubscribe) leave it to the others.
-  // Returns 0 on completion, 1 on timeout, else the MPI error code.
+  // Returns 0 on completion, 1 on timeout, 2 on a stop signal, else the MPI error code.
   int wait(MPI_Request& request, double timeout_s) {
     const auto start = Clock::now();
     const auto deadline = start + std::chrono::duration<double>(timeout_s);
@@ -78,8 +82,9 @@ struct ClusterSync::Impl {
     for (;;) {
       int done = 0;
       const int rc = MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-      if (rc != MPI_SUCCESS) return rc == 1 ? MPI_ERR_OTHER : rc;
+      if (rc != MPI_SUCCESS) return rc == 1 || rc == 2 ? MPI_ERR_OTHER : rc;
       if (done) return 0;
+      if (g_stop_signal.load(std::memory_order_relaxed)) return 2;
       const auto now = Clock::now();
       if (now >= deadline) return 1;
       if (++spins > 200) std::this_thread::sleep_for(std::chrono::microseconds(spins > 2000 ? 500 : 20));
@@ -123,6 +128,12 @@ struct ClusterSync::Impl {
   }
 
   Status lost_in(const std::string& what, int rc, double timeout_s) {
+    if (rc == 2) {
+      roll_call();
+      if (lost.empty()) return fail(SyncFailure::kStopped, what + ": stopped by a signal, every rank alive");
+      return fail(SyncFailure::kRankLost, what + ": stopped by a signal (mpirun aborting the job?): lost rank(s) " +
+                                              rank_list(lost) + " (no answer to the roll call)");
+    }
     if (rc == 1) {
       roll_call();
       std::string who = lost.empty() ? "no rank missed the roll call (a rank is stalled or the network dropped)"
@@ -186,6 +197,8 @@ Result<std::unique_ptr<ClusterSync>> ClusterSync::from_communicator(int fortran_
   return std::unique_ptr<ClusterSync>(new ClusterSync(std::move(impl)));
 }
 
+void ClusterSync::notify_stop_signal() { g_stop_signal.store(true, std::memory_order_relaxed); }
+
 int ClusterSync::rank() const { return impl_->rank; }
 int ClusterSync::size() const { return impl_->size; }
 const ClusterOptions& ClusterSync::options() const { return impl_->options; }
@@ -213,7 +226,7 @@ Status ClusterSync::startup() {
       const double wait_s = std::min(next_log_s, timeout_s) - seconds_since(start);
       const int rc = m.wait(release, std::max(wait_s, 0.0));
       if (rc == 0) break;
-      if (rc != 1) return m.fail(SyncFailure::kRankLost, "start-up: MPI error: " + mpi_error_text(rc));
+      if (rc != 1) return m.lost_in("start-up", rc, timeout_s);
       if (seconds_since(start) >= timeout_s) {
         return m.fail(SyncFailure::kRankLost, "start-up: rank 0 (the device rank) did not release the job within " +
                                                   fmt::format("{:g}", timeout_s) + " s");
@@ -252,6 +265,11 @@ Status ClusterSync::startup() {
       }
     }
     if (missing.empty()) break;
+    if (g_stop_signal.load(std::memory_order_relaxed)) {
+      m.lost = missing;
+      return m.fail(SyncFailure::kStopped,
+                    "start-up: stopped by a signal while waiting for rank(s) " + rank_list(missing));
+    }
     const double t = seconds_since(start);
     if (t >= timeout_s) break;
     if (t >= next_log_s) {

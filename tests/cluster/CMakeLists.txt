@@ -14,7 +14,10 @@ fog_project_warnings(cluster_ranks)
 # Each test runs tests/cluster/run_ranks.sh: mpirun with --oversubscribe (and --allow-run-as-root
 # when root), shared memory only, and the documented exit status checked.
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run_ranks.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:cluster_ranks>)
-foreach(_case lockstep kill hang late render)
+foreach(_case lockstep kill hang stop late render)
   add_test(NAME cluster.${_case} COMMAND ${_run} ${_case} ${CMAKE_CURRENT_BINARY_DIR}/${_case})
   set_tests_properties(cluster.${_case} PROPERTIES LABELS "integration;cluster" TIMEOUT 90 RUN_SERIAL TRUE)
 endforeach()
+# The 60 s run of issue #18 (frames paced at 60 Hz): label soak, not in the default run.
+add_test(NAME cluster.soak COMMAND ${_run} soak ${CMAKE_CURRENT_BINARY_DIR}/soak)
+set_tests_properties(cluster.soak PROPERTIES LABELS "soak;cluster" TIMEOUT 180 RUN_SERIAL TRUE)

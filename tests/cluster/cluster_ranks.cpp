@@ -1,8 +1,9 @@
 // The cluster test program: one scenario per run, started by tests/cluster/run_ranks.sh under
 // `mpirun --oversubscribe -np N` (and once without mpirun for the single-process reference).
-//   lockstep FRAMES            every rank sees the same frame state every frame; a scene load
-//                              asked for at frame 20 switches on every rank on the same frame,
-//                              after the slowest rank has loaded it
+//   lockstep FRAMES [HZ]       every rank sees the same frame state every frame (touches come
+//                              and go); a scene load asked for every 150 frames switches on every
+//                              rank on the same frame, after the slowest rank has loaded it;
+//                              HZ: the device rank paces the frames (the 60 s soak)
 //   kill FRAME RANK            rank RANK raise(SIGKILL)s at FRAME; the others must exit 75
 //   hang FRAME RANK SECONDS    rank RANK sleeps at FRAME; the others must exit 75
 //   late RANK SECONDS          rank RANK starts SECONDS late; rank 0 logs that it waits
@@ -15,6 +16,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -72,75 +74,98 @@ uint64_t hash_bytes(const std::vector<uint8_t>& b) {
   return h;
 }
 
+// What the app does on a failed sync call: exit 75 (0 when stopped with every rank alive).
 int lost(ClusterSync& sync, const Status& s) {
-  std::fprintf(stderr, "rank %d: exiting with %d: %s\n", sync.rank(), kExitRankLost, s.error().message.c_str());
+  const int code = sync.failure() == SyncFailure::kStopped ? 0 : kExitRankLost;
+  std::fprintf(stderr, "rank %d: exiting with %d: %s\n", sync.rank(), code, s.error().message.c_str());
   std::fflush(stderr);
-  std::_Exit(kExitRankLost);  // no MPI_Finalize: a peer is gone
+  std::_Exit(code);  // no MPI_Finalize: a peer may be gone
 }
 
-int lockstep(ClusterSync& sync, uint64_t frames) {
+extern "C" void on_stop_signal(int) { ClusterSync::notify_stop_signal(); }
+
+// A scene load is asked for every kLoadEvery frames from frame kFirstLoad on (generation g at
+// kFirstLoad + (g - 1) * kLoadEvery); rank r "loads" for 3 + 4 r frames, so the last rank is the
+// slowest and every switch must happen 3 + 4 (size - 1) frames after its request, on every rank.
+constexpr uint64_t kFirstLoad = 20;
+constexpr uint64_t kLoadEvery = 150;
+
+uint32_t asked_generation(uint64_t k) { return k < kFirstLoad ? 0 : uint32_t(1 + (k - kFirstLoad) / kLoadEvery); }
+
+int lockstep(ClusterSync& sync, uint64_t frames, double hz) {
   const int rank = sync.rank();
-  constexpr uint64_t kAskAt = 20;
-  uint32_t loaded = 0;        // the newest generation this rank has finished loading
-  uint64_t load_started = 0;  // frame this rank saw the request
-  bool loading = false;
-  int32_t shown_scene = 0;
-  uint64_t switched_at = 0;
+  uint32_t loaded = 0;   // the newest generation this rank has finished loading
+  uint32_t loading = 0;  // the generation being loaded; 0: none
+  uint64_t load_started = 0;
+  uint32_t shown = 0;  // the generation on screen
+  std::vector<uint64_t> switches;
   int failures = 0;
+  const auto start = std::chrono::steady_clock::now();
   for (uint64_t k = 0; k < frames; ++k) {
+    if (hz > 0 && rank == 0) std::this_thread::sleep_until(start + std::chrono::duration<double>(double(k) / hz));
     FrameState state;
     if (rank == 0) {
       state = make_state(k);
-      state.scene_index = shown_scene;
-      if (k >= kAskAt) {
-        state.load_scene_index = 1;
-        state.load_generation = 1;
+      state.scene_index = int32_t(shown % 2);
+      if (const uint32_t g = asked_generation(k); g > 0) {
+        state.load_scene_index = int32_t(g % 2);
+        state.load_generation = g;
       }
     }
     if (auto s = sync.broadcast(state); !s) return lost(sync, s);
-    if (state.frame != k) {
-      std::fprintf(stderr, "FAIL: rank %d: frame %llu got state of frame %llu\n", rank, (unsigned long long)k,
-                   (unsigned long long)state.frame);
+    // Every rank holds the device rank's state of this frame, byte for byte.
+    FrameState expected = make_state(k);
+    expected.scene_index = int32_t(shown % 2);
+    if (const uint32_t g = asked_generation(k); g > 0) {
+      expected.load_scene_index = int32_t(g % 2);
+      expected.load_generation = g;
+    }
+    if (!(state == expected)) {
+      std::fprintf(stderr, "FAIL: rank %d: frame %llu: the state differs from the device rank's frame %llu\n", rank,
+                   (unsigned long long)k, (unsigned long long)state.frame);
       return 1;
     }
-    // Every rank must hold the same state, byte for byte.
-    if (k % 10 == 0) failures += check_all_equal(MPI_COMM_WORLD, hash_bytes(*encode_frame_state(state)), "state", k);
-    if (rank != 0 && !(state == make_state(k) || k >= kAskAt)) {
-      std::fprintf(stderr, "FAIL: rank %d: frame %llu state differs from the device rank's\n", rank,
-                   (unsigned long long)k);
-      return 1;
-    }
-    // A scene load: each rank "loads" for 3 + 4 * rank frames, so rank size-1 is the slowest.
-    if (state.load_generation > loaded && !loading) {
-      loading = true;
+    failures += check_all_equal(MPI_COMM_WORLD, hash_bytes(*encode_frame_state(state)), "state", k);
+    if (state.load_generation > loaded && state.load_generation != loading) {
+      loading = state.load_generation;
       load_started = k;
     }
     if (loading && k >= load_started + 3 + 4 * uint64_t(rank)) {
-      loading = false;
-      loaded = state.load_generation;
+      loaded = loading;
+      loading = 0;
     }
     auto all = sync.all_loaded(loaded);
     if (!all) return lost(sync, all.error());
-    if (*all >= 1 && shown_scene != 1) {
-      shown_scene = 1;
-      switched_at = k;
-      if (loaded < 1) {
+    if (*all > shown) {
+      if (loaded < *all) {
         std::fprintf(stderr, "FAIL: rank %d switched at frame %llu before loading\n", rank, (unsigned long long)k);
         return 1;
       }
+      shown = *all;
+      switches.push_back(k);
     }
     if (auto s = sync.barrier_before_swap(); !s) return lost(sync, s);
   }
-  failures += check_all_equal(MPI_COMM_WORLD, switched_at, "scene switch frame", frames);
-  const uint64_t slowest = kAskAt + 3 + 4 * uint64_t(sync.size() - 1);
-  if (switched_at != slowest) {
-    std::fprintf(stderr, "FAIL: rank %d switched at frame %llu, expected %llu (the slowest rank's load)\n", rank,
-                 (unsigned long long)switched_at, (unsigned long long)slowest);
+  std::vector<uint64_t> want;
+  for (uint32_t g = 1; g <= asked_generation(frames - 1); ++g) {
+    const uint64_t at = kFirstLoad + (g - 1) * kLoadEvery + 3 + 4 * uint64_t(sync.size() - 1);
+    if (at < frames) want.push_back(at);
+  }
+  uint64_t h = 0;
+  for (uint64_t f : switches) h = h * 1000003u + f;
+  failures += check_all_equal(MPI_COMM_WORLD, h, "scene switch frames", frames);
+  if (switches != want) {
+    std::fprintf(stderr, "FAIL: rank %d: %zu scene switches, not on the frames the slowest rank's loads give\n", rank,
+                 switches.size());
     ++failures;
   }
   if (rank == 0 && failures == 0) {
-    std::printf("lockstep: %d ranks, %llu frames in lockstep, scene switched on frame %llu on every rank\n",
-                sync.size(), (unsigned long long)frames, (unsigned long long)switched_at);
+    std::printf(
+        "lockstep: %d ranks, %llu frames in lockstep (%.1f s), %zu scene switches, each on the same frame "
+        "on every rank (first on frame %llu)\n",
+        sync.size(), (unsigned long long)frames,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), switches.size(),
+        (unsigned long long)(switches.empty() ? 0 : switches[0]));
   }
   return failures ? 1 : 0;
 }
@@ -315,7 +340,12 @@ int main(int argc, char** argv) {
   // (to see how long a real job takes to end).
   if (!std::getenv("CLUSTER_RANKS_DEFAULT_TIMEOUTS")) options.frame_timeout_s = 0.5;
   options.startup_timeout_s = 20;
+  options.roll_call_s = 1.0;  // ranks sharing two busy cores answer late
   options.startup_log_every_s = 0.5;
+  // As the runtime's signal handling will: a stop signal goes to the sync (mpirun aborting the
+  // job after a rank died sends SIGTERM to the survivors).
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGINT, on_stop_signal);
   auto sync = ClusterSync::init(&argc, &argv, options);
   if (!sync) {
     std::fprintf(stderr, "%s\n", sync.error().message.c_str());
@@ -328,14 +358,14 @@ int main(int argc, char** argv) {
   }
   if (auto s = (*sync)->startup(); !s) return lost(**sync, s);
   int rc = 2;
-  if (scenario == "lockstep" && argc == 3)
-    rc = lockstep(**sync, std::stoull(argv[2]));
+  if (scenario == "lockstep" && (argc == 3 || argc == 4))
+    rc = lockstep(**sync, std::stoull(argv[2]), argc == 4 ? std::atof(argv[3]) : 0.0);
   else if (scenario == "kill" && argc == 4)
     rc = fault(**sync, std::stoull(argv[2]), std::atoi(argv[3]), 0);
   else if (scenario == "hang" && argc == 5)
     rc = fault(**sync, std::stoull(argv[2]), std::atoi(argv[3]), std::atof(argv[4]));
   else if (scenario == "late" && argc == 4)
-    rc = lockstep(**sync, 60);
+    rc = lockstep(**sync, 60, 0.0);
   else if (scenario == "render" && argc == 4)
     rc = render(**sync, argv[2], std::stoull(argv[3]));
   else

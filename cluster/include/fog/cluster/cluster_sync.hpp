@@ -39,9 +39,11 @@ struct ClusterOptions {
   size_t max_state_bytes = kMaxFrameStateBytes;  // larger broadcasts are refused
 };
 
-// Why a call failed: kRankLost for a timeout or an MPI error (exit with kExitRankLost), kBadState
-// for a state that does not encode/decode (a bug or corruption; also exit kExitRankLost).
-enum class SyncFailure { kNone, kRankLost, kBadState };
+// Why a call failed: kRankLost for a timeout, an MPI error, or a stop signal while a rank is
+// missing (exit with kExitRankLost); kBadState for a state that does not encode/decode (a bug or
+// corruption; also exit kExitRankLost); kStopped for a stop signal with every rank alive (the
+// service manager stopping the job: exit 0).
+enum class SyncFailure { kNone, kRankLost, kBadState, kStopped };
 
 class ClusterSync {
  public:
@@ -74,6 +76,13 @@ class ClusterSync {
   // the smallest of them. The same answer on every rank in the same frame, so all switch together
   // once it reaches the generation asked for.
   Result<uint32_t> all_loaded(uint32_t my_loaded_generation);
+
+  // Async-signal-safe: the app's SIGTERM/SIGINT handler calls it. The call in progress (or the
+  // next) stops waiting and holds the roll call: every rank alive -> kStopped; ranks missing ->
+  // kRankLost naming them. Open MPI's mpirun, when a rank dies of a signal, aborts the job by
+  // sending the others SIGTERM and, about a second later, SIGKILL: this is how the survivors
+  // still log which rank was lost and exit 75 in that second.
+  static void notify_stop_signal();
 
   // After an error: which kind, and the ranks found lost (by the roll call; may be empty when the
   // MPI library gave the error itself). Every later call fails at once with the same error.
