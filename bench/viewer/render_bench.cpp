@@ -225,8 +225,10 @@ void BM_Lod(benchmark::State& state) {
 }
 
 // One view rendered at P0 per frame untimed; each timed iteration re-projects it to P1.
-void BM_Reproject(benchmark::State& state, const std::string& key) {
-  auto r = Renderer::create(context(), no_lod());
+void BM_Reproject(benchmark::State& state, const std::string& key, bool compute = true) {
+  RendererOptions options = no_lod();
+  options.compute_reprojection = compute;
+  auto r = Renderer::create(context(), options);
   if (!r) return state.SkipWithError(r.error().message.c_str());
   SceneContent content = bench::one_model(cached_model(key), key, scenes::PointStyle::kFixed);
   if (Status s = (*r)->set_scene(content); !s) return state.SkipWithError(s.error().message.c_str());
@@ -258,9 +260,14 @@ void BM_Reproject(benchmark::State& state, const std::string& key) {
 }
 void BM_Reproject_Points1M(benchmark::State& state) { BM_Reproject(state, "1000000"); }
 void BM_Reproject_Mesh1M(benchmark::State& state) { BM_Reproject(state, "mesh1M"); }
+// The OpenGL 3.3 path (one point per pixel), for contexts without compute shaders.
+void BM_Reproject_Points1M_PointPass(benchmark::State& state) { BM_Reproject(state, "1000000", false); }
+void BM_Reproject_Mesh1M_PointPass(benchmark::State& state) { BM_Reproject(state, "mesh1M", false); }
 
 BENCHMARK(BM_Reproject_Points1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
 BENCHMARK(BM_Reproject_Mesh1M)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
+BENCHMARK(BM_Reproject_Points1M_PointPass)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
+BENCHMARK(BM_Reproject_Mesh1M_PointPass)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
 BENCHMARK(BM_Points1M_Bare)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Points1M_Renderer)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Points1M_RendererRound)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -52,15 +52,22 @@ std::optional<Vec2> marker_median(const Image& image, std::array<uint8_t, 3> rgb
   return Vec2(median(xs), median(ys));
 }
 
-class ReprojectionTest : public ::testing::Test {
+// Parameter: the compute-shader path (OpenGL 4.3, llvmpipe has it) or the OpenGL 3.3 point pass.
+class ReprojectionTest : public ::testing::TestWithParam<bool> {
  protected:
   void SetUp() override {
     std::string why;
     context_ = testing::offscreen(&why);
     if (!context_) GTEST_SKIP() << "no OSMesa context: " << why;
-    auto r = Renderer::create(*context_);
+    RendererOptions options;
+    options.compute_reprojection = GetParam();
+    auto r = Renderer::create(*context_, options);
     ASSERT_TRUE(r.ok()) << r.error().message;
     renderer_ = std::move(*r);
+    if (!GetParam()) {
+      EXPECT_FALSE(renderer_->reprojects_with_compute());
+    }
+    if (GetParam() && !renderer_->reprojects_with_compute()) GTEST_SKIP() << "the context has no compute shaders";
   }
   ViewSpec view(Side side, const Vec3& eye) const {
     ViewSpec v;
@@ -89,7 +96,7 @@ const Move kMoves[] = {
     {Side::kBack, {0.2, 0.0, -1.6}, {-0.04, 0.02, -0.03}, "back, diagonal 5 cm"},
 };
 
-TEST_F(ReprojectionTest, MarkersLandWithinOnePixelOfAFullRenderAtTheNewEye) {
+TEST_P(ReprojectionTest, MarkersLandWithinOnePixelOfAFullRenderAtTheNewEye) {
   SceneContent content;
   // 3 px fixed-size splats: a splat keeps its pixel size in a full render at any distance, while
   // the re-projection moves each of its pixels like a patch of surface (5 cm closer grows it by
@@ -149,7 +156,7 @@ TEST_F(ReprojectionTest, MarkersLandWithinOnePixelOfAFullRenderAtTheNewEye) {
   std::printf("re-projection vs full render: mean %.2f px over %d markers\n", mean_px, total);
 }
 
-TEST_F(ReprojectionTest, DisocclusionsAreFilledFromBehind) {
+TEST_P(ReprojectionTest, DisocclusionsAreFilledFromBehind) {
   // A lit box in front of a textured wall: moving the eye uncovers wall the first render did not
   // see. Filled from the farthest neighbours, the re-projected image differs from a full render
   // at P1 in few pixels, and none is left at the hole colour.
@@ -186,7 +193,7 @@ TEST_F(ReprojectionTest, DisocclusionsAreFilledFromBehind) {
   }
 }
 
-TEST_F(ReprojectionTest, StereoViewsAreLeftAsRendered) {
+TEST_P(ReprojectionTest, StereoViewsAreLeftAsRendered) {
   SceneContent content;
   content.models.push_back(testing::place(testing::marker_cloud(markers()), 5));
   ASSERT_TRUE(renderer_->set_scene(content).ok());
@@ -203,6 +210,11 @@ TEST_F(ReprojectionTest, StereoViewsAreLeftAsRendered) {
   EXPECT_EQ(before->rgba, after->rgba);
   EXPECT_FALSE(renderer_->reproject_view(ViewHandle{7}, {0, 0, 2}).ok()) << "an empty slot is an error";
 }
+
+INSTANTIATE_TEST_SUITE_P(Paths, ReprojectionTest, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "ComputeSplat" : "PointPass";
+                         });
 
 }  // namespace
 }  // namespace fog::viewer

@@ -90,14 +90,25 @@
   X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)           \
   X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                 \
   X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)           \
-  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                   \
+  X(PFNGLCLEARBUFFERUIVPROC, ClearBufferuiv)
+
+// OpenGL 4.3 entry points used where the context has them (null otherwise): late re-projection's
+// compute-shader splat.
+#define FOG_GL_OPTIONAL_FUNCTIONS(X)             \
+  X(PFNGLDISPATCHCOMPUTEPROC, DispatchCompute)   \
+  X(PFNGLBINDIMAGETEXTUREPROC, BindImageTexture) \
+  X(PFNGLMEMORYBARRIERPROC, MemoryBarrier)
 
 namespace fog::viewer {
 
 struct GlFunctions {
 #define FOG_GL_MEMBER(type, name) type name = nullptr;
   FOG_GL_FUNCTIONS(FOG_GL_MEMBER)
+  FOG_GL_OPTIONAL_FUNCTIONS(FOG_GL_MEMBER)
 #undef FOG_GL_MEMBER
+  // The context is OpenGL 4.3 or later and every optional entry point loaded.
+  bool has_compute = false;
 };
 
 using GlProcLoader = void* (*)(const char* name, void* user);

@@ -75,6 +75,25 @@ Result<Program> link(const GlFunctions& gl, const char* vs, const char* fs, cons
   return p;
 }
 
+Result<Program> link_compute(const GlFunctions& gl, const char* cs, const char* what) {
+  auto c = compile(gl, GL_COMPUTE_SHADER, cs, what);
+  if (!c) return c.error();
+  Program p;
+  p.id = gl.CreateProgram();
+  gl.AttachShader(p.id, *c);
+  gl.LinkProgram(p.id);
+  gl.DeleteShader(*c);
+  GLint ok = 0;
+  gl.GetProgramiv(p.id, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log_text[2048] = {};
+    gl.GetProgramInfoLog(p.id, sizeof(log_text), nullptr, log_text);
+    gl.DeleteProgram(p.id);
+    return Error(std::string("renderer: ") + what + " program: " + log_text);
+  }
+  return p;
+}
+
 struct GpuSubmesh {
   uint32_t first_index = 0, index_count = 0;
   int texture = -1;
@@ -128,7 +147,7 @@ struct Renderer::Impl {
   GlContext& context;
   const GlFunctions& gl;
   RendererOptions options;
-  Program points, mesh, compose, overlay, reproject, fill;
+  Program points, mesh, compose, overlay, reproject, fill, splat, splat_fill;
   GLuint overlay_texture = 0;  // draw_overlay's image, re-uploaded per call
   GLuint empty_vao = 0;
   std::vector<GpuModel> models;
@@ -138,6 +157,9 @@ struct Renderer::Impl {
   Target output_target;  // render_output_image's framebuffer
   Target canvas;         // off-screen stand-in for a window's default framebuffer (set_canvas_size)
   Target warp;           // late re-projection's splat target (colour with hole alpha, depth)
+  // The compute splat's nearest depth per pixel (GL_R32UI bits) and the framebuffer that clears it.
+  GLuint splat_bits = 0, splat_bits_fbo = 0;
+  std::array<int, 2> splat_bits_size{0, 0};
 
   Status draw_overlay_into(const Image& image, std::array<int, 4> viewport_px, const std::function<void()>& bind);
 
@@ -163,9 +185,11 @@ struct Renderer::Impl {
     release_target(output_target);
     release_target(canvas);
     release_target(warp);
+    if (splat_bits_fbo) gl.DeleteFramebuffers(1, &splat_bits_fbo);
+    if (splat_bits) gl.DeleteTextures(1, &splat_bits);
     if (empty_vao) gl.DeleteVertexArrays(1, &empty_vao);
     if (overlay_texture) gl.DeleteTextures(1, &overlay_texture);
-    for (Program* p : {&points, &mesh, &compose, &overlay, &reproject, &fill}) {
+    for (Program* p : {&points, &mesh, &compose, &overlay, &reproject, &fill, &splat, &splat_fill}) {
       if (p->id) gl.DeleteProgram(p->id);
     }
   }
@@ -189,6 +213,18 @@ struct Renderer::Impl {
     auto fp = link(gl, shaders::kComposeVertex, shaders::kFillFragment, "hole fill");
     if (!fp) return fp.error();
     fill = *fp;
+    if (gl.has_compute && options.compute_reprojection) {
+      // Where the context compiles it (OpenGL 4.3); else the point pass re-projects.
+      auto sp = link_compute(gl, shaders::kReprojectSplatCompute, "re-projection splat");
+      auto fb = link_compute(gl, shaders::kFillCompute, "hole fill");
+      if (sp && fb) {
+        splat = *sp;
+        splat_fill = *fb;
+      } else {
+        if (sp) gl.DeleteProgram(sp->id);
+        if (fb) gl.DeleteProgram(fb->id);
+      }
+    }
     gl.GenVertexArrays(1, &empty_vao);
     return check("renderer initialisation");
   }
@@ -595,6 +631,58 @@ struct Renderer::Impl {
     return ViewHandle{slot};
   }
 
+  // The compute splat of slot target `t` through `reproject` (P0 NDC to P1 clip) into warp's colour
+  // (alpha 0 where nothing landed) and splat_bits (each pixel's nearest depth).
+  Status splat_into_warp(const Target& t, const Eigen::Matrix4f& reproject_m) {
+    const int w = t.size[0], h = t.size[1];
+    if (splat_bits_size != t.size) {
+      if (splat_bits_fbo) gl.DeleteFramebuffers(1, &splat_bits_fbo);
+      if (splat_bits) gl.DeleteTextures(1, &splat_bits);
+      gl.GenTextures(1, &splat_bits);
+      gl.BindTexture(GL_TEXTURE_2D, splat_bits);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R32UI, w, h, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.GenFramebuffers(1, &splat_bits_fbo);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, splat_bits_fbo);
+      gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, splat_bits, 0);
+      if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        return Error("renderer: re-projection depth target incomplete");
+      }
+      splat_bits_size = t.size;
+    }
+    gl.Disable(GL_SCISSOR_TEST);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, splat_bits_fbo);
+    const GLuint far_bits[4] = {0xFFFFFFFFu, 0, 0, 0};
+    gl.ClearBufferuiv(GL_COLOR, 0, far_bits);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, warp.fbo[0]);
+    gl.ClearColor(0, 0, 0, 0);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+
+    gl.UseProgram(splat.id);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, t.color[0]);
+    gl.ActiveTexture(GL_TEXTURE1);
+    gl.BindTexture(GL_TEXTURE_2D, t.depth);
+    gl.Uniform1i(splat.loc(gl, "src_color"), 0);
+    gl.Uniform1i(splat.loc(gl, "src_depth"), 1);
+    gl.UniformMatrix4fv(splat.loc(gl, "reproject"), 1, GL_FALSE, reproject_m.data());
+    gl.BindImageTexture(0, splat_bits, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    gl.BindImageTexture(1, warp.color[0], 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    const GLuint groups_x = GLuint((w + 7) / 8), groups_y = GLuint((h + 7) / 8);
+    for (int pass = 0; pass < 2; ++pass) {
+      gl.Uniform1i(splat.loc(gl, "pass"), pass);
+      gl.DispatchCompute(groups_x, groups_y, 1);
+      gl.MemoryBarrier(pass == 0 ? GL_SHADER_IMAGE_ACCESS_BARRIER_BIT
+                                 : GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    }
+    gl.BindImageTexture(0, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    gl.BindImageTexture(1, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    return check("re-projecting (compute splat)");
+  }
+
   // Late re-projection of a mono view to `eye` (see Renderer::reproject_view).
   Result<bool> reproject_to(int slot, const Vec3& eye) {
     if (slot < 0 || slot >= kMaxSlots || !targets[slot].fbo[0] || !targets[slot].frusta[0]) {
@@ -610,49 +698,72 @@ struct Renderer::Impl {
     const Eigen::Matrix4f m = to_float(late.view_projection() * t.frusta[0]->view_projection().inverse());
     const int w = t.size[0], h = t.size[1];
 
-    gl.BindFramebuffer(GL_FRAMEBUFFER, warp.fbo[0]);
-    gl.Viewport(0, 0, w, h);
-    gl.Disable(GL_SCISSOR_TEST);
-    gl.Disable(GL_BLEND);
-    gl.Enable(GL_DEPTH_TEST);
-    gl.DepthFunc(GL_LESS);
-    gl.DepthMask(GL_TRUE);
-    gl.Enable(GL_PROGRAM_POINT_SIZE);
-    gl.ClearColor(0, 0, 0, 0);
-    gl.ClearDepth(1.0);
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    gl.UseProgram(reproject.id);
-    gl.ActiveTexture(GL_TEXTURE0);
-    gl.BindTexture(GL_TEXTURE_2D, t.color[0]);
-    gl.ActiveTexture(GL_TEXTURE1);
-    gl.BindTexture(GL_TEXTURE_2D, t.depth);
-    gl.Uniform1i(reproject.loc(gl, "src_color"), 0);
-    gl.Uniform1i(reproject.loc(gl, "src_depth"), 1);
-    gl.Uniform2i(reproject.loc(gl, "size"), w, h);
-    gl.UniformMatrix4fv(reproject.loc(gl, "reproject"), 1, GL_FALSE, m.data());
-    gl.BindVertexArray(empty_vao);
-    gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(w) * h);
+    const bool compute = splat.id != 0;
+    if (compute) {
+      if (Status s = splat_into_warp(t, m); !s) return s.error();
+    } else {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, warp.fbo[0]);
+      gl.Viewport(0, 0, w, h);
+      gl.Disable(GL_SCISSOR_TEST);
+      gl.Disable(GL_BLEND);
+      gl.Enable(GL_DEPTH_TEST);
+      gl.DepthFunc(GL_LESS);
+      gl.DepthMask(GL_TRUE);
+      gl.Enable(GL_PROGRAM_POINT_SIZE);
+      gl.ClearColor(0, 0, 0, 0);
+      gl.ClearDepth(1.0);
+      gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      gl.UseProgram(reproject.id);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, t.color[0]);
+      gl.ActiveTexture(GL_TEXTURE1);
+      gl.BindTexture(GL_TEXTURE_2D, t.depth);
+      gl.Uniform1i(reproject.loc(gl, "src_color"), 0);
+      gl.Uniform1i(reproject.loc(gl, "src_depth"), 1);
+      gl.Uniform2i(reproject.loc(gl, "size"), w, h);
+      gl.UniformMatrix4fv(reproject.loc(gl, "reproject"), 1, GL_FALSE, m.data());
+      gl.BindVertexArray(empty_vao);
+      gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(w) * h);
+    }
 
     // The holes filled back into the view's own colour image (its depth stays P0's).
-    gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
-    gl.Viewport(0, 0, w, h);
-    gl.Disable(GL_DEPTH_TEST);
-    gl.UseProgram(fill.id);
-    gl.ActiveTexture(GL_TEXTURE0);
-    gl.BindTexture(GL_TEXTURE_2D, warp.color[0]);
-    gl.ActiveTexture(GL_TEXTURE1);
-    gl.BindTexture(GL_TEXTURE_2D, warp.depth);
-    gl.Uniform1i(fill.loc(gl, "splat_color"), 0);
-    gl.Uniform1i(fill.loc(gl, "splat_depth"), 1);
     const auto& bg = scene.background;
     const float k = static_cast<float>(std::clamp(view.intensity, 0.0, 1.0));
-    gl.Uniform3f(fill.loc(gl, "background"), float(bg[0]) * k, float(bg[1]) * k, float(bg[2]) * k);
-    gl.Uniform1i(fill.loc(gl, "radius"), kFillRadiusPx);
-    gl.DrawArrays(GL_TRIANGLES, 0, 3);
-    gl.BindVertexArray(0);
-    gl.ActiveTexture(GL_TEXTURE0);
-    gl.Enable(GL_DEPTH_TEST);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (compute) {
+      gl.UseProgram(splat_fill.id);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, warp.color[0]);
+      gl.ActiveTexture(GL_TEXTURE1);
+      gl.BindTexture(GL_TEXTURE_2D, splat_bits);
+      gl.Uniform1i(splat_fill.loc(gl, "splat_color"), 0);
+      gl.Uniform1i(splat_fill.loc(gl, "splat_depth"), 1);
+      gl.Uniform3f(splat_fill.loc(gl, "background"), float(bg[0]) * k, float(bg[1]) * k, float(bg[2]) * k);
+      gl.Uniform1i(splat_fill.loc(gl, "radius"), kFillRadiusPx);
+      gl.BindImageTexture(0, t.color[0], 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+      gl.DispatchCompute(GLuint((w + 7) / 8), GLuint((h + 7) / 8), 1);
+      gl.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+      gl.BindImageTexture(0, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+      gl.ActiveTexture(GL_TEXTURE0);
+    } else {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo[0]);
+      gl.Viewport(0, 0, w, h);
+      gl.Disable(GL_DEPTH_TEST);
+      gl.UseProgram(fill.id);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, warp.color[0]);
+      gl.ActiveTexture(GL_TEXTURE1);
+      gl.BindTexture(GL_TEXTURE_2D, warp.depth);
+      gl.Uniform1i(fill.loc(gl, "splat_color"), 0);
+      gl.Uniform1i(fill.loc(gl, "splat_depth"), 1);
+      gl.Uniform3f(fill.loc(gl, "background"), float(bg[0]) * k, float(bg[1]) * k, float(bg[2]) * k);
+      gl.Uniform1i(fill.loc(gl, "radius"), kFillRadiusPx);
+      gl.BindVertexArray(empty_vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl.BindVertexArray(0);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.Enable(GL_DEPTH_TEST);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    }
     t.frusta[0] = late;
     view.eye_m = eye;
     if (Status s = check("re-projecting the " + std::string(to_string(view.side)) + " view"); !s) return s.error();
@@ -840,6 +951,8 @@ Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) { retur
 Result<bool> Renderer::reproject_view(ViewHandle view, const Vec3& eye_m) {
   return impl_->reproject_to(view.slot, eye_m);
 }
+
+bool Renderer::reprojects_with_compute() const { return impl_->splat.id != 0; }
 
 void Renderer::set_point_budget_per_view(size_t points) {
   impl_->options.point_budget_per_view = std::max<size_t>(1, points);

@@ -156,6 +156,75 @@ out vec4 frag_color;
 void main() { frag_color = v_color; }
 )";
 
+// The same first pass as a compute shader (OpenGL 4.3), run twice over the view's pixels: `pass` 0
+// keeps each target pixel's nearest re-projected depth (an atomic minimum over the depth's bits:
+// non-negative floats order like their bit patterns), `pass` 1 writes the colour of the pixel
+// that won. No point primitives: on a software rasteriser the point pipeline's per-primitive cost
+// is most of the first pass's time.
+inline constexpr const char* kReprojectSplatCompute = R"(#version 430 core
+layout(local_size_x = 8, local_size_y = 8) in;
+uniform sampler2D src_color;
+uniform sampler2D src_depth;
+uniform mat4 reproject;
+uniform int pass;
+layout(r32ui, binding = 0) uniform uimage2D splat_depth;
+layout(rgba8, binding = 1) uniform writeonly image2D splat_color;
+void main() {
+  ivec2 size = textureSize(src_depth, 0);
+  ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+  if (px.x >= size.x || px.y >= size.y) return;
+  float d = texelFetch(src_depth, px, 0).r;
+  vec3 ndc = vec3((vec2(px) + 0.5) / vec2(size) * 2.0 - 1.0, d * 2.0 - 1.0);
+  vec4 c = reproject * vec4(ndc, 1.0);
+  if (c.w <= 0.0) return;
+  c.z = min(c.z, c.w * 0.999999);  // as the point pass: P0's far plane stays in
+  vec3 q = c.xyz / c.w;
+  if (q.x < -1.0 || q.x >= 1.0 || q.y < -1.0 || q.y >= 1.0 || q.z < -1.0) return;
+  ivec2 target = min(ivec2(floor((q.xy * 0.5 + 0.5) * vec2(size))), size - 1);
+  uint key = floatBitsToUint(q.z * 0.5 + 0.5);
+  if (pass == 0) {
+    imageAtomicMin(splat_depth, target, key);
+  } else if (imageLoad(splat_depth, target).r == key) {
+    imageStore(splat_color, target, vec4(texelFetch(src_color, px, 0).rgb, 1.0));
+  }
+}
+)";
+
+// The hole fill of the compute path (the fragment pass below, as a compute shader: llvmpipe
+// runs it at about a third of the fragment pass's cost): writes every pixel of `view_color`.
+inline constexpr const char* kFillCompute = R"(#version 430 core
+layout(local_size_x = 8, local_size_y = 8) in;
+uniform sampler2D splat_color;
+uniform usampler2D splat_depth;
+uniform vec3 background;
+uniform int radius;
+layout(rgba8, binding = 0) uniform writeonly image2D view_color;
+void main() {
+  ivec2 size = textureSize(splat_color, 0);
+  ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+  if (px.x >= size.x || px.y >= size.y) return;
+  vec4 c = texelFetch(splat_color, px, 0);
+  if (c.a > 0.5) { imageStore(view_color, px, vec4(c.rgb, 1.0)); return; }
+  for (int r = 1; r <= radius; ++r) {
+    float best = -1.0;
+    vec3 best_color = vec3(0.0);
+    for (int side = 0; side < 4; ++side) {
+      for (int j = 0; j < 2 * r; ++j) {
+        ivec2 o = side == 0 ? ivec2(-r + j, -r) : side == 1 ? ivec2(r, -r + j) : side == 2 ? ivec2(r - j, r) : ivec2(-r, r - j);
+        ivec2 q = px + o;
+        if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
+        vec4 s = texelFetch(splat_color, q, 0);
+        if (s.a < 0.5) continue;
+        float d = uintBitsToFloat(texelFetch(splat_depth, q, 0).r);
+        if (d > best) { best = d; best_color = s.rgb; }
+      }
+    }
+    if (best >= 0.0) { imageStore(view_color, px, vec4(best_color, 1.0)); return; }
+  }
+  imageStore(view_color, px, vec4(background, 1.0));
+}
+)";
+
 // Second pass (full-screen triangle): pixels no point landed on (alpha 0: disocclusions, cracks
 // where the surface grew, the border P0 did not see) take the farthest of the nearest ring of
 // covered neighbours, so what was hidden is filled with what lies behind, not with the occluder;
@@ -174,10 +243,11 @@ void main() {
   for (int r = 1; r <= radius; ++r) {
     float best = -1.0;
     vec3 best_color = vec3(0.0);
-    for (int dy = -r; dy <= r; ++dy) {
-      for (int dx = -r; dx <= r; ++dx) {
-        if (max(abs(dx), abs(dy)) != r) continue;
-        ivec2 q = px + ivec2(dx, dy);
+    // The ring's 8r pixels, side by side (no loop over the square inside it).
+    for (int side = 0; side < 4; ++side) {
+      for (int j = 0; j < 2 * r; ++j) {
+        ivec2 o = side == 0 ? ivec2(-r + j, -r) : side == 1 ? ivec2(r, -r + j) : side == 2 ? ivec2(r - j, r) : ivec2(-r, r - j);
+        ivec2 q = px + o;
         if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
         vec4 s = texelFetch(splat_color, q, 0);
         if (s.a < 0.5) continue;

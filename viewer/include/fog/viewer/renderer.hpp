@@ -35,6 +35,9 @@ struct RendererOptions {
   bool lod_cache = true;                     // keep "<model file>.foglod" next to a model file
   double attenuation_reference_m = 2.0;      // attenuated/round points have point_size_px at this depth
   double max_point_size_px = 64.0;           // clamp for attenuated sizes very close to the eye
+  // Late re-projection through compute shaders where the context has OpenGL 4.3 (false: the
+  // OpenGL 3.3 point pass everywhere; benchmarks compare the two).
+  bool compute_reprojection = true;
 };
 
 // One model placed in S.
@@ -111,9 +114,13 @@ class Renderer {
   // and projected into P1's off-axis frustum (clip planes fitted for P1) — with the holes that
   // leaves (disocclusions, cracks, the border P0 did not see) filled from their farthest
   // neighbours. The slot's image and frustum() become P1's; its depth stays P0's. Mono views only:
-  // stereo and dark (intensity 0) views are left as they are and the result is false. Costs one
-  // point per pixel plus a full-screen pass, independent of the scene (docs/rendering.md).
+  // stereo and dark (intensity 0) views are left as they are and the result is false. Costs three
+  // compute passes over the pixels (OpenGL 4.3), else one point per pixel plus a full-screen pass;
+  // independent of the scene (docs/rendering.md).
   Result<bool> reproject_view(ViewHandle view, const Vec3& eye_m);
+  // Whether reproject_view runs the compute passes (RendererOptions::compute_reprojection and a
+  // context with OpenGL 4.3 compute shaders).
+  bool reprojects_with_compute() const;
   // The points per view of the following renders (the frame-deadline budget); at least 1.
   void set_point_budget_per_view(size_t points);
   size_t point_budget_per_view() const;
