@@ -6,7 +6,7 @@ fog_test(viewer_unit_test
   LABELS unit TIMEOUT 120)
 
 fog_test(viewer_render_test
-  SOURCES render_test.cpp render_fixtures.cpp hostile_render_test.cpp reprojection_test.cpp
+  SOURCES render_test.cpp render_fixtures.cpp hostile_render_test.cpp reprojection_test.cpp scene_upload_test.cpp
   LIBS fog::viewer fog::scenes
   LABELS integration TIMEOUT 300)
 target_compile_definitions(viewer_render_test PRIVATE

@@ -823,11 +823,29 @@ Result<std::unique_ptr<Renderer>> Renderer::create(GlContext& context, const Ren
 }
 
 Status Renderer::set_scene(const SceneContent& content, const std::function<void(double)>& progress) {
-  std::vector<GpuModel> uploaded;
+  // A model the current scene already shows (the same shared data, e.g. an exhibit's model added
+  // to every scene) keeps its buffers and LOD tree: no upload, no tree rebuilt on this thread.
+  const auto& old_models = impl_->scene.models;
+  std::vector<std::optional<size_t>> reuse(content.models.size());
+  std::vector<bool> taken(old_models.size(), false);
+  for (size_t i = 0; i < content.models.size(); ++i) {
+    for (size_t j = 0; j < old_models.size() && j < impl_->models.size(); ++j) {
+      if (!taken[j] && content.models[i].model && old_models[j].model == content.models[i].model) {
+        reuse[i] = j;
+        taken[j] = true;
+        break;
+      }
+    }
+  }
+  std::vector<GpuModel> uploaded(content.models.size());
   size_t total = 0, done = 0;
-  for (const auto& m : content.models) total += m.model ? m.model->point_count() : 0;
-  for (const auto& entry : content.models) {
+  for (size_t i = 0; i < content.models.size(); ++i) {
+    if (!reuse[i] && content.models[i].model) total += content.models[i].model->point_count();
+  }
+  for (size_t i = 0; i < content.models.size(); ++i) {
+    const auto& entry = content.models[i];
     if (!entry.model) return Error("model " + entry.name + ": no model data");
+    if (reuse[i]) continue;
     const size_t n = entry.model->point_count();
     auto sub_progress = [&](double f) {
       if (progress && total) progress((double(done) + f * double(n)) / double(total));
@@ -840,8 +858,22 @@ Status Renderer::set_scene(const SceneContent& content, const std::function<void
       std::swap(impl_->models, uploaded);
       return g.error();
     }
-    uploaded.push_back(std::move(*g));
+    uploaded[i] = std::move(*g);
+    ++impl_->stats.models_uploaded;
     done += n;
+  }
+  for (size_t i = 0; i < content.models.size(); ++i) {
+    if (!reuse[i]) continue;
+    GpuModel& g = uploaded[i];
+    g = std::move(impl_->models[*reuse[i]]);
+    impl_->models[*reuse[i]] = GpuModel{};  // nothing left there to free
+    ++impl_->stats.models_kept;
+    const auto& entry = content.models[i];
+    g.name = entry.name;
+    g.model_to_screen = entry.model_to_screen;
+    g.visible = entry.visible;
+    g.point_size_px = static_cast<float>(entry.point_size_px);
+    g.style = entry.point_style;
   }
   impl_->release_models();
   impl_->models = std::move(uploaded);

@@ -80,6 +80,8 @@ struct RenderStats {
   size_t triangles_drawn = 0;
   size_t lod_nodes_drawn = 0;
   size_t draw_calls = 0;
+  size_t models_uploaded = 0;  // by set_scene (buffers made, LOD trees built or read)
+  size_t models_kept = 0;      // by set_scene: already shown by the scene before, buffers kept
 };
 
 // A rendered view, valid until the next render_view() with the same slot.
@@ -97,6 +99,8 @@ class Renderer {
 
   // Uploads the models (replacing any previous scene) and builds LOD trees for big clouds, with
   // `progress` (0..1, calling thread). An error names the model; nothing is half-replaced.
+  // A model whose data the current scene already shows (the same shared_ptr) keeps its buffers
+  // and LOD tree: only its placement, visibility and style are taken from `content`.
   Status set_scene(const SceneContent& content, const std::function<void(double)>& progress = {});
   const SceneContent& scene() const;
   // Moves model `model` (index into the scene's models) for the following renders without
