@@ -1,6 +1,7 @@
 // NDT scan matching and whole-map building on real logs: ms per match of a 361-beam CSAIL scan
-// against the previous one (grids built once), the grid build itself, and localize_scans on the
-// first 200 scans and on the whole Intel log (910 scans; odometry ignored).
+// against the previous one (grids built once), the grid build itself, localize_scans on the
+// first 200 scans and on the whole Intel log (910 scans; odometry ignored), the local matching
+// alone and the whole pipeline per stage on the first 200 scans of each log.
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -98,14 +99,23 @@ void local_matching(benchmark::State& state, const char* name) {
   o.submap_candidates = 0;
   o.refine_against_map = false;
   double cpu_s = 0;
+  rc::LocalizationResult::Timing t;
   for (auto _ : state) {
     const std::clock_t start = std::clock();  // process CPU time: the work of one core
-    benchmark::DoNotOptimize(rc::localize_scans(scans, o));
+    auto r = rc::localize_scans(scans, o);
     cpu_s += static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+    if (r) {
+      t.local_map_s += r->timing.local_map_s;
+      t.matching_s += r->timing.matching_s;
+    }
+    benchmark::DoNotOptimize(r);
   }
+  const double per_scan = 1e3 / (static_cast<double>(state.iterations()) * static_cast<double>(scans.size()));
   state.counters["scans"] = static_cast<double>(scans.size());
-  state.counters["cpu_ms_per_scan"] =
-      1e3 * cpu_s / (static_cast<double>(state.iterations()) * static_cast<double>(scans.size()));
+  state.counters["cpu_ms_per_scan"] = cpu_s * per_scan;
+  // The stages (tracking thread's CPU time): the local map's field and grids, and the search itself.
+  state.counters["local_map_ms"] = t.local_map_s * per_scan;
+  state.counters["matching_ms"] = t.matching_s * per_scan;
 }
 void BM_LocalMatchingIntel(benchmark::State& state) { local_matching(state, "intel-corrected.log.gz"); }
 void BM_LocalMatchingAces(benchmark::State& state) { local_matching(state, "aces-corrected.log.gz"); }
@@ -113,6 +123,44 @@ void BM_LocalMatchingCsail(benchmark::State& state) { local_matching(state, "csa
 BENCHMARK(BM_LocalMatchingIntel)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_LocalMatchingAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_LocalMatchingCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The whole pipeline (default options: tracking, loop closures and graph optimisation on the
+// worker thread, final pass) on the first state.range(0) scans (0 = the whole log): ms per scan of
+// each stage, in the CPU time of the thread that ran it, and the tracking thread's wall-clock wait
+// for the worker at the hand-over.
+void pipeline(benchmark::State& state, const char* name) {
+  const auto* all = load(name);
+  if (!all) return state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
+  std::vector<rc::PlanarScan> scans = *all;
+  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
+    scans.resize(static_cast<size_t>(state.range(0)));
+  rc::LocalizationResult::Timing t;
+  for (auto _ : state) {
+    auto r = rc::localize_scans(scans);
+    if (r) {
+      t.local_map_s += r->timing.local_map_s;
+      t.matching_s += r->timing.matching_s;
+      t.closures_s += r->timing.closures_s;
+      t.optimization_s += r->timing.optimization_s;
+      t.final_pass_s += r->timing.final_pass_s;
+      t.closure_wait_s += r->timing.closure_wait_s;
+    }
+    benchmark::DoNotOptimize(r);
+  }
+  const double per_scan = 1e3 / (static_cast<double>(state.iterations()) * static_cast<double>(scans.size()));
+  state.counters["scans"] = static_cast<double>(scans.size());
+  state.counters["local_ms"] = (t.local_map_s + t.matching_s) * per_scan;
+  state.counters["closures_ms"] = t.closures_s * per_scan;
+  state.counters["optimize_ms"] = t.optimization_s * per_scan;
+  state.counters["final_pass_ms"] = t.final_pass_s * per_scan;
+  state.counters["wait_ms"] = t.closure_wait_s * per_scan;
+}
+void BM_PipelineIntel(benchmark::State& state) { pipeline(state, "intel-corrected.log.gz"); }
+void BM_PipelineAces(benchmark::State& state) { pipeline(state, "aces-corrected.log.gz"); }
+void BM_PipelineCsail(benchmark::State& state) { pipeline(state, "csail-corrected.log.gz"); }
+BENCHMARK(BM_PipelineIntel)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

@@ -82,26 +82,28 @@ void check_log(const LogCase& c) {
 }
 
 // Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad), Kuemmerle-style relative 1 m (mean m)}, measured (RelWithDebInfo,
-// correlative tracker in its own frame, submap closures with confirmed large corrections) with margin; see
-// docs/reconstruction.md. The figures are printed.
-// Measured whole logs: intel 0.074 m, 0.077 m / 0.78 deg, 0.089 m / 0.93 deg;
-//   aces 0.084 m, 0.059 m / 0.46 deg, 0.073 m / 0.54 deg; csail 0.149 m, 0.070 m / 1.69 deg, 0.121 m / 1.45 deg.
-// Measured prefix (150 scans): intel 0.210 m, 0.184 m / 0.62 deg, 0.233 m / 0.67 deg;
-//   aces 0.194 m, 0.048 m / 0.50 deg, 0.058 m / 0.73 deg; csail 0.352 m, 0.055 m / 1.25 deg, 0.125 m / 1.55 deg
-//   (the intel and csail prefixes end before the whole log's later closures repair them: without submap closures
-//   0.090 m and 0.136 m).
-// Kuemmerle-style, pose pairs 1 m apart (mean +- std): whole logs intel 0.048 +- 0.061 m, aces 0.047 +- 0.036 m,
-//   csail 0.038 +- 0.058 m; prefixes intel 0.087 +- 0.162 m, aces 0.040 +- 0.027 m, csail 0.038 +- 0.041 m
+// correlative tracker in its own frame against a local map assembled from per-key-scan patches, lateral prior across
+// the arc's chord, submap closures with confirmed large corrections, closures and optimisation in the background job,
+// outliers dropped after every optimisation) with margin; see docs/reconstruction.md. The figures are printed.
+// Measured whole logs: intel 0.080 m, 0.074 m / 0.78 deg, 0.091 m / 0.89 deg;
+//   aces 0.084 m, 0.058 m / 0.44 deg, 0.073 m / 0.55 deg; csail 0.154 m, 0.064 m / 1.71 deg, 0.116 m / 1.48 deg.
+// Measured prefix (150 scans): intel 0.073 m, 0.062 m / 0.53 deg, 0.074 m / 0.45 deg;
+//   aces 0.177 m, 0.048 m / 0.49 deg, 0.055 m / 0.67 deg; csail 0.396 m, 0.045 m / 1.22 deg, 0.117 m / 1.45 deg
+//   (the csail prefix ends before the whole log's later closures repair it).
+// Kuemmerle-style, pose pairs 1 m apart (mean +- std): whole logs intel 0.046 +- 0.058 m, aces 0.047 +- 0.035 m,
+//   csail 0.037 +- 0.053 m; prefixes intel 0.039 +- 0.049 m, aces 0.040 +- 0.026 m, csail 0.032 +- 0.031 m
 //   (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m; Cartographer: 0.023 / 0.038 / 0.032 m, on
 //   their own relation sets).
-// (Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space check and the 1.2 rad
-// heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.)
+// (Before the per-key-scan patches and the chord, whole logs: 0.074 / 0.084 / 0.149 m, prefixes 0.210 / 0.194 /
+// 0.352 m. Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space check and the
+// 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.) The figures move by centimetres with small
+// changes (a near-tie between corridor peaks goes the other way), hence the margins.
 const LogCase kIntel{
-    "intel-corrected.log.gz", 150, {0.3, 0.25, 0.02, 0.3, 0.02, 0.12}, {0.12, 0.12, 0.03, 0.15, 0.03, 0.065}};
+    "intel-corrected.log.gz", 150, {0.15, 0.12, 0.02, 0.15, 0.02, 0.07}, {0.12, 0.12, 0.03, 0.15, 0.03, 0.065}};
 const LogCase kAces{
-    "aces-corrected.log.gz", 150, {0.4, 0.15, 0.02, 0.2, 0.03, 0.06}, {0.13, 0.1, 0.015, 0.15, 0.02, 0.065}};
+    "aces-corrected.log.gz", 150, {0.3, 0.1, 0.02, 0.12, 0.03, 0.06}, {0.13, 0.1, 0.015, 0.15, 0.02, 0.065}};
 const LogCase kCsail{
-    "csail-corrected.log.gz", 150, {0.45, 0.15, 0.04, 0.3, 0.05, 0.06}, {0.25, 0.15, 0.06, 0.3, 0.06, 0.06}};
+    "csail-corrected.log.gz", 150, {0.5, 0.1, 0.04, 0.25, 0.05, 0.05}, {0.25, 0.12, 0.06, 0.2, 0.06, 0.06}};
 
 TEST(FOG_LOGS_SUITE, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");
@@ -119,36 +121,46 @@ TEST(FOG_LOGS_SUITE, Csail) {
 }
 
 #if !FOG_FULL_LOGS
-// The submap closures (on by default) with the deferred background optimisation (off by default): they
-// run, close loops, and two runs give the same poses (the worker's result is taken up at a point fixed
-// by the data, not by timing).
-TEST(FOG_LOGS_SUITE, SubmapClosuresWithBackgroundOptimisationAreReproducible) {
+// The loop closures and the graph optimisation on the worker thread (background_closures, the
+// default) against the same jobs run inline: they close loops, and the poses are the same (the
+// worker's result is taken up at a point fixed by the data, the next key scan, not by timing), twice.
+TEST(FOG_LOGS_SUITE, BackgroundClosuresMatchInlineClosures) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");
   auto log = read_carmen_log(fog::test::shared_data_dir() / "lms/intel-corrected.log.gz");
   ASSERT_TRUE(log) << log.error().message;
   if (log->size() > 120) log->resize(120);
-  LocalizationOptions options;
-  options.submap_candidates = 3;
-  options.optimize_join_keyframes = 10;
-  const auto scans = planar_scans(*log, options);
-  auto first = localize_scans(scans, options);
-  auto second = localize_scans(scans, options);
-  ASSERT_TRUE(first && second);
-  ASSERT_EQ(first->poses.size(), second->poses.size());
+  LocalizationOptions background;
+  background.background_closures = true;
+  LocalizationOptions inline_jobs = background;
+  inline_jobs.background_closures = false;
+  const auto scans = planar_scans(*log, background);
+  auto first = localize_scans(scans, background);
+  auto second = localize_scans(scans, background);
+  auto reference = localize_scans(scans, inline_jobs);
+  ASSERT_TRUE(first && second && reference);
+  ASSERT_EQ(first->poses.size(), reference->poses.size());
+  ASSERT_EQ(second->poses.size(), reference->poses.size());
+  EXPECT_EQ(first->loop_closures, reference->loop_closures);
   for (size_t i = 0; i < first->poses.size(); ++i) {
-    EXPECT_EQ(first->poses[i].pose.x, second->poses[i].pose.x) << i;
-    EXPECT_EQ(first->poses[i].pose.y, second->poses[i].pose.y) << i;
-    EXPECT_EQ(first->poses[i].pose.theta, second->poses[i].pose.theta) << i;
+    for (const auto* run : {&*first, &*second}) {
+      EXPECT_EQ(run->poses[i].pose.x, reference->poses[i].pose.x) << i;
+      EXPECT_EQ(run->poses[i].pose.y, reference->poses[i].pose.y) << i;
+      EXPECT_EQ(run->poses[i].pose.theta, reference->poses[i].pose.theta) << i;
+    }
   }
-  std::vector<Pose2> estimate, reference;
+  std::vector<Pose2> estimate, truth;
   for (size_t i = 0; i < log->size(); ++i) {
     estimate.push_back(first->poses[i].pose);
-    reference.push_back((*log)[i].pose);
+    truth.push_back((*log)[i].pose);
   }
-  const TrajectoryErrors e = compare_trajectories(estimate, reference);
-  std::printf("intel, first %zu scans, submap closures + background optimisation: %zu loop closures, ATE RMS %.3f m\n",
-              log->size(), first->loop_closures, e.ate_rms_m);
+  const TrajectoryErrors e = compare_trajectories(estimate, truth);
+  std::printf(
+      "intel, first %zu scans, background closures: %zu loop closures, ATE RMS %.3f m; worker %.2f s CPU, "
+      "tracking thread waited %.2f s\n",
+      log->size(), first->loop_closures, e.ate_rms_m, first->timing.closures_s + first->timing.optimization_s,
+      first->timing.closure_wait_s);
   EXPECT_GT(first->loop_closures, 0u);
+  EXPECT_GT(first->timing.closures_s, 0.0);
   EXPECT_LT(e.ate_rms_m, 0.3);
 }
 #endif

@@ -184,6 +184,47 @@ TEST(CorrelativeTest, SearchFindsTheWindowMaximum) {
   EXPECT_LE(best, found.score + 1e-9);
 }
 
+// A field assembled from per-scan patches (the tracker's sliding local map) is the field of all
+// their points drawn at once on the patches' lattice, and its branch and bound stays exact.
+TEST(CorrelativeTest, PatchesAssembleTheFieldOfAllTheirPoints) {
+  const auto walls = room();
+  const std::vector<Vec2> first = raycast(walls, kReferencePose, 0.005, 3);
+  const Pose2 second_pose = kReferencePose.compose(Pose2{0.4, 0.1, 0.3});
+  std::vector<Vec2> second;
+  for (const auto& p : raycast(walls, second_pose, 0.005, 5)) second.push_back(p);
+  std::vector<Vec2> both = first;
+  both.insert(both.end(), second.begin(), second.end());
+  const std::vector<std::pair<Vec2, Vec2>> seg_a{{first[0], first[1]}}, seg_b{{second[2], second[3]}};
+  std::vector<std::pair<Vec2, Vec2>> seg_both = seg_a;
+  seg_both.insert(seg_both.end(), seg_b.begin(), seg_b.end());
+  const CorrelativeOptions o;
+  const CorrelativePatch a(first, o, seg_a), b(second, o, seg_b), all(both, o, seg_both);
+  EXPECT_GT(a.cells(), 0u);
+  using Patches = std::vector<const CorrelativePatch*>;
+  const CorrelativeGrid assembled(Patches{&a, &b}, o), drawn(Patches{&all}, o);
+  CorrelativeGrid reused(Patches{&b}, o);
+  reused.assign(Patches{&a, &b}, o);  // in place, over a smaller grid's memory
+  const std::vector<Vec2> scan = raycast(walls, kReferencePose.compose(Pose2{0.3, -0.2, 0.5}), 0.005, 7);
+  for (int k = 0; k < 20; ++k) {
+    const Pose2 at{0.05 * k - 0.5, 0.03 * k - 0.3, 0.1 * k - 1.0};
+    EXPECT_EQ(assembled.score(scan, at), drawn.score(scan, at)) << k;
+    EXPECT_EQ(reused.score(scan, at), drawn.score(scan, at)) << k;
+  }
+  const CorrelativeWindow window{1.0, 0.8};
+  const CorrelativeMatch found = assembled.search(scan, Pose2{}, window);
+  double best = 0;
+  for (int a_step = -90; a_step <= 90; a_step += 3) {
+    for (int ix = -20; ix <= 20; ix += 1) {
+      for (int iy = -20; iy <= 20; iy += 1) {
+        best = std::max(
+            best, assembled.score(scan, Pose2{ix * o.resolution_m, iy * o.resolution_m, a_step * o.angle_step_rad}));
+      }
+    }
+  }
+  EXPECT_LE(best, found.score + 1e-9);
+  EXPECT_NEAR(assembled.score(scan, found.pose), found.score, 1e-9);
+}
+
 // The motion prior settles near-ties toward the predicted pose, and the lateral term penalises
 // sideways motion relative to `from`.
 TEST(CorrelativeTest, PriorPrefersThePrediction) {

@@ -4,10 +4,13 @@
 // pose graph is optimised over all poses at once, and a last pass localises every scan against the
 // whole map.
 #include <algorithm>
+#include <chrono>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <thread>
+#include <ctime>
 
 #include "fog/reconstruction/localization.hpp"
 #include "fog/reconstruction/pose_graph.hpp"
@@ -22,6 +25,13 @@ const SearchWindow kLoopWindow{2.0, 0.4, 0.35, 0.0873};
 constexpr double kLoopOutlierSigma = 10.0;  // a closure this many sigma off after optimising is false
 
 Pose2 between(const Pose2& a, const Pose2& b) { return a.inverse().compose(b); }
+
+// CPU time of the calling thread: the stage timings say what one core spends, whatever the load.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 std::vector<Vec2> transformed(const std::vector<Vec2>& pts, const Pose2& pose) {
   std::vector<Vec2> out;
@@ -60,17 +70,13 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     return pts;
   };
 
-  auto local_segments = [&](int first_node, int last_node, const std::vector<Pose2>& at_nodes) {
+  // A key scan's wall segments (neighbouring returns joined) in its own frame.
+  auto key_segments = [&](const std::vector<Vec2>& pts) {
     std::vector<std::pair<Vec2, Vec2>> segs;
-    for (int k = std::max(0, first_node); k <= last_node && k < static_cast<int>(at_nodes.size()); ++k) {
-      const auto& pts = scans[key_scan[static_cast<size_t>(k)]].points;
-      const Pose2& at = at_nodes[static_cast<size_t>(k)];
-      for (size_t j = 1; j < pts.size(); ++j) {
-        const double gap = (pts[j] - pts[j - 1]).norm();
-        const double range = std::min(pts[j].norm(), pts[j - 1].norm());
-        if (gap <= o.link_max_m && gap <= o.link_gap_ratio * range)
-          segs.emplace_back(at.apply(pts[j - 1]), at.apply(pts[j]));
-      }
+    for (size_t j = 1; j < pts.size(); ++j) {
+      const double gap = (pts[j] - pts[j - 1]).norm();
+      const double range = std::min(pts[j].norm(), pts[j - 1].norm());
+      if (gap <= o.link_max_m && gap <= o.link_gap_ratio * range) segs.emplace_back(pts[j - 1], pts[j]);
     }
     return segs;
   };
@@ -80,6 +86,16 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   anchor[0] = 0;
   std::unique_ptr<NdtPyramid> tracker;
   std::unique_ptr<CorrelativeGrid> correlative;
+  // Each node's key scan drawn once into the likelihood field's lattice (tracker frame, where its
+  // pose never changes): the local map's field is assembled from the last nodes' patches.
+  std::vector<std::unique_ptr<CorrelativePatch>> node_patch;
+  auto add_patch = [&](int k) {
+    const Pose2& at = local_nodes[static_cast<size_t>(k)];
+    std::vector<std::pair<Vec2, Vec2>> segs = key_segments(scans[key_scan[static_cast<size_t>(k)]].points);
+    for (auto& [a, b] : segs) a = at.apply(a), b = at.apply(b);
+    node_patch.push_back(std::make_unique<CorrelativePatch>(local_map(k, k, local_nodes), o.correlative, segs));
+  };
+  add_patch(0);
   bool tracker_stale = true;
   std::vector<Vec2> free_map;             // the local map's points, thinned, for the free-space check
   std::vector<FreeSpaceCheck> node_free;  // each node's key scan as seen free space
@@ -100,8 +116,41 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     return total;
   };
   Pose2 velocity;  // motion between the last two scans: the prior for the next one
-  size_t loop_edges_pending = 0;
   const size_t total = scans.size();
+
+  // Loop closures and the graph optimisation run as one job per new node, on a worker thread when
+  // background_closures (else inline, at launch), and are taken up when the next node is added: a
+  // point fixed by the data, so that both give the same poses. A job works on copies of what the
+  // tracker goes on changing (the map-frame estimates, the tracker-frame poses, the key-scan list);
+  // the finished submaps, the unconfirmed closures and the count of edges since the last
+  // optimisation belong to the jobs alone (one at a time).
+  struct ClosureJob {
+    int node = 0;
+    size_t scan = 0;
+    bool dense = false;
+    bool optimize = false;                    // optimise the graph first (the previous job asked for it)
+    PoseGraph graph;                          // at launch: the nodes, and the edges when optimizing
+    std::vector<Pose2> local;                 // tracker-frame poses of the nodes
+    std::vector<size_t> keys;                 // scan of each node
+    int submap_first = -1, submap_last = -1;  // a submap to finish first (-1: none)
+    // Results, taken up at the next node.
+    std::vector<PoseEdge> edges;
+    bool optimized = false;
+    bool removed = false;  // outliers dropped from graph.edges (the launch's edges, in order)
+    size_t launch_edges = 0;
+    bool request_optimize = false;
+    int iterations = 0;
+    double cpu_s = 0, optimize_cpu_s = 0;
+  };
+  auto map_points = [&](const std::vector<size_t>& keys, int first_node, int last_node, const std::vector<Pose2>& at) {
+    std::vector<Vec2> pts;
+    const int end = std::min(last_node + 1, static_cast<int>(std::min(at.size(), keys.size())));
+    for (int k = std::max(0, first_node); k < end; ++k) {
+      auto t = transformed(scans[keys[static_cast<size_t>(k)]].points, at[static_cast<size_t>(k)]);
+      pts.insert(pts.end(), t.begin(), t.end());
+    }
+    return pts;
+  };
 
   // Finished submaps: the key scans of consecutive nodes in the frame of the first one (rigid from
   // then on), as a correlative field for the branch-and-bound search of loop closures, NDT grids
@@ -111,21 +160,23 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     std::unique_ptr<CorrelativeGrid> field;
     std::unique_ptr<NdtPyramid> ndt;
     std::vector<Vec2> thinned;
-    std::vector<Vec2> centres;  // its nodes' positions in its frame
-    std::vector<Pose2> poses;   // its nodes' poses in its frame
+    std::vector<Vec2> centres;                                // its nodes' positions in its frame
+    std::vector<Pose2> poses;                                 // its nodes' poses in its frame
+    std::vector<std::shared_ptr<const FreeSpaceCheck>> free;  // its key scans' seen free space
   };
-  std::vector<Submap> submaps;
-  int submap_first = 0;
-  auto finish_submap = [&](int first, int last) {
+  std::vector<Submap> submaps;  // owned by the jobs
+  auto finish_submap = [&](const ClosureJob& job, int first, int last) {
     Submap sm;
     sm.first = first;
     sm.last = last;
-    const Pose2 to_local = local_nodes[static_cast<size_t>(first)].inverse();
-    const auto world_pts = local_map(first, last, local_nodes);
-    std::vector<Vec2> pts = transformed(world_pts, to_local);
+    const Pose2 to_local = job.local[static_cast<size_t>(first)].inverse();
+    std::vector<Vec2> pts = transformed(map_points(job.keys, first, last, job.local), to_local);
     std::vector<std::pair<Vec2, Vec2>> segs;
-    for (const auto& [a, b] : local_segments(first, last, local_nodes))
-      segs.emplace_back(to_local.apply(a), to_local.apply(b));
+    for (int k = first; k <= last; ++k) {
+      const Pose2 at = to_local.compose(job.local[static_cast<size_t>(k)]);
+      for (const auto& [a, b] : key_segments(scans[job.keys[static_cast<size_t>(k)]].points))
+        segs.emplace_back(at.apply(a), at.apply(b));
+    }
     sm.field = std::make_unique<CorrelativeGrid>(pts, o.correlative, segs);
     sm.ndt = std::make_unique<NdtPyramid>(pts, ndt);
     const size_t keep = std::max<size_t>(1, o.free_space_points);
@@ -133,9 +184,11 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     for (double j = 0; j < static_cast<double>(pts.size()); j += stride)
       sm.thinned.push_back(pts[static_cast<size_t>(j)]);
     for (int k = first; k <= last; ++k) {
-      const Pose2 p = to_local.compose(local_nodes[static_cast<size_t>(k)]);
+      const Pose2 p = to_local.compose(job.local[static_cast<size_t>(k)]);
       sm.centres.emplace_back(p.x, p.y);
       sm.poses.push_back(p);
+      sm.free.push_back(
+          std::make_shared<const FreeSpaceCheck>(scans[job.keys[static_cast<size_t>(k)]].points, o.free_space));
     }
     submaps.push_back(std::move(sm));
   };
@@ -146,21 +199,24 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     PoseEdge edge;
     bool added = false;
   };
-  std::vector<Unconfirmed> unconfirmed;
-  // Loop closures of node `node` (scan `i`): the finished submaps with a node within loop_radius_m
+  std::vector<Unconfirmed> unconfirmed;  // owned by the jobs
+  size_t loop_edges_pending = 0;         // owned by the jobs
+  // Loop closures of the job's node: the finished submaps with a node within loop_radius_m
   // of its estimate, and whose last node is at least loop_min_separation nodes back, nearest first
   // (at most loop_candidates); the branch-and-bound maximum of the window around the estimate must
   // score at least loop_min_score, have no second distinct peak within loop_ambiguity_drop (on
   // dense data, when it corrects by more than loop_check_correction_m), see through at most
   // submap_max_free_space of the submap and correct by at most submap_max_correction_m (or up to
   // submap_confirmed_correction_m when another node's closure confirms it).
-  auto close_submap_loops = [&](int node, size_t i) {
-    const Pose2 pose = graph.nodes[static_cast<size_t>(node)];
-    const auto& pts = scans[i].points;
+  auto close_submap_loops = [&](ClosureJob& job) {
+    const int node = job.node;
+    const std::vector<Pose2>& nodes = job.graph.nodes;
+    const Pose2 pose = nodes[static_cast<size_t>(node)];
+    const auto& pts = scans[job.scan].points;
     std::vector<std::pair<double, size_t>> candidates;
     for (size_t s = 0; s < submaps.size(); ++s) {
       if (submaps[s].last + o.loop_min_separation > node) continue;
-      const Pose2 local = graph.nodes[static_cast<size_t>(submaps[s].first)].inverse().compose(pose);
+      const Pose2 local = nodes[static_cast<size_t>(submaps[s].first)].inverse().compose(pose);
       double d = std::numeric_limits<double>::infinity();
       for (const auto& c : submaps[s].centres) d = std::min(d, std::hypot(c.x() - local.x, c.y() - local.y));
       if (d <= o.loop_radius_m) candidates.push_back({d, s});
@@ -171,7 +227,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     std::unique_ptr<FreeSpaceCheck> check;
     for (const auto& [dist, s] : candidates) {
       const Submap& sm = submaps[s];
-      const Pose2 frame = graph.nodes[static_cast<size_t>(sm.first)];
+      const Pose2 frame = nodes[static_cast<size_t>(sm.first)];
       const Pose2 guess = frame.inverse().compose(pose);
       const std::vector<CorrelativeMatch> peaks = sm.field->search_peaks(
           pts, guess, o.submap_window, nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
@@ -187,9 +243,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       std::vector<Vec2> placed;
       for (size_t j = 0; j < pts.size(); j += 2) placed.push_back(best.pose.apply(pts[j]));
       FreeSpaceScore reverse;
-      for (int k = sm.first; k <= sm.last; ++k) {
-        const FreeSpaceScore f =
-            node_free[static_cast<size_t>(k)].score(placed, sm.poses[static_cast<size_t>(k - sm.first)]);
+      for (size_t k = 0; k < sm.free.size(); ++k) {
+        const FreeSpaceScore f = sm.free[k]->score(placed, sm.poses[k]);
         reverse.checked += f.checked;
         reverse.violations += f.violations;
       }
@@ -205,9 +260,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
         found = m.pose;
       const PoseEdge edge{sm.first, node, found, info, true};
       if (correction <= o.submap_max_correction_m) {
-        graph.edges.push_back(edge);
-        ++result.loop_closures;
-        ++loop_edges_pending;
+        job.edges.push_back(edge);
         continue;
       }
       // A large correction needs a second one from another recent node that agrees with it (its
@@ -217,65 +270,173 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       bool confirmed = false;
       for (auto& u : unconfirmed) {
         if (u.node == node || node - u.node > o.submap_confirm_nodes) continue;
-        const Pose2 predicted = u.implied.compose(
-            between(local_nodes[static_cast<size_t>(u.node)], local_nodes[static_cast<size_t>(node)]));
+        const Pose2 predicted =
+            u.implied.compose(between(job.local[static_cast<size_t>(u.node)], job.local[static_cast<size_t>(node)]));
         if (std::hypot(predicted.x - implied.x, predicted.y - implied.y) > o.submap_confirm_m ||
             std::abs(wrap_angle(predicted.theta - implied.theta)) > o.submap_confirm_rad)
           continue;
         confirmed = true;
         if (!u.added) {
-          graph.edges.push_back(u.edge);
-          ++result.loop_closures;
-          ++loop_edges_pending;
+          job.edges.push_back(u.edge);
           u.added = true;
         }
       }
       std::erase_if(unconfirmed, [&](const Unconfirmed& u) { return node - u.node > o.submap_confirm_nodes; });
       unconfirmed.push_back({node, implied, edge, confirmed});
-      if (confirmed) {
-        graph.edges.push_back(edge);
-        ++result.loop_closures;
-        ++loop_edges_pending;
+      if (confirmed) job.edges.push_back(edge);
+    }
+  };
+  // Loop closure against earlier nodes close by (by the current estimate), nearest first.
+  auto close_node_loops = [&](ClosureJob& job) {
+    const int node = job.node;
+    const std::vector<Pose2>& nodes = job.graph.nodes;
+    const Pose2 estimate = nodes[static_cast<size_t>(node)];
+    const auto& pts = scans[job.scan].points;
+    std::vector<std::pair<double, int>> candidates;
+    for (int k = 0; k + o.loop_min_separation <= node; ++k) {
+      const auto& p = nodes[static_cast<size_t>(k)];
+      double d = std::hypot(p.x - estimate.x, p.y - estimate.y);
+      if (d <= o.loop_radius_m) candidates.push_back({d, k});
+    }
+    std::sort(candidates.begin(), candidates.end());
+    if (static_cast<int>(candidates.size()) > o.loop_candidates)
+      candidates.resize(static_cast<size_t>(o.loop_candidates));
+    for (const auto& [dist, k] : candidates) {
+      const auto ref_pts = map_points(job.keys, k - kLoopNeighbourhood, k + kLoopNeighbourhood, nodes);
+      NdtPyramid ref(ref_pts, ndt);
+      NdtMatch fine = ref.search(pts, estimate, kLoopWindow);
+      double correction = std::hypot(fine.pose.x - estimate.x, fine.pose.y - estimate.y);
+      if (!(fine.score_per_point >= o.loop_min_score && fine.overlap >= o.loop_min_overlap &&
+            correction <= o.loop_max_correction_m))
+        continue;
+      // A large correction of dense tracking must be unambiguous: NDT's best score along a
+      // corridor is often a pose slid a metre or two along it, and with the Huber kernel such a
+      // closure still bends the whole chain (each edge stretched by up to a sigma) until the
+      // outlier test no longer sees it. The correlative maximum of the same map and window must
+      // have no close second peak and agree with the NDT pose.
+      bool agree = true;
+      if (job.dense && o.loop_agree_m > 0 && correction > o.loop_check_correction_m) {
+        std::vector<std::pair<Vec2, Vec2>> segs;
+        const int end = std::min(k + kLoopNeighbourhood + 1, static_cast<int>(nodes.size()));
+        for (int r = std::max(0, k - kLoopNeighbourhood); r < end; ++r) {
+          const Pose2& at = nodes[static_cast<size_t>(r)];
+          for (const auto& [a, b] : key_segments(scans[job.keys[static_cast<size_t>(r)]].points))
+            segs.emplace_back(at.apply(a), at.apply(b));
+        }
+        const CorrelativeGrid field(ref_pts, o.correlative, segs);
+        const std::vector<CorrelativeMatch> peaks =
+            field.search_peaks(pts, estimate, CorrelativeWindow{kLoopWindow.half_width_m, kLoopWindow.half_angle_rad},
+                               nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
+        const CorrelativeMatch cm = peaks.empty() ? CorrelativeMatch{} : peaks.front();
+        agree = peaks.size() == 1 && std::hypot(cm.pose.x - fine.pose.x, cm.pose.y - fine.pose.y) <= o.loop_agree_m &&
+                std::abs(wrap_angle(cm.pose.theta - fine.pose.theta)) <= o.loop_agree_rad;
+      }
+      if (agree) job.edges.push_back({k, node, between(nodes[static_cast<size_t>(k)], fine.pose), info, true});
+    }
+  };
+  // One job: the optimisation the previous closures asked for (on the copy: the new node's
+  // estimate moves with it, before its closures are searched), the submap just finished, then
+  // the new node's closures.
+  auto run_job = [&](ClosureJob& job) {
+    const double c0 = thread_cpu_s();
+    if (job.optimize) {
+      job.iterations = job.graph.optimize(kGraphIterations);
+      job.optimized = true;
+      // Closures the rest of the graph contradicts are dropped at once, not only at the end: a
+      // false one otherwise bends the estimates later closures are looked up at.
+      if (o.remove_outliers_every_optimisation && job.graph.remove_outliers(kLoopOutlierSigma) > 0) {
+        job.removed = true;
+        job.iterations += job.graph.optimize(kGraphIterations);
       }
     }
+    const double c1 = thread_cpu_s();
+    job.optimize_cpu_s = c1 - c0;
+    if (job.submap_first >= 0) finish_submap(job, job.submap_first, job.submap_last);
+    close_node_loops(job);
+    if (!job.dense || o.submap_dense) close_submap_loops(job);
+    loop_edges_pending += job.edges.size();
+    if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every))) {
+      job.request_optimize = true;
+      loop_edges_pending = 0;
+    }
+    job.cpu_s = thread_cpu_s() - c1;
   };
-  // Background optimisation: a copy of the graph is optimised in a worker thread while tracking
-  // goes on; the result is taken up optimize_join_keyframes nodes later (a fixed point, so that
-  // runs are reproducible): the optimised nodes replace theirs, and the nodes added meanwhile move
-  // rigidly with the last optimised one.
-  PoseGraph snapshot;
+  std::unique_ptr<ClosureJob> job;
   std::thread worker;
-  bool optimizing = false;
-  int launched_nodes = 0;
-  int worker_iterations = 0;
-  auto start_optimizing = [&] {
-    snapshot = graph;
-    launched_nodes = static_cast<int>(graph.nodes.size());
-    optimizing = true;
-    if (o.background_optimization) {
-      worker =
-          std::thread([&snapshot, &worker_iterations] { worker_iterations = snapshot.optimize(kGraphIterations); });
+  bool optimize_requested = false;
+  int submap_first = 0;  // first node of the submap being filled
+  const bool closures = o.loop_candidates > 0 || o.submap_candidates > 0;
+  // The last job's results: its optimised nodes (those added since move rigidly with the last of
+  // them; the tracker's frame is not touched) and its closure edges.
+  auto take_up = [&] {
+    if (worker.joinable()) {
+      const auto w0 = std::chrono::steady_clock::now();
+      worker.join();
+      result.timing.closure_wait_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    }
+    if (!job) return;
+    if (job->optimized) {
+      const size_t n0 = job->graph.nodes.size();
+      const Pose2 correction = job->graph.nodes[n0 - 1].compose(graph.nodes[n0 - 1].inverse());
+      for (size_t k = 0; k < graph.nodes.size(); ++k)
+        graph.nodes[k] = k < n0 ? job->graph.nodes[k] : correction.compose(graph.nodes[k]);
+    }
+    if (job->removed) {
+      // The launch's edges less the outliers, then those added since.
+      const size_t dropped = job->launch_edges - job->graph.edges.size();
+      std::vector<PoseEdge> kept = std::move(job->graph.edges);
+      kept.insert(kept.end(), graph.edges.begin() + static_cast<std::ptrdiff_t>(job->launch_edges), graph.edges.end());
+      graph.edges = std::move(kept);
+      result.loop_closures -= dropped;
+    }
+    graph.edges.insert(graph.edges.end(), job->edges.begin(), job->edges.end());
+    result.loop_closures += job->edges.size();
+    result.graph_iterations += static_cast<size_t>(job->iterations);
+    result.timing.closures_s += job->cpu_s;
+    result.timing.optimization_s += job->optimize_cpu_s;
+    optimize_requested = job->request_optimize;
+    job.reset();
+  };
+  auto launch = [&](int node, size_t scan, bool dense) {
+    job = std::make_unique<ClosureJob>();
+    job->node = node;
+    job->scan = scan;
+    job->dense = dense;
+    job->optimize = optimize_requested;
+    optimize_requested = false;
+    job->graph.nodes = graph.nodes;
+    if (job->optimize) job->graph.edges = graph.edges;
+    job->launch_edges = graph.edges.size();
+    job->local = local_nodes;
+    job->keys = key_scan;
+    // Submaps: every submap_keyframes consecutive nodes; finished ones become search grids.
+    if (node + 1 - submap_first >= std::max(1, o.submap_keyframes)) {
+      if (o.submap_candidates > 0) {
+        job->submap_first = submap_first;
+        job->submap_last = node;
+      }
+      submap_first = node + 1;
+    }
+    if (o.background_closures) {
+      worker = std::thread([&run_job, j = job.get()] { run_job(*j); });
     } else {
-      worker_iterations = snapshot.optimize(kGraphIterations);
+      run_job(*job);
     }
   };
-  auto finish_optimizing = [&] {
-    if (worker.joinable()) worker.join();
-    optimizing = false;
-    result.graph_iterations += static_cast<size_t>(worker_iterations);
-    const size_t n0 = snapshot.nodes.size();
-    const Pose2 correction = snapshot.nodes[n0 - 1].compose(graph.nodes[n0 - 1].inverse());
-    for (size_t k = 0; k < graph.nodes.size(); ++k)
-      graph.nodes[k] = k < n0 ? snapshot.nodes[k] : correction.compose(graph.nodes[k]);
-  };
-
   for (size_t i = 1; i < total; ++i) {
     const int last_node = static_cast<int>(graph.nodes.size()) - 1;
+    double t0 = thread_cpu_s();
     if (tracker_stale) {
       auto pts = local_map(last_node - o.local_map_keyframes + 1, last_node, local_nodes);
       tracker = std::make_unique<NdtPyramid>(pts, ndt);
-      correlative = std::make_unique<CorrelativeGrid>(
-          pts, o.correlative, local_segments(last_node - o.local_map_keyframes + 1, last_node, local_nodes));
+      std::vector<const CorrelativePatch*> parts;
+      for (int k = std::max(0, last_node - o.local_map_keyframes + 1); k <= last_node; ++k)
+        parts.push_back(node_patch[static_cast<size_t>(k)].get());
+      if (correlative) {
+        correlative->assign(parts, o.correlative);
+      } else {
+        correlative = std::make_unique<CorrelativeGrid>(parts, o.correlative);
+      }
       // The local map thinned evenly for the free-space check.
       free_map.clear();
       const size_t keep = std::max<size_t>(1, o.free_space_points);
@@ -286,6 +447,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       for (int k = std::max(0, last_node - o.local_map_keyframes + 1); k <= last_node; ++k) free_nodes.push_back(k);
       tracker_stale = false;
     }
+    double t1 = thread_cpu_s();
+    result.timing.local_map_s += t1 - t0;
     Pose2 previous = local_of(i - 1);
     Pose2 guess = previous.compose(velocity);
     Pose2 pose = guess;
@@ -339,6 +502,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
         pose = m.pose;
       }
     }
+    t0 = thread_cpu_s();
+    result.timing.matching_s += t0 - t1;
     velocity = between(previous, pose);
     anchor[i] = last_node;
     relative[i] = between(local_nodes[static_cast<size_t>(last_node)], pose);
@@ -352,70 +517,25 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       graph.nodes.push_back(graph.nodes[static_cast<size_t>(last_node)].compose(rel));
       key_scan.push_back(i);
       node_free.emplace_back(scans[i].points, o.free_space);
+      add_patch(node);
       graph.edges.push_back({last_node, node, rel, info, false});
       anchor[i] = node;
       relative[i] = Pose2{};
       tracker_stale = true;
 
+      t1 = thread_cpu_s();
+      result.timing.local_map_s += t1 - t0;
       // Dense data (several scans per key step) tracks with little drift (see loop_check_min_scans).
       const bool dense = i - key_scan[static_cast<size_t>(last_node)] >= o.loop_check_min_scans;
-      // Submaps: every submap_keyframes consecutive nodes; finished ones become search grids.
-      if (node + 1 - submap_first >= std::max(1, o.submap_keyframes)) {
-        finish_submap(submap_first, node);
-        submap_first = node + 1;
+      if (closures) {
+        take_up();
+        launch(node, i, dense);
       }
-      const Pose2 estimate = graph.nodes[static_cast<size_t>(node)];
-      // Loop closure: earlier nodes close by (by the current estimate), nearest first.
-      std::vector<std::pair<double, int>> candidates;
-      for (int k = 0; k + o.loop_min_separation <= node; ++k) {
-        const auto& p = graph.nodes[static_cast<size_t>(k)];
-        double d = std::hypot(p.x - estimate.x, p.y - estimate.y);
-        if (d <= o.loop_radius_m) candidates.push_back({d, k});
-      }
-      std::sort(candidates.begin(), candidates.end());
-      if (static_cast<int>(candidates.size()) > o.loop_candidates)
-        candidates.resize(static_cast<size_t>(o.loop_candidates));
-      for (const auto& [dist, k] : candidates) {
-        const auto ref_pts = local_map(k - kLoopNeighbourhood, k + kLoopNeighbourhood, graph.nodes);
-        NdtPyramid ref(ref_pts, ndt);
-        NdtMatch fine = ref.search(scans[i].points, estimate, kLoopWindow);
-        double correction = std::hypot(fine.pose.x - estimate.x, fine.pose.y - estimate.y);
-        if (!(fine.score_per_point >= o.loop_min_score && fine.overlap >= o.loop_min_overlap &&
-              correction <= o.loop_max_correction_m))
-          continue;
-        // A large correction of dense tracking must be unambiguous: NDT's best score along a
-        // corridor is often a pose slid a metre or two along it, and with the Huber kernel such a
-        // closure still bends the whole chain (each edge stretched by up to a sigma) until the
-        // outlier test no longer sees it. The correlative maximum of the same map and window must
-        // have no close second peak and agree with the NDT pose.
-        bool agree = true;
-        if (dense && o.loop_agree_m > 0 && correction > o.loop_check_correction_m) {
-          const CorrelativeGrid field(ref_pts, o.correlative,
-                                      local_segments(k - kLoopNeighbourhood, k + kLoopNeighbourhood, graph.nodes));
-          const std::vector<CorrelativeMatch> peaks = field.search_peaks(
-              scans[i].points, estimate, CorrelativeWindow{kLoopWindow.half_width_m, kLoopWindow.half_angle_rad},
-              nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
-          const CorrelativeMatch cm = peaks.empty() ? CorrelativeMatch{} : peaks.front();
-          agree = peaks.size() == 1 && std::hypot(cm.pose.x - fine.pose.x, cm.pose.y - fine.pose.y) <= o.loop_agree_m &&
-                  std::abs(wrap_angle(cm.pose.theta - fine.pose.theta)) <= o.loop_agree_rad;
-        }
-        if (agree) {
-          graph.edges.push_back({k, node, between(graph.nodes[static_cast<size_t>(k)], fine.pose), info, true});
-          ++result.loop_closures;
-          ++loop_edges_pending;
-        }
-      }
-      if (!dense || o.submap_dense) close_submap_loops(node, i);
-      if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every)) && !optimizing) {
-        start_optimizing();
-        loop_edges_pending = 0;
-      }
-      if (optimizing && static_cast<int>(graph.nodes.size()) - launched_nodes >= o.optimize_join_keyframes)
-        finish_optimizing();
     }
     if (progress && i % 50 == 0) progress(0.7 * static_cast<double>(i) / total, "mapping");
   }
-  if (optimizing) finish_optimizing();
+  take_up();
+  double t_end = thread_cpu_s();
   result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
   // Closures the rest of the graph contradicts were false matches: drop them, optimise again.
   if (size_t removed = graph.remove_outliers(kLoopOutlierSigma); removed > 0) {
@@ -423,6 +543,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     result.graph_iterations += static_cast<size_t>(graph.optimize(kGraphIterations));
   }
   result.keyframes = graph.nodes.size();
+  result.timing.optimization_s += thread_cpu_s() - t_end;
+  t_end = thread_cpu_s();
 
   std::vector<Pose2> mapped(total);
   for (size_t i = 0; i < total; ++i) mapped[i] = world_of(i);
@@ -443,6 +565,7 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       if (progress && i % 50 == 0) progress(0.7 + 0.3 * static_cast<double>(i) / total, "localizing");
     }
   }
+  result.timing.final_pass_s = thread_cpu_s() - t_end;
   result.poses.reserve(total);
   for (size_t i = 0; i < total; ++i) result.poses.push_back({scans[i].stamp_s, final_poses[i]});
   if (progress) progress(1.0, "localized");

@@ -111,9 +111,13 @@ struct CorrelativeOptions {
   double prior_weight = 0.0;
   double prior_sigma_m = 1.0;
   double prior_sigma_rad = 1.0;
-  // and - prior_weight x lateral^2 / (2 lateral_sigma_m^2), lateral = the sideways displacement in
-  // the frame of search()'s `from` pose (a wheeled robot does not move sideways; 0 = off).
+  // and - prior_weight x lateral^2 / (2 lateral_sigma_m^2), lateral = the sideways displacement
+  // from search()'s `from` pose (a wheeled robot does not move sideways; 0 = off), measured across
+  // the chord of the arc from `from` to the pose (heading: the mean of both), as a turning wheeled
+  // robot moves; lateral_along_chord false: across `from`'s own heading (on the thinned logs that
+  // penalised true steps taken while turning: aces scan 46 lost 0.6 m along a corridor).
   double lateral_sigma_m = 0.0;
+  bool lateral_along_chord = true;
 };
 
 struct CorrelativeWindow {
@@ -128,7 +132,27 @@ struct CorrelativeMatch {
   size_t evaluated = 0;  // poses scored (coarse bounds and fine poses)
 };
 
+// One reference scan's share of a likelihood field (CorrelativeGrid's points and segments),
+// drawn once on the fixed lattice of cells [k resolution_m, (k + 1) resolution_m), so that the
+// patches of several scans line up: a sliding local map assembles its field from the patches of
+// its key scans (the cell-wise maximum, as if drawn together) instead of drawing them again.
 // Immutable after construction; thread-safe.
+class CorrelativePatch {
+ public:
+  CorrelativePatch(const std::vector<Vec2>& reference, const CorrelativeOptions& options = {},
+                   const std::vector<std::pair<Vec2, Vec2>>& segments = {});
+  ~CorrelativePatch();
+  CorrelativePatch(CorrelativePatch&&) noexcept;
+  CorrelativePatch& operator=(CorrelativePatch&&) noexcept;
+  size_t cells() const;  // non-zero cells kept
+
+ private:
+  friend class CorrelativeGrid;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Immutable after construction (except assign()); const methods are thread-safe.
 class CorrelativeGrid {
  public:
   // `segments` (optional): wall pieces between neighbouring returns of the reference scans, drawn
@@ -137,6 +161,13 @@ class CorrelativeGrid {
   // own pose (a bias toward no travel in corridors).
   CorrelativeGrid(const std::vector<Vec2>& reference, const CorrelativeOptions& options = {},
                   const std::vector<std::pair<Vec2, Vec2>>& segments = {});
+  // The field of several patches (their cell-wise maximum; the same options as theirs), on their
+  // lattice. Null entries are not allowed.
+  CorrelativeGrid(const std::vector<const CorrelativePatch*>& patches, const CorrelativeOptions& options = {});
+  // Rebuilds this grid from `patches` in place, reusing its memory (a tracker replaces its local
+  // map's field per key scan; fresh allocations of the pooled levels cost page faults). Not
+  // thread-safe against concurrent searches of this grid.
+  void assign(const std::vector<const CorrelativePatch*>& patches, const CorrelativeOptions& options = {});
   ~CorrelativeGrid();
   CorrelativeGrid(CorrelativeGrid&&) noexcept;
   CorrelativeGrid& operator=(CorrelativeGrid&&) noexcept;
@@ -292,16 +323,18 @@ struct LocalizationOptions {
   double submap_confirm_rad = 0.05;
   double submap_max_free_space = 0.1;
   bool submap_dense = false;  // also on dense data (on the simulated run they cost ATE 4 -> 16 mm)
-  // The graph is re-optimised after this many loop edges, in a worker thread when
-  // background_optimization (else inline), on a copy; its result is taken up (the worker joined)
-  // optimize_join_keyframes nodes later, a fixed point so that runs are reproducible, the nodes
-  // added meanwhile moved rigidly with the last optimised one. It moves the map-frame estimates
-  // only, never the tracker's frame. 0 (default): taken up at once (10, measured with large submap
-  // corrections accepted unconfirmed: whole logs ATE intel 0.076 -> 0.073 m, csail 0.166 -> 0.154
-  // m, but aces 0.089 -> 0.124 m).
+  // The graph is re-optimised after this many loop edges. It moves the map-frame estimates only,
+  // never the tracker's frame.
   int optimize_every = 5;
-  bool background_optimization = true;
-  int optimize_join_keyframes = 0;
+  // The loop-closure search of each new node (and the optimisation its predecessors' closures
+  // asked for, and the submap finished with it) runs as one job on a worker thread, so that the
+  // tracking thread only matches; its result is taken up (the worker joined) when the next node
+  // is added, a point fixed by the data: the poses are the same with false (the job run inline,
+  // taken up at the same point), only the tracking thread's time differs.
+  bool background_closures = true;
+  // After every optimisation, loop edges more than 10 sigma off are dropped and the graph
+  // optimised again (as at the end of the run, where it is always done).
+  bool remove_outliers_every_optimisation = true;
   double edge_sigma_m = 0.03;  // registration uncertainty for the graph edges
   double edge_sigma_rad = 0.01;
   bool refine_against_map = true;  // final pass: every scan against the whole map
@@ -313,11 +346,23 @@ struct LocalizationResult {
   size_t keyframes = 0;
   size_t loop_closures = 0;
   size_t graph_iterations = 0;
+  // CPU seconds per stage, of the thread that ran it (the calling thread unless said otherwise):
+  // local_map_s + matching_s is the local matching (issue #19's per-scan real-time budget).
+  struct Timing {
+    double local_map_s = 0;     // the local map's field, NDT grids and free-space set; key-scan patches
+    double matching_s = 0;      // correlative search, free-space judging, NDT refinement
+    double closures_s = 0;      // loop-closure searches (node and submap), finishing submaps
+    double optimization_s = 0;  // pose-graph optimisations during the run (worker) and at the end
+    double final_pass_s = 0;    // every scan against the whole map
+    // closures_s and the in-run optimisations count the worker's CPU time (background_closures);
+    // this is the tracking thread's wall time spent waiting for the worker at the hand-over.
+    double closure_wait_s = 0;
+  } timing;
 };
 
 // Runs mapping and localization over `scans` (ordered by time). Fails only on empty input.
-// The pose-graph optimisation runs in one worker thread (background_optimization; joined before
-// returning); everything else, and the progress reports 0..1, on the calling thread.
+// Loop closures and the pose-graph optimisation run in one worker thread (background_closures;
+// joined before returning); everything else, and the progress reports 0..1, on the calling thread.
 Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, const LocalizationOptions& options = {},
                                           const ProgressFn& progress = {});
 // The L1 scans of a data set, localised, turned into cart poses through L1's mounting pose.
