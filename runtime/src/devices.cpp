@@ -26,6 +26,12 @@ Result<DeviceSetup> make_site_devices(const Site& site) {
     if (!filter) return Error(file + ": tracking: " + filter.error().message);
     setup.head_source = std::move(*source);
     setup.head_filter = *filter;
+    if (site.tracking->max_viewers > 1) {
+      auto multi = tracking::resolve_multi_head_options(*site.tracking, site.folder());
+      if (!multi) return Error(file + ": tracking: " + multi.error().message);
+      setup.viewers = std::move(*multi);
+      for (const auto& v : site.tracking->viewers) setup.viewer_ipd_m.push_back(v.ipd_m);
+    }
   }
   return setup;
 }
@@ -33,7 +39,9 @@ Result<DeviceSetup> make_site_devices(const Site& site) {
 Result<std::unique_ptr<Devices>> Devices::create(DeviceSetup setup) {
   std::unique_ptr<Devices> d(new Devices());
   d->setup_ = std::move(setup);
-  if (d->setup_.head_source) {
+  if (d->setup_.head_source && d->setup_.viewers) {
+    d->tracker_ = std::make_unique<tracking::HeadTracker>(std::move(d->setup_.head_source), *d->setup_.viewers);
+  } else if (d->setup_.head_source) {
     d->tracker_ = std::make_unique<tracking::HeadTracker>(std::move(d->setup_.head_source), d->setup_.head_filter);
   }
   if (d->setup_.touch) {
@@ -63,12 +71,22 @@ Devices::~Devices() { stop(); }
 
 void Devices::on_head_sample(const tracking::HeadSample& s) {
   std::lock_guard lock(head_mutex_);
-  newest_head_ = s;
+  tracks_[viewer_of(s)].newest = s;
   // Bounded: a frame loop that lags by more than a minute of samples loses the oldest ones.
   if (setup_.frame_clock) {
     if (head_history_.size() >= 60 * 1000) head_history_.erase(head_history_.begin(), head_history_.begin() + 1000);
     head_history_.push_back(s);
   }
+}
+
+double Devices::ipd_of(int id) const {
+  return id >= 0 && size_t(id) < setup_.viewer_ipd_m.size() ? setup_.viewer_ipd_m[size_t(id)] : 0.0;
+}
+
+const viewer::ViewerSample* Devices::Heads::find(int id) const {
+  for (const auto& v : viewers)
+    if (v.id == id) return &v;
+  return nullptr;
 }
 
 void Devices::start() {
@@ -80,7 +98,9 @@ void Devices::start() {
   }
   if (tracker_) {
     auto try_start = [this]() -> bool {
-      Status s = tracker_->start([this](const tracking::HeadSample& sample) { on_head_sample(sample); });
+      Status s = tracker_->start(
+          [this](const tracking::HeadSample& sample) { on_head_sample(sample); },
+          setup_.viewers ? tracking::HeadTracker::Deliver::kEvery : tracking::HeadTracker::Deliver::kPrimary);
       std::lock_guard lock(head_mutex_);
       head_start_error_ = s.ok() ? "" : s.error().message;
       return s.ok();
@@ -118,6 +138,8 @@ void Devices::stop() {
 namespace {
 // Never extrapolate a frame-clock sample further than this (the head filter's own default cap).
 constexpr double kMaxExtrapolationS = 0.2;
+// A viewer whose newest sample is older than this is forgotten (several viewers).
+constexpr double kForgetViewerS = 60.0;
 
 // `newest` moved by the velocity from `previous` to it over (display_t - newest.stamp).
 Vec3 extrapolate(const tracking::HeadSample& newest, const std::optional<tracking::HeadSample>& previous,
@@ -130,51 +152,93 @@ Vec3 extrapolate(const tracking::HeadSample& newest, const std::optional<trackin
 }
 }  // namespace
 
-Devices::Head Devices::head_at(Time t, std::optional<Time> display_t) {
-  Head out;
+Devices::Heads Devices::heads_at(Time t, std::optional<Time> display_t) {
+  Heads out;
   if (!tracker_) return out;
   const Time display = display_t.value_or(t);
   std::lock_guard lock(head_mutex_);
+  std::optional<Time> newest;
   if (setup_.frame_clock) {
-    // The newest sample that had arrived by t; later ones wait for their frame.
+    // Each viewer's newest sample that had arrived by t; later ones wait for their frame.
     size_t used = 0;
     while (used < head_history_.size() && head_history_[used].stamp <= t) {
-      frame_head_prev_ = frame_head_;
-      frame_head_ = head_history_[used++];
+      ViewerTrack& track = tracks_[viewer_of(head_history_[used])];
+      track.frame_prev = track.frame;
+      track.frame = head_history_[used++];
     }
     head_history_.erase(head_history_.begin(), head_history_.begin() + static_cast<std::ptrdiff_t>(used));
-    if (frame_head_) {
-      out.sample = viewer::HeadSample{frame_head_->stamp, extrapolate(*frame_head_, frame_head_prev_, display)};
-      out.age_s = to_seconds(t - frame_head_->stamp);
+    for (const auto& [id, track] : tracks_) {
+      if (!track.frame) continue;
+      out.viewers.push_back({id, track.frame->stamp, extrapolate(*track.frame, track.frame_prev, display), ipd_of(id)});
+      if (!newest || track.frame->stamp > *newest) newest = track.frame->stamp;
     }
-    return out;
+  } else {
+    // The filter's prediction for the display time while it tracks a viewer; else the viewer's
+    // last sample with its real stamp, so the view planner holds it and then times out.
+    std::map<int, Vec3> predicted;
+    if (setup_.viewers) {
+      for (const auto& v : tracker_->viewers(display)) predicted[v.id] = v.sample.position_m;
+    } else if (const auto p = tracker_->at(display)) {
+      predicted[0] = p->position_m;
+    }
+    for (const auto& [id, track] : tracks_) {
+      if (!track.newest) continue;
+      const auto p = predicted.find(id);
+      out.viewers.push_back(
+          {id, track.newest->stamp, p != predicted.end() ? p->second : track.newest->position_m, ipd_of(id)});
+      if (!newest || track.newest->stamp > *newest) newest = track.newest->stamp;
+    }
   }
-  if (!newest_head_) return out;
-  out.age_s = std::max(0.0, to_seconds(t - newest_head_->stamp));
-  // The filter's prediction for the display time while it tracks; else the last sample with its
-  // real stamp, so the view planner holds it and then times out to the default eyes.
-  const auto predicted = tracker_->at(display);
-  out.sample = viewer::HeadSample{newest_head_->stamp, predicted ? predicted->position_m : newest_head_->position_m};
+  if (newest) out.age_s = std::max(0.0, to_seconds(t - *newest));
+  // Viewers silent for a minute are gone for good (ids are not reused; the map stays small).
+  if (setup_.viewers) {
+    std::erase_if(tracks_, [&](const auto& kv) {
+      const auto& last = kv.second.newest;
+      return last && to_seconds(t - last->stamp) > kForgetViewerS;
+    });
+  }
   return out;
 }
 
-std::optional<viewer::HeadSample> Devices::head_late(Time arrival_by, Time display_t) {
+Devices::Head Devices::head_at(Time t, std::optional<Time> display_t) {
+  Head out;
+  const Heads heads = heads_at(t, display_t);
+  if (heads.viewers.empty()) return out;
+  const auto& v = heads.viewers.front();
+  out.sample = viewer::HeadSample{v.stamp, v.eye_m};
+  out.age_s = std::max(0.0, to_seconds(t - v.stamp));
+  return out;
+}
+
+std::optional<viewer::HeadSample> Devices::head_late(Time arrival_by, Time display_t, int id) {
   if (!tracker_) return std::nullopt;
   std::lock_guard lock(head_mutex_);
+  const auto track = tracks_.find(id);
   if (setup_.frame_clock) {
-    std::optional<tracking::HeadSample> newest = frame_head_, previous = frame_head_prev_;
+    std::optional<tracking::HeadSample> newest, previous;
+    if (track != tracks_.end()) {
+      newest = track->second.frame;
+      previous = track->second.frame_prev;
+    }
     for (const auto& s : head_history_) {
       if (s.stamp > arrival_by) break;
+      if (viewer_of(s) != id) continue;
       previous = newest;
       newest = s;
     }
     if (!newest) return std::nullopt;
     return viewer::HeadSample{newest->stamp, extrapolate(*newest, previous, display_t)};
   }
-  if (!newest_head_) return std::nullopt;
-  const auto predicted = tracker_->at(display_t);
+  if (track == tracks_.end() || !track->second.newest) return std::nullopt;
+  std::optional<Vec3> predicted;
+  if (setup_.viewers) {
+    for (const auto& v : tracker_->viewers(display_t))
+      if (v.id == id) predicted = v.sample.position_m;
+  } else if (const auto p = tracker_->at(display_t)) {
+    predicted = p->position_m;
+  }
   if (!predicted) return std::nullopt;
-  return viewer::HeadSample{newest_head_->stamp, predicted->position_m};
+  return viewer::HeadSample{track->second.newest->stamp, *predicted};
 }
 
 std::vector<touch::TouchEvent> Devices::touches_until(Time t) {

@@ -32,12 +32,6 @@ void release_free_memory() {
 #endif
 }
 
-viewer::ViewPlannerOptions planner_options(const scenes::Installation& inst) {
-  viewer::ViewPlannerOptions o;
-  o.viewer = inst.viewer;
-  return o;
-}
-
 std::optional<viewer::KeyAction> key_action(const viewer::InputEvent& e) {
   using viewer::Key;
   using viewer::KeyAction;
@@ -111,9 +105,23 @@ constexpr double kMaxLateMoveM = 0.10;
 // Auto re-projection runs while its late pass costs less than this part of rendering the views.
 constexpr double kReprojectionPaysFraction = 0.25;
 
+Side opposite(Side side) { return side == Side::kFront ? Side::kBack : Side::kFront; }
+
 // A running estimate: the first value as it is, then 80 % of the old estimate and 20 % of the new.
 void low_pass(double& state, double value) { state = state == 0 ? value : 0.8 * state + 0.2 * value; }
 }  // namespace
+
+viewer::ViewPlannerOptions view_planner_options(const Site& site) {
+  viewer::ViewPlannerOptions o;
+  o.viewer = site.installation.viewer;
+  if (site.tracking) {
+    // The tracking reader accepts only the policy names, so an unknown one cannot get here.
+    o.owner_policy = viewer::owner_policy_from_string(site.tracking->owner_policy).value_or(o.owner_policy);
+    o.owner_hysteresis_m = site.tracking->owner_hysteresis_m;
+    o.owner_dwell_s = site.tracking->owner_dwell_s;
+  }
+  return o;
+}
 
 double percentile(std::vector<float> values, double p) {
   if (values.empty()) return 0;
@@ -298,7 +306,7 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
       devices_(devices),
       presenter_(presenter),
       options_(std::move(options)),
-      planner_(planner_options(site.installation)),
+      planner_(view_planner_options(site)),
       loader_(options_.scene_load_timeout_s, options_.load_model, site.installation.asset_paths,
               site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
@@ -312,7 +320,7 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
     bo.target_frame_ms = 1e3 / options_.target_fps;
     budget_.emplace(bo);
   }
-  plan_ = viewer::ViewPlanner::plan_static(planner_options(site.installation), std::nullopt);
+  plan_ = viewer::ViewPlanner::plan_static(view_planner_options(site), std::nullopt);
 }
 
 Runtime::~Runtime() = default;
@@ -436,19 +444,38 @@ bool Runtime::reprojection_pays() const {
   return reproject_frame_ms_ < kReprojectionPaysFraction * render_frame_ms_;
 }
 
-std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, const viewer::HeadSample& p0, Time late_t,
-                                      std::optional<Time>& asked) {
+int Runtime::followed_viewer(Side side) const {
+  const auto& view = plan_.view(side);
+  if (view.source == viewer::EyeSource::kMirror) return plan_.view(opposite(side)).owner;
+  if (view.owner >= 0) return view.owner;
+  // A view that follows nobody: the longest-standing owner's, else the first viewer's sample.
+  if (plan_.tracked_side) return plan_.view(*plan_.tracked_side).owner;
+  return heads_.viewers.empty() ? -1 : heads_.viewers.front().id;
+}
+
+std::optional<Time> Runtime::planned_head_stamp() const {
+  const int id = plan_.tracked_side ? plan_.view(*plan_.tracked_side).owner : -1;
+  if (const auto* v = heads_.find(id)) return v->stamp;
+  if (!heads_.viewers.empty()) return heads_.viewers.front().stamp;
+  return std::nullopt;
+}
+
+std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, Time late_t, std::optional<Time>& asked) {
   const auto& planned = plan_.view(output.view);
   const bool follows_head =
       planned.source == viewer::EyeSource::kTracked || planned.source == viewer::EyeSource::kMirror;
   if (options_.reprojection != Reprojection::kOn && !follows_head) return std::nullopt;
+  // The late sample is the one of the viewer this view follows (its owner, or the mirrored one).
+  const int id = followed_viewer(output.view);
+  const auto* p0 = heads_.find(id);
+  if (!p0) return options_.reprojection == Reprojection::kOn ? std::optional<Vec3>(planned.eye_m) : std::nullopt;
   if (!asked) asked = late_t;
   const Time display = late_t + from_seconds(late_to_swap_s_ + output.display_latency_ms * 1e-3);
-  const auto p1 = devices_.head_late(late_t, display);
+  const auto p1 = devices_.head_late(late_t, display, id);
   if (!p1) return options_.reprojection == Reprojection::kOn ? std::optional<Vec3>(planned.eye_m) : std::nullopt;
   // The plan's eye moved as the head moved between the two predictions (mirrored through the
   // film for the mirror view), kept on its side of the film as the planner keeps it.
-  Vec3 delta = follows_head ? Vec3(p1->eye_m - p0.eye_m) : Vec3::Zero();
+  Vec3 delta = follows_head ? Vec3(p1->eye_m - p0->eye_m) : Vec3::Zero();
   if (planned.source == viewer::EyeSource::kMirror) delta.z() = -delta.z();
   if (options_.reprojection != Reprojection::kOn && delta.norm() < kMinLateMoveM) return std::nullopt;
   // A frame that took long (a first frame compiling shaders, a fixed-step frame behind its time)
@@ -460,6 +487,92 @@ std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, const 
   if (side * eye.z() < min_z) eye.z() = side * min_z;
   timing_.late_head_stamp = p1->stamp;
   return eye;
+}
+
+std::pair<Side, int> Runtime::attribute_touch(const Vec2& film_m) const {
+  // Whose hand: with both sides owned, the owner whose head is nearest the touch point (an arm's
+  // reach is about the head's distance to the point; the scanner's plane is parallel to the film
+  // and cannot tell which face an arm came through); with one owner, that owner's side; with
+  // none, the scan plane's side.
+  const Vec3 point(film_m.x(), film_m.y(), 0.0);
+  std::optional<Side> best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (Side side : {Side::kFront, Side::kBack}) {
+    const int owner = plan_.view(side).owner;
+    if (owner < 0) continue;
+    const auto* v = heads_.find(owner);
+    const double d = ((v ? v->eye_m : plan_.view(side).eye_m) - point).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = side;
+    }
+  }
+  if (!best) return {plan_.tracked_side.value_or(devices_.default_touch_side()), -1};
+  return {*best, plan_.view(*best).owner};
+}
+
+void Runtime::handle_touches(Time t) {
+  // A touch keeps the side (and viewer) of its down until its up: a drag goes on with the eye of
+  // the side it started from, while the other side's visitor touches with theirs.
+  for (const auto& e : devices_.touches_until(t)) {
+    ExhibitTouch touch;
+    switch (e.type) {
+      case touch::TouchEventType::kDown:
+        touch.phase = viewer::TouchPhase::kDown;
+        break;
+      case touch::TouchEventType::kMove:
+        touch.phase = viewer::TouchPhase::kMove;
+        break;
+      case touch::TouchEventType::kUp:
+        touch.phase = viewer::TouchPhase::kUp;
+        break;
+      default:
+        continue;  // bodies walking through never touch
+    }
+    ++stats_.touch_events;
+    touch.id = e.id;
+    touch.position_m = e.position_m;
+    auto owner = touch_owners_.find(e.id);
+    if (owner == touch_owners_.end()) owner = touch_owners_.emplace(e.id, attribute_touch(e.position_m)).first;
+    touch.side = owner->second.first;
+    touch.viewer = owner->second.second;
+    touch.eye_m = plan_.view(touch.side).eye_m;
+    touch.stamp = e.event_stamp;
+    touch.model = pick(touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
+    if (touch.phase == viewer::TouchPhase::kDown) {
+      ++stats_.touches;
+      ++stats_.touches_by_side[static_cast<size_t>(touch.side)];
+      if (touch.model) ++stats_.picks;
+      live_touches_.push_back(touch.id);
+      log().debug("touch {} down at ({:.3f}, {:.3f}) from the {}{}: {}", e.id, e.position_m.x(), e.position_m.y(),
+                  to_string(touch.side), touch.viewer >= 0 ? fmt::format(" (viewer {})", touch.viewer) : "",
+                  touch.model ? "picked " + models_[*touch.model].name : "on fog");
+    } else if (touch.phase == viewer::TouchPhase::kUp) {
+      live_touches_.erase(std::remove(live_touches_.begin(), live_touches_.end(), touch.id), live_touches_.end());
+      touch_owners_.erase(e.id);
+    }
+    for (auto& x : exhibits_) {
+      if (x->on_touch(*context_, touch)) break;
+    }
+  }
+}
+
+std::vector<viewer::HudViewer> Runtime::hud_viewers() const {
+  std::vector<viewer::HudViewer> out;
+  for (const auto& v : heads_.viewers) {
+    viewer::HudViewer h;
+    h.id = v.id;
+    h.eye_m = v.eye_m;
+    h.side = side_of_z(v.eye_m.z());
+    for (Side side : {Side::kFront, Side::kBack}) {
+      if (plan_.view(side).owner != v.id) continue;
+      h.side = side;
+      h.owner = true;
+    }
+    h.age_ms = std::max(0.0, to_seconds(frame_t_ - v.stamp) * 1e3);
+    out.push_back(h);
+  }
+  return out;
 }
 
 std::vector<viewer::ViewOverlay> Runtime::overlays(Time t) {
@@ -514,53 +627,17 @@ Result<bool> Runtime::frame(Time t) {
   auto frame_clock = [&](Time wall) { return t + (wall - work_start); };
   double latency_s = 0;
   for (const auto& o : site_.installation.outputs) {
-    if (!plan_.tracked_side || o.view == *plan_.tracked_side)
+    if (!plan_.tracked_side || plan_.view(o.view).owner >= 0)
       latency_s = std::max(latency_s, o.display_latency_ms * 1e-3);
   }
   timing_ = FrameTiming{};
   timing_.t = t;
   timing_.predicted_for = t + from_seconds(expected_swap_s_ + latency_s);
-  const auto head = devices_.head_at(t, timing_.predicted_for);
-  if (head.sample) timing_.head_stamp = head.sample->stamp;
-  plan_ = planner_.update(t, head.sample);
-  const Side touch_side = plan_.tracked_side.value_or(devices_.default_touch_side());
+  heads_ = devices_.heads_at(t, timing_.predicted_for);
+  plan_ = planner_.update(t, heads_.viewers);
+  timing_.head_stamp = planned_head_stamp();
 
-  // Touches: the side comes from the plan (the tracked viewer's side, else the scanner's).
-  for (const auto& e : devices_.touches_until(t)) {
-    ExhibitTouch touch;
-    switch (e.type) {
-      case touch::TouchEventType::kDown:
-        touch.phase = viewer::TouchPhase::kDown;
-        break;
-      case touch::TouchEventType::kMove:
-        touch.phase = viewer::TouchPhase::kMove;
-        break;
-      case touch::TouchEventType::kUp:
-        touch.phase = viewer::TouchPhase::kUp;
-        break;
-      default:
-        continue;  // bodies walking through never touch
-    }
-    ++stats_.touch_events;
-    touch.id = e.id;
-    touch.position_m = e.position_m;
-    touch.side = touch_side;
-    touch.eye_m = plan_.view(touch_side).eye_m;
-    touch.stamp = e.event_stamp;
-    touch.model = pick(touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
-    if (touch.phase == viewer::TouchPhase::kDown) {
-      ++stats_.touches;
-      if (touch.model) ++stats_.picks;
-      live_touches_.push_back(touch.id);
-      log().debug("touch {} down at ({:.3f}, {:.3f}) from the {}: {}", e.id, e.position_m.x(), e.position_m.y(),
-                  to_string(touch_side), touch.model ? "picked " + models_[*touch.model].name : "on fog");
-    } else if (touch.phase == viewer::TouchPhase::kUp) {
-      live_touches_.erase(std::remove(live_touches_.begin(), live_touches_.end(), touch.id), live_touches_.end());
-    }
-    for (auto& x : exhibits_) {
-      if (x->on_touch(*context_, touch)) break;
-    }
-  }
+  handle_touches(t);
 
   // Keys: H, Tab and Esc are the runtime's; the rest go to the exhibits.
   const Side key_side = plan_.tracked_side.value_or(Side::kFront);
@@ -617,7 +694,7 @@ Result<bool> Runtime::frame(Time t) {
     info.scene = scene_name_;
     info.fps = fps;
     info.frame_time_ms = last_frame_ms_;
-    if (head.age_s) info.head_age_ms = *head.age_s * 1e3;
+    if (heads_.age_s) info.head_age_ms = *heads_.age_s * 1e3;
     info.sample_to_swap_ms = last_sample_to_swap_ms_;
     info.reprojected = last_reprojected_;
     if (auto a = devices_.touch_age_s(t)) info.touch_age_ms = *a * 1e3;
@@ -627,6 +704,7 @@ Result<bool> Runtime::frame(Time t) {
       info.eye_sources[static_cast<size_t>(s)] = viewer::to_string(plan_.view(s).source);
     }
     info.active_side = plan_.tracked_side;
+    if (devices_.several_viewers()) info.viewers = hud_viewers();
     info.live_touches = static_cast<int>(live_touches_.size());
     for (const auto& [when, m] : messages_) info.messages.push_back(m);
     hud_ = viewer::hud_lines(info);
@@ -648,9 +726,9 @@ Result<bool> Runtime::frame(Time t) {
                           (reprojection_pays() || stats_.frames % 100 == 0)) ||
                          (options_.reprojection == Reprojection::kAlternate && stats_.frames % 2 == 0);
   std::optional<Time> late_asked;
-  if (late_pass && head.sample) {
+  if (late_pass && !heads_.viewers.empty()) {
     pf.late_eye = [&](size_t, const scenes::OutputConfig& output) -> std::optional<Vec3> {
-      return late_eye(output, *head.sample, frame_clock(now()), late_asked);
+      return late_eye(output, frame_clock(now()), late_asked);
     };
   }
   if (Status s = presenter_.present(pf); !s) return s.error();
@@ -699,7 +777,7 @@ Result<bool> Runtime::frame(Time t) {
   last_reprojected_ = timing_.reprojected;
   if (stats_.frame_ms.size() < kMaxFrameSamples) {
     stats_.frame_ms.push_back(static_cast<float>(last_frame_ms_));
-    if (head.age_s) stats_.head_age_ms.push_back(static_cast<float>(*head.age_s * 1e3));
+    if (heads_.age_s) stats_.head_age_ms.push_back(static_cast<float>(*heads_.age_s * 1e3));
     if (sample_to_swap) {
       const auto ms = static_cast<float>(*sample_to_swap);
       stats_.sample_to_swap_ms.push_back(ms);
@@ -718,7 +796,7 @@ Result<bool> Runtime::frame(Time t) {
     std::string dev;
     for (const auto& d : devices) dev += fmt::format("; {} {}", d.name, d.status);
     log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, sample to swap {}, RSS {} MB{}", fps, last_frame_ms_,
-               head.age_s ? fmt::format("{:.0f} ms", *head.age_s * 1e3) : std::string("-"),
+               heads_.age_s ? fmt::format("{:.0f} ms", *heads_.age_s * 1e3) : std::string("-"),
                sample_to_swap
                    ? fmt::format("{:.0f} ms{}", *sample_to_swap, timing_.reprojected ? " (re-projected)" : "")
                    : std::string("-"),

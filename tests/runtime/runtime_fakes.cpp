@@ -1,5 +1,6 @@
 #include "runtime_fakes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -15,16 +16,22 @@ FakeHeadSource::FakeHeadSource(std::vector<Span> spans, std::shared_ptr<std::ato
 FakeHeadSource::~FakeHeadSource() { stop(); }
 
 Status FakeHeadSource::start(tracking::SampleCallback cb) {
-  thread_ = std::thread([this, cb] {
-    for (const auto& s : spans_) {
-      for (double t = s.from_s; t <= s.to_s; t += 1.0 / 60.0) {
-        tracking::HeadSample h;
-        h.stamp = at(t);
-        h.position_m = s.eye_m + s.velocity_mps * (t - s.from_s);
-        h.side = side_of_z(h.position_m.z());
-        cb(h);
-        ++delivered_;
-      }
+  std::vector<tracking::HeadSample> samples;
+  for (const auto& s : spans_) {
+    for (double t = s.from_s; t <= s.to_s; t += 1.0 / 60.0) {
+      tracking::HeadSample h;
+      h.stamp = at(t);
+      h.position_m = s.eye_m + s.velocity_mps * (t - s.from_s);
+      h.side = side_of_z(h.position_m.z());
+      h.target = s.target;
+      samples.push_back(h);
+    }
+  }
+  std::stable_sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+  thread_ = std::thread([this, cb, samples = std::move(samples)] {
+    for (const auto& h : samples) {
+      cb(h);
+      ++delivered_;
     }
   });
   return {};

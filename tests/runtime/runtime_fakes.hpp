@@ -22,13 +22,15 @@ inline Time t0() { return Time(from_seconds(1000.0)); }
 inline Time at(double s) { return t0() + from_seconds(s); }
 
 // Delivers eye samples at 60 Hz of simulated time from `from_s` to `to_s` at `eye_m` (S) as soon
-// as it starts; connected() can be switched to show a device going down and back.
+// as it starts, every span's in time order (spans that overlap are several heads at once, told
+// apart by `target`); connected() can be switched to show a device going down and back.
 class FakeHeadSource final : public tracking::HeadSource {
  public:
   struct Span {
     double from_s, to_s;
     Vec3 eye_m;                        // at from_s
     Vec3 velocity_mps = Vec3::Zero();  // the eye moves linearly from there
+    int target = -1;                   // the source's name for this head (a marker id, a sensor)
   };
   explicit FakeHeadSource(std::vector<Span> spans, std::shared_ptr<std::atomic<bool>> connected = nullptr);
   ~FakeHeadSource() override;

@@ -13,6 +13,7 @@
 #include "fog/runtime/signals.hpp"
 #include "fog/test/support.hpp"
 #include "fog/touch/touch_runtime.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 #include "runtime_fakes.hpp"
 
 namespace fog::runtime::test {
@@ -50,16 +51,18 @@ struct Harness {
   std::unique_ptr<Runtime> runtime;
   Recorder* recorder = nullptr;
 
-  // `head`: spans of a tracked eye (none: nobody tracked); `strokes`: fingers on the film.
+  // `head`: spans of a tracked eye (none: nobody tracked); `strokes`: fingers on the film;
+  // `viewers`: several viewers (the spans' targets tell them apart), else one.
   explicit Harness(std::vector<FakeHeadSource::Span> head = {}, std::vector<FingerStroke> strokes = {},
                    RuntimeOptions options = {}, std::shared_ptr<std::atomic<bool>> head_connected = nullptr,
-                   bool draw = false) {
+                   bool draw = false, std::optional<tracking::MultiHeadOptions> viewers = std::nullopt) {
     clear_stop_request();
     auto s = load_site(write_test_site(dir.path()));
     EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
     site = std::move(*s);
     DeviceSetup setup;
     if (!head.empty()) setup.head_source = std::make_unique<FakeHeadSource>(head, head_connected);
+    setup.viewers = std::move(viewers);
     setup.touch = site.touch;
     auto source = std::make_unique<ScriptedScanSource>(strokes, 12.0);
     total_scans = source->total();

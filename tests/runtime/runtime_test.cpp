@@ -1,6 +1,11 @@
 // The live runtime in-process: frames at simulated times with fake head and scan sources (the scan
 // source runs through the real touch pipeline) and the null presenter (no GL).
 #include <condition_variable>
+#include <cstdio>
+#include <map>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "fog/scenes/loaders.hpp"
 #include "runtime_harness.hpp"
@@ -310,6 +315,115 @@ TEST(Runtime, SigtermEndsAFirstSceneLoadThatHangs) {
   *released = true;
   while (!*returned) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+// Two visitors, one on each side: two heads the source names (two VRPN sensors, two marker ids)
+// are viewers 0 and 1, each side is planned for its own owner.
+tracking::MultiHeadOptions two_viewers() {
+  tracking::MultiHeadOptions o;
+  o.max_viewers = 2;
+  o.fixed_targets = {0, 1};
+  return o;
+}
+
+bool has_line(const std::vector<std::string>& lines, const std::string& start) {
+  for (const auto& l : lines)
+    if (l.rfind(start, 0) == 0) return true;
+  return false;
+}
+
+TEST(RuntimeViewers, EachSideIsPlannedForItsOwnViewer) {
+  const Vec3 a(0.3, 0.1, 1.5), b(-0.2, 0.0, -1.8);
+  Harness h({{0.0, 3.0, a, Vec3::Zero(), 0}, {0.0, 3.0, b, Vec3::Zero(), 1}}, {}, {}, nullptr, false, two_viewers());
+  h.frames(0, 2.0);
+  const auto& plan = h.runtime->plan();
+  EXPECT_EQ(plan.view(Side::kFront).owner, 0);
+  EXPECT_EQ(plan.view(Side::kBack).owner, 1);
+  EXPECT_EQ(plan.view(Side::kFront).source, viewer::EyeSource::kTracked);
+  EXPECT_EQ(plan.view(Side::kBack).source, viewer::EyeSource::kTracked);
+  EXPECT_LT((plan.view(Side::kFront).eye_m - a).norm(), 1e-3);
+  EXPECT_LT((plan.view(Side::kBack).eye_m - b).norm(), 1e-3);
+  const auto& timing = h.runtime->last_timing();
+  ASSERT_TRUE(timing.head_stamp.has_value());
+  EXPECT_LE(*timing.head_stamp, timing.t);
+  EXPECT_TRUE(has_line(h.runtime->hud_lines(), "viewer 0 front owner")) << fmt::format("{}", h.runtime->hud_lines());
+  EXPECT_TRUE(has_line(h.runtime->hud_lines(), "viewer 1 back owner"));
+  const auto heads = h.devices->heads_at(at(2.0));
+  ASSERT_EQ(heads.viewers.size(), 2u);
+  EXPECT_EQ(heads.viewers[0].id, 0);
+  EXPECT_EQ(heads.viewers[1].id, 1);
+}
+
+TEST(RuntimeViewers, OneViewerLostAndRegainedWhileTheOtherKeepsTheirSide) {
+  // Viewer 1 (back) leaves at 2 s and comes back at 3.5 s; viewer 0 stays in front throughout.
+  const Vec3 a(0.3, 0.1, 1.5), b(-0.2, 0.0, -1.8);
+  Harness h({{0.0, 6.0, a, Vec3::Zero(), 0}, {0.0, 2.0, b, Vec3::Zero(), 1}, {3.5, 6.0, b, Vec3::Zero(), 1}}, {}, {},
+            nullptr, false, two_viewers());
+  double front_drift_m = 0;
+  int front_not_owned = 0;
+  std::vector<std::pair<double, int>> back_owner;  // (exhibit time, owner)
+  h.recorder->script = [&](ExhibitContext&, const ExhibitFrame& f) {
+    if (f.exhibit_s < 0.5) return;
+    front_drift_m = std::max(front_drift_m, (f.eye(Side::kFront) - a).norm());
+    front_not_owned += f.plan->view(Side::kFront).owner != 0;
+    back_owner.emplace_back(f.exhibit_s, f.plan->view(Side::kBack).owner);
+  };
+  h.frames(0, 1.9);
+  EXPECT_EQ(h.runtime->plan().view(Side::kBack).owner, 1);
+  h.frames(1.94, 2.6);
+  EXPECT_EQ(h.runtime->plan().view(Side::kBack).source, viewer::EyeSource::kHeld) << "lost for a moment: held";
+  h.frames(2.64, 3.4);
+  EXPECT_EQ(h.runtime->plan().view(Side::kBack).owner, -1) << "gone after the tracking timeout";
+  EXPECT_NE(h.runtime->plan().view(Side::kBack).source, viewer::EyeSource::kTracked);
+  h.frames(3.44, 5.5);
+  EXPECT_EQ(h.runtime->plan().view(Side::kBack).owner, 1) << "regained with the same id";
+  EXPECT_LT((h.runtime->plan().view(Side::kBack).eye_m - b).norm(), 1e-3) << "eased back to the viewer";
+  EXPECT_EQ(front_not_owned, 0) << "the front viewer kept the front throughout";
+  EXPECT_LT(front_drift_m, 1e-3);
+  ASSERT_FALSE(back_owner.empty());
+}
+
+TEST(RuntimeViewers, TwoFingersAtOnceEachPickWithTheirOwnSidesEye) {
+  // One visitor close in front (viewer 0), one close behind (viewer 1), each touching the cube on
+  // their own side of its centre at the same time: each touch is theirs, from their side, and the
+  // ray from their own eye picks the cube through the face they see.
+  const Vec3 a(0.25, 0.0, 0.6), b(-0.25, 0.0, -0.6);
+  const std::vector<test::FingerStroke> fingers{{3.0, 4.5, {0.1, 0.0}, {0.18, 0.0}},
+                                                {3.0, 4.5, {-0.1, -0.1}, {-0.18, -0.1}}};
+  Harness h({{0.0, 6.0, a, Vec3::Zero(), 0}, {0.0, 6.0, b, Vec3::Zero(), 1}}, fingers, {}, nullptr, false,
+            two_viewers());
+  h.frames(0, 5.0);
+  std::map<uint32_t, Side> expected;  // by touch id: the side of the finger's owner
+  int downs = 0, errors = 0, events = 0;
+  for (const auto& t : h.recorder->touches) {
+    if (t.phase == viewer::TouchPhase::kDown) {
+      ++downs;
+      expected[t.id] = t.position_m.x() > 0 ? Side::kFront : Side::kBack;
+      const bool front = expected[t.id] == Side::kFront;
+      EXPECT_EQ(t.viewer, front ? 0 : 1);
+      ASSERT_TRUE(t.model.has_value());
+      EXPECT_NEAR(t.hit_m.z(), front ? 0.2 : -0.2, 0.02) << "picked through the face its own viewer sees";
+      EXPECT_LT((t.eye_m - (front ? a : b)).norm(), 1e-3) << "the ray starts at its own side's eye";
+    }
+    ASSERT_TRUE(expected.count(t.id));
+    ++events;
+    errors += t.side != expected[t.id];
+  }
+  EXPECT_EQ(downs, 2);
+  EXPECT_EQ(errors, 0) << errors << " of " << events << " touch events attributed to the wrong side";
+  std::printf("attribution errors: %d of %d touch events (%d downs)\n", errors, events, downs);
+  EXPECT_EQ(h.runtime->stats().touches_by_side[0], 1u);
+  EXPECT_EQ(h.runtime->stats().touches_by_side[1], 1u);
+  EXPECT_EQ(h.runtime->stats().picks, 2u);
+}
+
+TEST(RuntimeViewers, OneViewerSitesKeepTheSingleViewerHandOver) {
+  // Without several viewers a second head is not a viewer: the plan and the HUD are as before.
+  Harness h({{0.0, 3.0, {0.3, 0.1, 1.5}}});
+  h.frames(0, 1.0);
+  EXPECT_FALSE(h.devices->several_viewers());
+  EXPECT_EQ(h.runtime->plan().view(Side::kFront).owner, 0);
+  EXPECT_FALSE(has_line(h.runtime->hud_lines(), "viewer "));
 }
 
 }  // namespace

@@ -178,6 +178,10 @@ std::vector<std::string> hud_lines(const HudInfo& info) {
     lines.push_back(fmt::format("{} eye {} {}", to_string(s), format_eye(info.eyes[i]), info.eye_sources[i]));
   }
   lines.push_back(fmt::format("active side {}", info.active_side ? to_string(*info.active_side) : "none"));
+  for (const auto& v : info.viewers) {
+    lines.push_back(fmt::format("viewer {} {} {} {} {:.0f} ms", v.id, to_string(v.side), v.owner ? "owner" : "watching",
+                                format_eye(v.eye_m), v.age_ms));
+  }
   for (const auto& m : info.messages) lines.push_back("! " + m);
   return lines;
 }

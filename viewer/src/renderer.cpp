@@ -917,7 +917,7 @@ ViewSpec make_view_spec(const scenes::Installation& installation, const scenes::
   v.eye_m = planned.eye_m;
   v.intensity = planned.intensity;
   v.stereo = output.stereo;
-  v.ipd_m = installation.viewer.ipd_m;
+  v.ipd_m = planned.ipd_m > 0 ? planned.ipd_m : installation.viewer.ipd_m;  // the side's owner's IPD
   v.near_m = installation.viewer.near_m;
   v.far_m = installation.viewer.far_m;
   v.size_px = output.size_px;

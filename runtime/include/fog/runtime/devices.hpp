@@ -1,12 +1,13 @@
 // The devices of a live exhibit behind one hand-over that never makes the frame loop wait: a head
 // source (any tracking::HeadSource: camera, VRPN, opentrack, an eye path, a replay, a test double)
-// through the head filter, and a scan source (any touch::ScanSource: the LMS200 driver, a
-// recording, a second scanner, a test double) through the touch pipeline and its outputs (TUIO,
-// uinput). Both are handed in; make_site_devices() builds the ones an installation names.
-// Threads: each source runs its own thread(s); every Devices method is for the frame loop's thread.
+// through the head filter (one filter per viewer where the site expects several), and a scan source (any
+// touch::ScanSource: the LMS200 driver, a recording, a second scanner, a test double) through the touch pipeline and
+// its outputs (TUIO, uinput). Both are handed in; make_site_devices() builds the ones an installation names. Threads:
+// each source runs its own thread(s); every Devices method is for the frame loop's thread.
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -22,6 +23,7 @@
 #include "fog/touch/touch_runtime.hpp"
 #include "fog/tracking/head_filter.hpp"
 #include "fog/tracking/head_source.hpp"
+#include "fog/tracking/multi_head_filter.hpp"
 #include "fog/viewer/hud.hpp"
 #include "fog/viewer/view_planner.hpp"
 
@@ -38,7 +40,12 @@ struct Site;
 
 struct DeviceSetup {
   std::unique_ptr<tracking::HeadSource> head_source;  // null: nobody is tracked (default eyes)
-  tracking::HeadFilterOptions head_filter;
+  tracking::HeadFilterOptions head_filter;            // one viewer (`viewers` unset): every sample is viewer 0
+  // Several viewers (the site's tracking section has max_viewers > 1): one filter per viewer with
+  // persistent ids (tracking::MultiHeadFilter), and every frame gets every viewer. nullopt: one
+  // viewer through head_filter, exactly the single-viewer pipeline.
+  std::optional<tracking::MultiHeadOptions> viewers;
+  std::vector<double> viewer_ipd_m;                // per viewer id: its stereo IPD (0 or absent: the installation's)
   std::optional<touch::TouchConfig> touch;         // nullopt: no touch
   std::unique_ptr<touch::ScanSource> scan_source;  // with `touch`; null: the LMS200 of touch.scanner
   touch::TouchRuntimeOptions touch_options;        // lossless for recordings and scripted sources
@@ -49,7 +56,8 @@ struct DeviceSetup {
   double device_retry_s = 2.0;  // a head source that cannot start is retried this often
 };
 
-// The head source and LMS200 the site's `tracking` and `touch` sections name (frame_clock off).
+// The head source and LMS200 the site's `tracking` and `touch` sections name (frame_clock off);
+// several viewers (`viewers`, `viewer_ipd_m`) when the tracking section asks for more than one.
 Result<DeviceSetup> make_site_devices(const Site& site);
 
 class Devices {
@@ -71,14 +79,26 @@ class Devices {
     std::optional<viewer::HeadSample> sample;  // eye in S; stamp = arrival of the newest sample
     std::optional<double> age_s;               // frame time - that arrival
   };
-  // The newest sample that had arrived by `t` (frame_clock: by frame time t; live: now), its
-  // position predicted to `display_t` (default t): the time the frame is expected to reach the
-  // film. Live: the head filter's prediction; frame_clock: the velocity of the last two samples
-  // arrived by t (both extrapolate at most 0.2 s). Hands the sample to this frame (frame_clock).
+  // Every viewer's newest sample for a frame (one viewer: at most viewer 0).
+  struct Heads {
+    std::vector<viewer::ViewerSample> viewers;  // by id; stamp = that viewer's newest arrival
+    std::optional<double> age_s;                // frame time - the newest arrival of any viewer
+    const viewer::ViewerSample* find(int id) const;
+  };
+  // Every viewer's newest sample that had arrived by `t` (frame_clock: by frame time t; live:
+  // now), its position predicted to `display_t` (default t): the time the frame is expected to
+  // reach the film. Live: the viewer's head filter's prediction (a viewer the filter lost keeps its
+  // last position and real stamp, so the view planner holds it and then times it out); frame_clock:
+  // the velocity of that viewer's last two samples arrived by t (both extrapolate at most 0.2 s).
+  // Hands the samples to this frame (frame_clock). A viewer silent for a minute is dropped.
+  Heads heads_at(Time t, std::optional<Time> display_t = std::nullopt);
+  // heads_at's lowest-id viewer (one viewer: the viewer): the single-viewer hand-over.
   Head head_at(Time t, std::optional<Time> display_t = std::nullopt);
-  // The same without handing anything over: the late head sample for re-projection just before
-  // the swap (`arrival_by`: the frame clock's now), predicted to `display_t`. nullopt: no sample.
-  std::optional<viewer::HeadSample> head_late(Time arrival_by, Time display_t);
+  // The same without handing anything over: viewer `id`'s late sample for re-projection just
+  // before the swap (`arrival_by`: the frame clock's now), predicted to `display_t`. nullopt: no
+  // sample of that viewer.
+  std::optional<viewer::HeadSample> head_late(Time arrival_by, Time display_t, int id = 0);
+  bool several_viewers() const { return setup_.viewers.has_value(); }
   // Touch events up to t (frame_clock) or all queued. They carry no side: the runtime assigns it
   // from the view plan.
   std::vector<touch::TouchEvent> touches_until(Time t);
@@ -106,11 +126,18 @@ class Devices {
   Side default_touch_side_ = Side::kFront;
   std::string touch_error_;  // why there is no touch runtime although the installation has touch
 
+  // One viewer's samples as the frame loop takes them.
+  struct ViewerTrack {
+    std::optional<tracking::HeadSample> newest;      // newest filtered sample (S)
+    std::optional<tracking::HeadSample> frame;       // frame_clock: what the last frame used
+    std::optional<tracking::HeadSample> frame_prev;  // frame_clock: the sample before it
+  };
+  int viewer_of(const tracking::HeadSample& s) const { return setup_.viewers ? s.viewer_id : 0; }
+  double ipd_of(int id) const;
+
   mutable std::mutex head_mutex_;
-  std::optional<tracking::HeadSample> newest_head_;      // newest filtered sample (S)
-  std::vector<tracking::HeadSample> head_history_;       // frame_clock: not yet handed to a frame
-  std::optional<tracking::HeadSample> frame_head_;       // frame_clock: what the last frame used
-  std::optional<tracking::HeadSample> frame_head_prev_;  // frame_clock: the sample before it
+  std::map<int, ViewerTrack> tracks_;               // by viewer id (one viewer: 0)
+  std::vector<tracking::HeadSample> head_history_;  // frame_clock: not yet handed to a frame (all viewers)
 
   std::vector<touch::TouchEvent> pending_touches_;  // drained, later than the last frame
   std::optional<Time> newest_touch_scan_;

@@ -32,8 +32,11 @@ struct ExhibitTouch {
   uint32_t id = 0;  // stable from down to up
   viewer::TouchPhase phase = viewer::TouchPhase::kDown;
   Vec2 position_m = Vec2::Zero();  // on the film, in S
-  Side side = Side::kFront;        // the face it came from (the tracked viewer's side, else the scanner's)
-  Vec3 eye_m = Vec3::Zero();       // that side's eye this frame (the ray's origin)
+  // The face it came from, kept from down to up: with a visitor on each side, the side whose
+  // owner's head is nearest the touch point; with one tracked visitor, theirs; else the scanner's.
+  Side side = Side::kFront;
+  int viewer = -1;            // the tracked viewer it is attributed to (that side's owner); -1: nobody
+  Vec3 eye_m = Vec3::Zero();  // that side's eye this frame (the ray's origin)
   Time stamp{};
   std::optional<size_t> model;    // the visible model the ray from eye_m through the finger enters first
   Vec3 hit_m = Vec3::Zero();      // where it enters that model's bounds, in S (valid with `model`)

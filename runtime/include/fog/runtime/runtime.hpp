@@ -1,15 +1,19 @@
-// The frame loop of a live exhibit: each frame() takes the newest head sample and the touches from
-// the Devices, plans both sides' views, assigns each touch its side from the plan, runs the
-// exhibits, keeps the scene (background loads on SIGHUP, file changes, exhibit requests; a broken
-// reload keeps the old scene), builds the HUD and draws through a viewer::Presenter. The clock is
-// the caller's: live loops pass now(), fixed-step and simulated runs (tests) their own times.
-// Main thread only; frame() never waits for a device or a scene load.
+// The frame loop of a live exhibit: each frame() takes every tracked viewer's newest sample and
+// the touches from the Devices, plans both sides' views (each side rendered for its owner),
+// assigns each touch its side and viewer, runs the exhibits, keeps the scene (background loads on
+// SIGHUP, file changes, exhibit requests; a broken reload keeps the old scene), builds the HUD and
+// draws through a viewer::Presenter. The clock is the caller's: live loops pass now(), fixed-step
+// and simulated runs (tests) their own times. Main thread only; frame() never waits for a device
+// or a scene load.
 #pragma once
 
+#include <array>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fog/core/result.hpp"
@@ -51,13 +55,17 @@ struct RuntimeOptions {
 };
 // The options an installation's `runtime` section gives.
 RuntimeOptions runtime_options(const RuntimeConfig& config);
+// The view planner's options a site gives: its `viewer` section and the tracking section's
+// ownership rules (owner_policy, owner_hysteresis_m, owner_dwell_s).
+viewer::ViewPlannerOptions view_planner_options(const Site& site);
 
 // When one frame did what. Times are on the frame's clock: its time t plus the steady time since
 // frame() began, so a fixed-step frame drawn late (run_loop's device margin) reads as if it had
 // started at t; for live frames this is the steady clock.
 struct FrameTiming {
   Time t{};                               // the frame's time (frame() start)
-  std::optional<Time> head_stamp;         // arrival of the head sample the views were planned with (P0)
+  std::optional<Time> head_stamp;         // arrival of the head sample the views were planned with (P0;
+                                          // several viewers: the longest-standing owner's)
   Time predicted_for{};                   // P0 was predicted to this: expected swap + display latency
   std::optional<Time> late_head_stamp;    // arrival of the late sample (P1) the re-projection used
   std::vector<viewer::ViewTiming> views;  // per output view: render start/end, re-projection
@@ -74,13 +82,14 @@ struct RuntimeStats {
   // Head sample to swap per frame with a sample, all, and split by whether the frame was
   // re-projected (kAlternate gives both from one run).
   std::vector<float> sample_to_swap_ms, sample_to_swap_reprojected_ms, sample_to_swap_plain_ms;
-  std::vector<float> render_ms;        // per view rendered: render start to end (GL finished)
-  std::vector<float> reproject_ms;     // per view re-projected: its late pass
-  std::vector<float> to_swap_ms;       // per frame: frame start to swap (what target_fps holds)
-  std::vector<uint32_t> point_budget;  // per frame with target_fps: the per-view budget used
-  uint64_t touch_events = 0;           // down/move/up events handed to the exhibits
-  uint64_t touches = 0;                // downs
-  uint64_t picks = 0;                  // downs on a model
+  std::vector<float> render_ms;                   // per view rendered: render start to end (GL finished)
+  std::vector<float> reproject_ms;                // per view re-projected: its late pass
+  std::vector<float> to_swap_ms;                  // per frame: frame start to swap (what target_fps holds)
+  std::vector<uint32_t> point_budget;             // per frame with target_fps: the per-view budget used
+  uint64_t touch_events = 0;                      // down/move/up events handed to the exhibits
+  uint64_t touches = 0;                           // downs
+  uint64_t picks = 0;                             // downs on a model
+  std::array<uint64_t, 2> touches_by_side{0, 0};  // downs per Side the runtime attributed them to
   uint64_t scene_loads = 0, scene_load_failures = 0;
   uint64_t reloads_coalesced = 0;  // SIGHUPs folded into another reload
 };
@@ -131,8 +140,15 @@ class Runtime {
   void handle_loader(Time t);
   std::optional<size_t> pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const;
   std::vector<viewer::ViewOverlay> overlays(Time t);
-  std::optional<Vec3> late_eye(const scenes::OutputConfig& output, const viewer::HeadSample& p0, Time late_t,
-                               std::optional<Time>& asked);
+  std::optional<Vec3> late_eye(const scenes::OutputConfig& output, Time late_t, std::optional<Time>& asked);
+  // The viewer whose sample a side's view follows (its owner, the mirrored owner, else the
+  // longest-standing owner or the first viewer); -1: none.
+  int followed_viewer(Side side) const;
+  std::optional<Time> planned_head_stamp() const;
+  // The side a touch at `film_m` comes from and the viewer (-1: nobody owns a side).
+  std::pair<Side, int> attribute_touch(const Vec2& film_m) const;
+  void handle_touches(Time t);
+  std::vector<viewer::HudViewer> hud_viewers() const;
 
   const Site& site_;
   Devices& devices_;
@@ -140,6 +156,7 @@ class Runtime {
   RuntimeOptions options_;
   viewer::ViewPlanner planner_;
   viewer::ViewPlan plan_;
+  Devices::Heads heads_;  // this frame's viewers
   SceneLoader loader_;
   std::vector<std::unique_ptr<Exhibit>> exhibits_;
   std::unique_ptr<Context> context_;
@@ -162,6 +179,7 @@ class Runtime {
   std::vector<Overlay> overlays_;
   std::vector<Time> recent_frames_;  // for the HUD's fps
   std::vector<uint32_t> live_touches_;
+  std::map<uint32_t, std::pair<Side, int>> touch_owners_;  // live touch id -> side and viewer of its down
   std::vector<std::string> hud_;
   double last_frame_ms_ = 0;
   double expected_swap_s_ = 0;     // frame start to swap, low-passed: how far ahead P0 is predicted

@@ -38,6 +38,15 @@ struct HudDevice {
   std::string status;  // "streaming 75.0 Hz", "reconnecting", "off (no touch section)"
 };
 
+// A tracked viewer as the HUD shows it (several-viewer sites).
+struct HudViewer {
+  int id = 0;
+  Side side = Side::kFront;  // the side it owns, else the side it is on
+  bool owner = false;        // owns that side's view
+  Vec3 eye_m = Vec3::Zero();
+  double age_ms = 0;  // its newest sample's age
+};
+
 // Everything the HUD shows for one frame.
 struct HudInfo {
   std::string title;                        // installation name
@@ -53,6 +62,7 @@ struct HudInfo {
   std::array<Vec3, 2> eyes{Vec3::Zero(), Vec3::Zero()};  // per Side: the planned eye midpoints
   std::array<std::string, 2> eye_sources;                // per Side: "tracked", "spectator", ...
   std::optional<Side> active_side;                       // the tracked viewer's side
+  std::vector<HudViewer> viewers;                        // one line each; empty: none shown
   int live_touches = 0;
   std::vector<std::string> messages;  // recent warnings (scene reload failures, ...)
 };
