@@ -1,6 +1,8 @@
-// `fogscreen render`: off-screen images of every output of an installation for a given eye (or a
-// timed eye path), as the projectors would show them; with --views also what a viewer on each
-// side sees. Used by CI, golden tests and for checking an installation without projectors.
+// `fogscreen render`: off-screen images of every output of an installation for given eyes (or timed
+// eye paths), one per viewer, as the projectors would show them; with --views also what a viewer on
+// each side sees. Two eyes, one on each side: each side is rendered for its own viewer. Used by CI,
+// golden tests and for checking an installation without projectors.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -8,10 +10,13 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "command.hpp"
 #include "fog/core/eye_path.hpp"
 #include "fog/core/log.hpp"
 #include "fog/runtime/check.hpp"
+#include "fog/runtime/runtime.hpp"
 #include "fog/runtime/scene_loader.hpp"
 #include "fog/runtime/site.hpp"
 #include "fog/scenes/installation.hpp"
@@ -30,13 +35,33 @@ namespace {
 struct RenderArgs {
   std::string installation;
   std::string scene;
-  std::vector<double> eye;
+  std::vector<std::string> eyes;  // one "X,Y,Z" per viewer (checked by eye_value)
   std::string out;
   bool views = false;
-  std::string path;
+  std::vector<std::string> paths;  // one eye path per viewer
   double fps = 30.0;
   size_t point_budget = viewer::RendererOptions{}.point_budget_per_view;
 };
+
+// "X,Y,Z": three finite numbers (metres in S).
+const CLI::Validator& eye_value() {
+  static const CLI::Validator v(
+      [](std::string& s) -> std::string {
+        auto parts = CLI::detail::split(s, ',');
+        if (parts.size() != 3) return "\"" + s + "\" is not X,Y,Z (three numbers, metres in the screen frame)";
+        for (auto& part : parts) {
+          if (std::string why = finite()(part); !why.empty()) return why;
+        }
+        return {};
+      },
+      "X,Y,Z", "eye");
+  return v;
+}
+
+Vec3 parse_eye(const std::string& s) {
+  const auto parts = CLI::detail::split(s, ',');
+  return Vec3(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
+}
 
 std::string frame_suffix(std::optional<size_t> frame) {
   if (!frame) return "";
@@ -57,9 +82,10 @@ Status render_frame(viewer::Renderer& renderer, const scenes::Installation& inst
     if (!image) return image.error();
     const fs::path file = out / (output.name + frame_suffix(frame) + ".png");
     if (Status s = viewer::write_png(file, *image); !s) return s;
-    log().info("wrote {} ({} view, eye {:.3f},{:.3f},{:.3f}{}{})", file.string(), to_string(output.view),
-               spec.eye_m.x(), spec.eye_m.y(), spec.eye_m.z(), output.mirror_x ? ", mirrored" : "",
-               output.warp_corners_px ? ", warped" : "");
+    const int owner = plan.view(output.view).owner;
+    log().info("wrote {} ({} view, eye {:.3f},{:.3f},{:.3f}{}{}{})", file.string(), to_string(output.view),
+               spec.eye_m.x(), spec.eye_m.y(), spec.eye_m.z(), owner >= 0 ? fmt::format(", viewer {}", owner) : "",
+               output.mirror_x ? ", mirrored" : "", output.warp_corners_px ? ", warped" : "");
   }
   if (!views) return {};
   for (Side side : {Side::kFront, Side::kBack}) {
@@ -109,16 +135,21 @@ int run_render(const RenderArgs& args) {
     log().error("{}", scene.error().message);
     return 1;
   }
-  std::optional<EyePath> path;
-  if (!args.path.empty()) {
-    auto p = load_eye_path(args.path);
+  std::vector<EyePath> paths;  // viewer i walks paths[i]
+  for (const auto& file : args.paths) {
+    auto p = load_eye_path(file);
     if (!p) {
       log().error("{}", p.error().message);
       return 1;
     }
-    path = std::move(*p);
-  } else if (args.eye.size() != 3) {
-    log().error("render: give --eye X,Y,Z (metres in the screen frame) or --path FILE");
+    paths.push_back(std::move(*p));
+  }
+  if (paths.empty() && args.eyes.empty()) {
+    log().error("render: give --eye X,Y,Z (metres in the screen frame) or --path FILE, once per viewer");
+    return 1;
+  }
+  if (!paths.empty() && !args.eyes.empty()) {
+    log().error("render: give either --eye or --path (each once per viewer), not both");
     return 1;
   }
   if (args.fps <= 0) {
@@ -162,32 +193,40 @@ int run_render(const RenderArgs& args) {
     return 1;
   }
 
-  viewer::ViewPlannerOptions planner_options;
-  planner_options.viewer = inst->viewer;
-  if (!path) {
-    const Vec3 eye(args.eye[0], args.eye[1], args.eye[2]);
-    const auto plan = viewer::ViewPlanner::plan_static(planner_options, eye);
+  // The ownership rules of `run`: each side is owned by the viewer on it (with two on one side, the
+  // site's tracking.owner_policy); a side without a viewer shows viewer.other_side.
+  const viewer::ViewPlannerOptions planner_options = runtime::view_planner_options(*site);
+  if (paths.empty()) {
+    std::vector<Vec3> eyes;
+    for (const auto& e : args.eyes) eyes.push_back(parse_eye(e));
+    const auto plan = viewer::ViewPlanner::plan_static(planner_options, eyes);
     if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, std::nullopt); !s) {
       log().error("{}", s.error().message);
       return 1;
     }
     return 0;
   }
-  // A sequence: the planner sees the path as a tracker would, one sample per frame, so crossings
-  // ease exactly as they would live. Time stamps are synthetic, so the output is deterministic.
+  // A sequence: the planner sees the paths as a tracker would, one sample per viewer and frame, so
+  // crossings and changes of owner ease exactly as they would live. Time stamps are synthetic, so
+  // the output is deterministic. The sequence lasts as long as the longest path (a shorter one
+  // holds its last key).
   viewer::ViewPlanner planner(planner_options);
-  const size_t frames = static_cast<size_t>(std::floor(path->duration_s() * args.fps + 1e-9)) + 1;
-  const double t0 = path->keys().front().t_s;
+  double duration_s = 0;
+  for (const auto& p : paths) duration_s = std::max(duration_s, p.duration_s());
+  const size_t frames = static_cast<size_t>(std::floor(duration_s * args.fps + 1e-9)) + 1;
+  const double t0 = paths.front().keys().front().t_s;
   for (size_t i = 0; i < frames; ++i) {
     const double t = t0 + static_cast<double>(i) / args.fps;
     const Time stamp = time_from_seconds(t);
-    const auto plan = planner.update(stamp, viewer::HeadSample{stamp, path->at(t - t0)});
+    std::vector<viewer::ViewerSample> viewers;
+    for (size_t k = 0; k < paths.size(); ++k) viewers.push_back({int(k), stamp, paths[k].at(t - t0), 0.0});
+    const auto plan = planner.update(stamp, viewers);
     if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, i); !s) {
       log().error("{}", s.error().message);
       return 1;
     }
   }
-  log().info("render: {} frames at {} fps", frames, args.fps);
+  log().info("render: {} frames at {} fps ({} viewers)", frames, args.fps, paths.size());
   return 0;
 }
 
@@ -197,13 +236,14 @@ FOG_COMMAND(render, "render", "Render every output of an installation off-screen
   auto args = std::make_shared<RenderArgs>();
   sub.add_option("--installation", args->installation, "installation file (default: the bundled one)");
   sub.add_option("--scene", args->scene, "scene file (default: the installation's scene)");
-  sub.add_option("--eye", args->eye, "tracked eye midpoint X,Y,Z in metres (screen frame)")
-      ->delimiter(',')
-      ->expected(3)
-      ->check(finite());
+  sub.add_option("--eye", args->eyes,
+                 "tracked eye midpoint X,Y,Z in metres (screen frame); once per viewer (two: one on each side)")
+      ->allow_extra_args(false)
+      ->check(eye_value());
   sub.add_option("--out", args->out, "output folder")->required()->check(writable_dir());
   sub.add_flag("--views", args->views, "also write front.png and back.png (what each side's viewer sees)");
-  sub.add_option("--path", args->path, "timed eye path file: render a sequence instead of one frame");
+  sub.add_option("--path", args->paths, "timed eye path file: render a sequence instead of one frame; once per viewer")
+      ->allow_extra_args(false);
   sub.add_option("--fps", args->fps, "frames per second of a --path sequence")
       ->capture_default_str()
       ->check(finite_range(0.001, 1000));

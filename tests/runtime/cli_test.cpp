@@ -14,7 +14,10 @@
 
 #include "app_process.hpp"
 #include "fog/core/progress.hpp"
+#include "fog/scenes/loaders.hpp"
 #include "fog/test/support.hpp"
+#include "fog/viewer/image.hpp"
+#include "fog/viewer/projection.hpp"
 
 namespace fs = std::filesystem;
 
@@ -175,6 +178,83 @@ TEST(Cli, NumbersMustBeFinite) {
   expect_usage_error(run_app({"touch", "--installation", kInstallation.string(), "--duration", "-1"}, dir),
                      "--duration");
   EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+// Mean pixel position of `rgb` (within 60 per channel) in `image`; nullopt when absent.
+std::optional<Vec2> colour_centre(const viewer::Image& image, std::array<uint8_t, 3> rgb) {
+  Vec2 sum(0, 0);
+  size_t n = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const uint8_t* p = image.pixel(x, y);
+      if (std::abs(p[0] - rgb[0]) <= 60 && std::abs(p[1] - rgb[1]) <= 60 && std::abs(p[2] - rgb[2]) <= 60) {
+        sum += Vec2(x + 0.5, y + 0.5);
+        ++n;
+      }
+    }
+  }
+  if (n == 0) return std::nullopt;
+  return sum / double(n);
+}
+
+TEST(Cli, RenderTwoEyesRendersEachSideForItsOwnViewer) {
+  // `render --eye A --eye B`, A in front and B behind: coloured markers land, in each side's view
+  // and in its mirrored projector output, where that side's own viewer's projection puts them.
+  TempDir dir;
+  struct M {
+    Vec3 p;
+    std::array<uint8_t, 3> rgb;
+  };
+  const std::vector<M> markers{{{-0.5, 0.3, 0.1}, {255, 0, 0}},
+                               {{0.4, -0.2, -0.1}, {0, 255, 0}},
+                               {{0.0, 0.0, 0.3}, {0, 0, 255}},
+                               {{0.3, 0.4, -0.4}, {255, 255, 0}}};
+  scenes::Model cloud;
+  for (const auto& m : markers) {
+    cloud.positions.insert(cloud.positions.end(), {float(m.p.x()), float(m.p.y()), float(m.p.z())});
+    cloud.colors.insert(cloud.colors.end(), {m.rgb[0], m.rgb[1], m.rgb[2], 255});
+  }
+  cloud.recompute_bounds();
+  ASSERT_TRUE(scenes::write_ply(dir / "markers.ply", cloud).ok());
+  write_text(dir / "scene.json", R"({"version": 1, "name": "markers", "background": [0, 0, 0],
+    "models": [{"path": "markers.ply", "point_size_px": 7}]})");
+  write_text(dir / "installation.json", R"({"version": 1, "name": "two viewers",
+    "screen": {"width_m": 2.0, "height_m": 1.5},
+    "outputs": [{"name": "front-projector", "view": "front", "size_px": [320, 240], "mirror_x": true},
+                {"name": "back-projector", "view": "back", "size_px": [320, 240], "mirror_x": true}],
+    "scene": "scene.json"})");
+  const Vec3 front_eye(0.3, 0.2, 1.5), back_eye(-0.2, 0.1, -1.8);
+  const fs::path out = dir / "out";
+  const Outcome o = run_app({"render", "--installation", (dir / "installation.json").string(), "--eye", "0.3,0.2,1.5",
+                             "--eye", "-0.2,0.1,-1.8", "--views", "--out", out.string()},
+                            dir);
+  ASSERT_EQ(o.code, 0) << o.output;
+  EXPECT_NE(o.output.find("viewer 0"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("viewer 1"), std::string::npos) << o.output;
+  for (Side side : {Side::kFront, Side::kBack}) {
+    const Vec3& eye = side == Side::kFront ? front_eye : back_eye;
+    const auto f = viewer::off_axis_frustum(viewer::view_corners(side, 2.0, 1.5), eye, 0.05, 100.0);
+    const viewer::OutputMapping mirror(320, 240, true, std::nullopt);
+    for (const bool projector : {false, true}) {
+      const std::string name = std::string(to_string(side)) + (projector ? "-projector" : "");
+      auto image = viewer::read_png(out / (name + ".png"));
+      ASSERT_TRUE(image.ok()) << image.error().message;
+      int checked = 0;
+      for (const auto& m : markers) {
+        auto p = viewer::project_to_pixel(f, m.p, image->width, image->height);
+        if (!p || p->x() < 6 || p->y() < 6 || p->x() > image->width - 6 || p->y() > image->height - 6) continue;
+        if (projector) *p = mirror.view_to_output(*p);
+        const auto found = colour_centre(*image, m.rgb);
+        ASSERT_TRUE(found.has_value()) << name << ": marker not found near " << p->transpose();
+        EXPECT_LT((*found - *p).norm(), 1.5)
+            << name << ": at " << found->transpose() << ", predicted " << p->transpose();
+        ++checked;
+      }
+      EXPECT_GE(checked, 3) << name;
+    }
+  }
+  // Each --eye must be three finite numbers.
+  expect_usage_error(run_app({"render", "--eye", "0,0,2", "--eye", "1,2", "--out", out.string()}, dir), "--eye");
 }
 
 TEST(Cli, ScanWithoutAnyScanExitsNonZero) {

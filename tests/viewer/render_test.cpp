@@ -10,6 +10,7 @@
 #include "fog/test/support.hpp"
 #include "fog/viewer/projection.hpp"
 #include "fog/viewer/renderer.hpp"
+#include "fog/viewer/view_planner.hpp"
 #include "render_fixtures.hpp"
 
 namespace fog::viewer {
@@ -158,6 +159,56 @@ TEST_F(RenderTest, MarkersLandOnPredictedPixelsInMirroredAndWarpedOutputs) {
           check_markers(*image, *renderer_->frustum(*v), kW, kH, 0, &mapping, 1.0, std::string(c.name) + " " + o.name);
       EXPECT_GE(checked, 3);
     }
+  }
+}
+
+TEST_F(RenderTest, TwoViewersOnePerSideEachSideIsRenderedForItsOwnViewer) {
+  // Two tracked eyes, one on each side: the plan gives each side its own viewer, and in each view
+  // and each mirrored output the markers land where that viewer's own projection puts them (the
+  // other viewer's projection would put them elsewhere).
+  use_markers(5);
+  scenes::Installation inst;
+  inst.screen_width_m = kScreenW;
+  inst.screen_height_m = kScreenH;
+  inst.viewer.near_m = 0.02;
+  ViewPlannerOptions planner;
+  planner.viewer = inst.viewer;
+  const std::vector<Vec3> eyes{{0.9, 0.4, 1.1}, {-0.7, 0.3, -1.3}};  // viewer 0 in front, 1 behind
+  const ViewPlan plan = ViewPlanner::plan_static(planner, eyes);
+  for (Side side : {Side::kFront, Side::kBack}) {
+    const int id = side == Side::kFront ? 0 : 1;
+    const Vec3& eye = eyes[size_t(id)];
+    const PlannedView& planned = plan.view(side);
+    EXPECT_EQ(planned.owner, id);
+    EXPECT_EQ(planned.source, EyeSource::kTracked);
+    scenes::OutputConfig output;
+    output.name = std::string(to_string(side)) + " projector";
+    output.view = side;
+    output.size_px = {kW, kH};
+    output.mirror_x = true;
+    const ViewSpec spec = make_view_spec(inst, output, planned);
+    // The prediction comes from the viewer's eye and the side's corners, not from the renderer.
+    const Frustum own = off_axis_frustum(view_corners(side, kScreenW, kScreenH), eye, spec.near_m, spec.far_m);
+    const Vec3& other_eye = eyes[size_t(1 - id)];
+    const Vec3 other_on_this_side(other_eye.x(), other_eye.y(), -other_eye.z());
+    const Frustum wrong =
+        off_axis_frustum(view_corners(side, kScreenW, kScreenH), other_on_this_side, spec.near_m, spec.far_m);
+    auto v = renderer_->render_view(spec);
+    ASSERT_TRUE(v.ok()) << v.error().message;
+    auto view_image = renderer_->read_view(*v);
+    ASSERT_TRUE(view_image.ok());
+    EXPECT_GE(check_markers(*view_image, own, kW, kH, 0, nullptr, 0.75, output.name + " view"), 3);
+    auto out_image = renderer_->render_output_image(*v, output);
+    ASSERT_TRUE(out_image.ok()) << out_image.error().message;
+    const OutputMapping mapping(kW, kH, true, std::nullopt);
+    EXPECT_GE(check_markers(*out_image, own, kW, kH, 0, &mapping, 1.0, output.name + " mirrored output"), 3);
+    // The other viewer's projection (mirrored onto this side) predicts pixels far from these.
+    double apart_px = 0;
+    for (const auto& m : markers()) {
+      const auto a = project_to_pixel(own, m.position_m, kW, kH), b = project_to_pixel(wrong, m.position_m, kW, kH);
+      if (a && b) apart_px = std::max(apart_px, (*a - *b).norm());
+    }
+    EXPECT_GT(apart_px, 20.0) << "the two viewers' views must differ for this test to tell them apart";
   }
 }
 
