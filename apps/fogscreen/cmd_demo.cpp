@@ -1,10 +1,12 @@
 // fogscreen demo [--out DIR] [--duration S] [--offscreen] [--fps N] [--no-hud] [--no-video]
 //                [--stats FILE] [--unplug-at S] [--screenshot FILE] [--reprojection MODE]
-//                [--target-fps N] [--load-points N]
+//                [--target-fps N] [--load-points N] [--visitors 1|2]
 // The bundled default installation with emulated devices and no configuration: an LMS200
-// emulator on a pseudo-terminal (in-process thread) measures a booth and the scripted finger of
-// fog::runtime's demo script; the touch runtime reads that pty through the real driver; the
-// simulated visitor (an eye path source) walks up to the film, through it and looks back. With a
+// emulator on a pseudo-terminal (in-process thread) measures a booth and the scripted fingers of
+// fog::runtime's demo script; the touch runtime reads that pty through the real driver; two
+// simulated visitors (eye paths, one tracked viewer each) come up on either side, touch the
+// sculpture at the same time from both sides, and one walks through the film (--visitors 1: the
+// one visitor who walks up to the film, through it and looks back). With a
 // display: the preview window. Without one (or --offscreen): fixed-step off-screen frames into an
 // MJPG video and PNG frames.
 #include <cstdio>
@@ -20,7 +22,6 @@
 #include "fog/runtime/demo_script.hpp"
 #include "fog/runtime/runtime.hpp"
 #include "fog/runtime/signals.hpp"
-#include "fog/tracking/simulated.hpp"
 #include "frame_sinks.hpp"
 
 namespace fs = std::filesystem;
@@ -54,6 +55,7 @@ struct DemoArgs {
   std::string reprojection;  // empty: the installation's (alternate with --stats)
   double target_fps = -1;    // < 0: the installation's runtime.target_fps
   size_t load_points = 0;    // a synthetic cloud of this many points added to every scene
+  int visitors = 2;          // simulated visitors (tracked viewers): 1 or 2
 };
 
 // One JSON line per second of exhibit time: frames, RSS, frame times, CPU time per frame.
@@ -118,7 +120,8 @@ int run_demo(const DemoArgs& args) {
 
   // The emulated scanner: the booth and the scripted finger, mapped into the scanner's frame by
   // the installation's own placement, behind a stable link (the site's touch section points at it).
-  auto scanner = runtime::EmulatedScanner::create(*site, runtime::demo_strokes());
+  const runtime::DemoScript script = runtime::demo_script(args.visitors);
+  auto scanner = runtime::EmulatedScanner::create(*site, script.strokes);
   if (!scanner) return fail(scanner.error().message);
 
   // Window or off-screen. The sinks outlive the presenter that feeds them.
@@ -144,8 +147,13 @@ int run_demo(const DemoArgs& args) {
   }
   const double duration_s = args.duration_s > 0 ? args.duration_s : (offscreen ? runtime::kDemoCycleS : 0.0);
   const fs::path out = fs::absolute(args.out);
-  std::vector<double> png_times;
-  for (int k = 0; k < 4; ++k) png_times.push_back(duration_s * (k + 0.5) / 4.0);
+  // PNG frames: over one cycle, the script's moments (visitors arriving, touching at once from
+  // both sides, walking through, touching from behind); else spread over the run.
+  std::vector<double> png_times{3.5, 6.2, 12.8, 17.0};
+  if (duration_s != runtime::kDemoCycleS) {
+    png_times.clear();
+    for (int k = 0; k < 4; ++k) png_times.push_back(duration_s * (k + 0.5) / 4.0);
+  }
   pngs = viewer::PngSink(out, png_times, now());
   if (offscreen) {
     std::error_code ec;
@@ -171,10 +179,7 @@ int run_demo(const DemoArgs& args) {
   }
 
   runtime::DeviceSetup setup;
-  tracking::PathSourceOptions path_options;
-  path_options.rate_hz = 60;
-  path_options.loop = true;
-  setup.head_source = tracking::make_path_source(runtime::demo_visitor_path(), path_options, "eye path");
+  runtime::set_demo_visitors(script, setup);
   setup.touch = site->touch;
   setup.frame_clock = offscreen;
   auto devices = runtime::Devices::create(std::move(setup));
@@ -197,6 +202,7 @@ int run_demo(const DemoArgs& args) {
   runtime::Runtime rt(*site, **devices, *presenter, ro);
   viewer::InteractionOptions io;
   io.idle_reset_s = args.idle_reset_s;
+  rt.add_exhibit(std::make_unique<runtime::DemoAttributionCheck>(script));
   rt.add_exhibit(std::make_unique<runtime::DirectManipulation>(io));
   if (args.load_points > 0) {
     log().info("demo: adding a synthetic load of {} points to every scene", args.load_points);
@@ -210,7 +216,8 @@ int run_demo(const DemoArgs& args) {
   const Time start = now();
   pngs.set_start(start);
   (*devices)->start();
-  log().info("demo: LMS200 emulator on {}, simulated viewer at 60 Hz", emu.pty_path());
+  log().info("demo: LMS200 emulator on {}, {} simulated visitor{} at 60 Hz", emu.pty_path(), script.visitors.size(),
+             script.visitors.size() > 1 ? "s" : "");
 
   StatsWriter stats;
   if (!args.stats.empty() && !stats.open(args.stats)) return fail("cannot write " + args.stats);
@@ -289,6 +296,10 @@ FOG_COMMAND(
       sub.add_option("--load-points", a->load_points,
                      "add a synthetic cloud of this many points to every scene (frame-deadline tests)")
           ->check(CLI::Range(size_t{0}, size_t{100'000'000}));
+      sub.add_option("--visitors", a->visitors,
+                     "simulated visitors: 2 (one on each side, touching at once) or 1 (the single visitor)")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 2));
       sub.add_option("--idle-reset", a->idle_reset_s, "seconds without input before the model eases back")
           ->capture_default_str()
           ->check(finite_range(0, 86400));

@@ -102,6 +102,9 @@ constexpr double kMinLateMoveM = 1e-4;
 // A late eye further than this from the planned one is not re-projected to (disocclusions grow
 // with the move; the geometric tests cover moves of a few centimetres).
 constexpr double kMaxLateMoveM = 0.10;
+// A visitor whose eye is this far from the film reaches it with an outstretched arm (touch
+// attribution; an adult's reach, shoulder to fingertip, plus a little lean).
+constexpr double kArmReachM = 0.8;
 // Auto re-projection runs while its late pass costs less than this part of rendering the views.
 constexpr double kReprojectionPaysFraction = 0.25;
 
@@ -490,20 +493,21 @@ std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, Time l
 }
 
 std::pair<Side, int> Runtime::attribute_touch(const Vec2& film_m) const {
-  // Whose hand: with both sides owned, the owner whose head is nearest the touch point (an arm's
-  // reach is about the head's distance to the point; the scanner's plane is parallel to the film
-  // and cannot tell which face an arm came through); with one owner, that owner's side; with
-  // none, the scan plane's side.
-  const Vec3 point(film_m.x(), film_m.y(), 0.0);
+  // Whose hand: with both sides owned, the owner whose hand is likeliest at the touch point. The
+  // scanner's plane is parallel to the film and cannot tell which face an arm came through, so the
+  // owners' heads decide: a visitor within an arm's reach of the film touches near where they
+  // stand along it (their eye projected onto the film), and one farther away would have to lean
+  // in by the rest. With one owner, that owner's side; with none, the scan plane's side.
   std::optional<Side> best;
-  double best_d = std::numeric_limits<double>::infinity();
+  double best_cost = std::numeric_limits<double>::infinity();
   for (Side side : {Side::kFront, Side::kBack}) {
     const int owner = plan_.view(side).owner;
     if (owner < 0) continue;
     const auto* v = heads_.find(owner);
-    const double d = ((v ? v->eye_m : plan_.view(side).eye_m) - point).norm();
-    if (d < best_d) {
-      best_d = d;
+    const Vec3 eye = v ? v->eye_m : plan_.view(side).eye_m;
+    const double cost = (Vec2(eye.x(), eye.y()) - film_m).norm() + std::max(0.0, std::abs(eye.z()) - kArmReachM);
+    if (cost < best_cost) {
+      best_cost = cost;
       best = side;
     }
   }

@@ -9,6 +9,11 @@ add_dependencies(check_test fogscreen)
 # The same harness with the off-screen presenter (OSMesa): what exhibits draw, per side.
 fog_test(runtime_drawing_test SOURCES runtime_drawing_test.cpp runtime_fakes.cpp LIBS fog::runtime LABELS integration)
 target_include_directories(runtime_drawing_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../touch)
+# The demo's two visitors through the LMS200 emulator (a pty) and the real driver, null presenter:
+# simultaneous touches from both sides and their attribution (8 s of real time).
+fog_test(runtime_demo_test SOURCES demo_script_test.cpp LIBS fog::runtime LABELS integration TIMEOUT 120)
+target_compile_definitions(runtime_demo_test PRIVATE FOG_CONTENT_DIR="${CMAKE_BINARY_DIR}/content")
+add_dependencies(runtime_demo_test fog_default_content)
 # The example exhibits off-screen, with the emulated scanner and visitors of their scripts.
 fog_test(runtime_examples_test SOURCES examples_test.cpp LIBS fog::runtime LABELS integration)
 target_compile_definitions(runtime_examples_test PRIVATE

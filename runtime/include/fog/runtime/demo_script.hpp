@@ -1,8 +1,10 @@
 // The bundled demo's script: a simulated visitor who walks up to the film, moves side to side,
 // walks through it and looks back, and a scripted finger that turns and pinches the sculpture,
-// taps the fog to walk through the acquired building, taps back and turns the sculpture from behind, in a booth the
-// emulated LMS200 measures. The script repeats every kCycleS. Used by `fogscreen demo`, the examples and the runtime's
-// tests.
+// taps the fog to walk through the acquired building, taps back and turns the sculpture from
+// behind, in a booth the emulated LMS200 measures; with two visitors (the default of `fogscreen
+// demo`) a second one arrives behind, both turn the sculpture at the same time from their own
+// sides, and the first walks through the film into the side the second owns. The script repeats
+// every kDemoCycleS. Used by `fogscreen demo`, the examples and the runtime's tests.
 #pragma once
 
 #include <filesystem>
@@ -35,6 +37,40 @@ using Stroke = std::vector<StrokeKey>;
 // fog (the acquired building, walked through), a tap from the back (the room again) and a drag
 // that turns the sculpture from the back.
 std::vector<Stroke> demo_strokes();
+// The demo with `visitors` simulated visitors (1 or 2; more are clamped to 2): their eye paths
+// (path i is viewer i: one VRPN sensor or marker each), the strokes, and whose finger each
+// stroke is. One visitor: demo_visitor_path() and demo_strokes().
+struct DemoScript {
+  std::vector<EyePath> visitors;
+  std::vector<Stroke> strokes;
+  std::vector<int> stroke_visitor;  // per stroke: the index of the visitor whose finger it is
+};
+DemoScript demo_script(int visitors);
+struct DeviceSetup;
+// The script's visitors as the head source of `setup` (an eye path each at 60 Hz, looping) and,
+// with several, setup.viewers so that path i is viewer i (as two VRPN sensors would be).
+void set_demo_visitors(const DemoScript& script, DeviceSetup& setup);
+
+// Counts touches the runtime attributes to another side than the scripted visitor's (the
+// attribution errors of a scripted run): each down is matched to the stroke whose finger is
+// nearest at that time of the cycle, and its expected side is the side that stroke's visitor is
+// on. summary(): "touch attribution: E errors in N downs".
+class DemoAttributionCheck final : public Exhibit {
+ public:
+  explicit DemoAttributionCheck(DemoScript script) : script_(std::move(script)) {}
+  void on_frame(ExhibitContext& context, const ExhibitFrame& frame) override;
+  bool on_touch(ExhibitContext& context, const ExhibitTouch& touch) override;
+  std::string summary() const override;
+  uint64_t downs() const { return downs_; }
+  uint64_t errors() const { return errors_; }
+  uint64_t unmatched() const { return unmatched_; }
+
+ private:
+  DemoScript script_;
+  double exhibit_s_ = 0;
+  uint64_t downs_ = 0, errors_ = 0, unmatched_ = 0;
+};
+
 // Strokes as emulator fingers in the scanner's frame, shifted to script cycle `cycle`.
 std::vector<touch::Finger> fingers_for(const std::vector<Stroke>& strokes, const touch::ScanToScreen& map,
                                        int cycle = 0, double radius_m = 0.012);
