@@ -57,30 +57,19 @@ double smoothstep(double x) {
 
 }  // namespace
 
-const char* to_string(OwnerPolicy policy) {
-  switch (policy) {
-    case OwnerPolicy::kNearest:
-      return "nearest";
-    case OwnerPolicy::kFirst:
-      return "first";
-    case OwnerPolicy::kCentre:
-      return "centre";
-  }
-  return "?";
+namespace {
+SideOwnersOptions owners_options(const ViewPlannerOptions& o) {
+  return {o.owner_policy, o.owner_hysteresis_m, o.owner_dwell_s, o.side_hysteresis_m};
 }
+}  // namespace
 
-std::optional<OwnerPolicy> owner_policy_from_string(const std::string& name) {
-  for (OwnerPolicy p : {OwnerPolicy::kNearest, OwnerPolicy::kFirst, OwnerPolicy::kCentre})
-    if (name == to_string(p)) return p;
-  return std::nullopt;
-}
-
-ViewPlanner::ViewPlanner(ViewPlannerOptions options) : options_(std::move(options)) {}
+ViewPlanner::ViewPlanner(ViewPlannerOptions options)
+    : options_(std::move(options)), owners_(owners_options(options_)) {}
 
 void ViewPlanner::reset() {
   started_ = false;
-  viewers_.clear();
-  own_ = {};
+  owners_.reset();
+  ipd_m_.clear();
 }
 
 ViewPlan ViewPlanner::plan_static(const ViewPlannerOptions& options, const std::optional<Vec3>& eye_m, Time time) {
@@ -106,118 +95,39 @@ ViewPlan ViewPlanner::update(Time now, const std::optional<HeadSample>& newest) 
   return update(now, viewers);
 }
 
-double ViewPlanner::score(const ViewerState& v) const {
-  switch (options_.owner_policy) {
-    case OwnerPolicy::kNearest:
-      return std::abs(v.eye_m.z());
-    case OwnerPolicy::kCentre:
-      return std::abs(v.eye_m.x());
-    case OwnerPolicy::kFirst:
-      return to_seconds(v.first_seen.time_since_epoch());
-  }
-  return 0;
-}
-
-void ViewPlanner::assign(Side side, double dt) {
-  Ownership& own = own_[static_cast<size_t>(side)];
-  const auto owner_it = viewers_.find(own.owner);
-  const bool owner_here = owner_it != viewers_.end() && owner_it->second.side == side;
-  if (!owner_here) {
-    // A free side: the best viewer on it, a fresh one before a held one. Nobody is barred from a
-    // free side.
-    own = {};
-    const ViewerState* best = nullptr;
-    for (auto& [id, v] : viewers_) {
-      if (v.side != side) continue;
-      if (!best || (best->held && !v.held) || (best->held == v.held && score(v) < score(*best))) {
-        best = &v;
-        own.owner = id;
-      }
-    }
-    for (auto& [id, v] : viewers_)
-      if (v.side == side) v.blocked_by = -1;
-    return;
-  }
-  // Kept unless a challenger is better by the hysteresis without a break for the dwell time.
-  const ViewerState& owner = owner_it->second;
-  const double margin = options_.owner_policy == OwnerPolicy::kFirst ? 0.0 : options_.owner_hysteresis_m;
-  int best = -1;
-  double best_score = score(owner) - margin;
-  for (auto& [id, v] : viewers_) {
-    if (id == own.owner || v.side != side || v.held || v.blocked_by == own.owner) continue;
-    const double sc = score(v);
-    if (sc < best_score) {
-      best_score = sc;
-      best = id;
-    }
-  }
-  if (best < 0) {
-    own.challenger = -1;
-    own.challenge_s = 0;
-    return;
-  }
-  if (best != own.challenger) {
-    own.challenger = best;
-    own.challenge_s = 0;
-  } else {
-    own.challenge_s += dt;
-  }
-  if (own.challenge_s >= options_.owner_dwell_s) own = {.owner = best};
-}
-
 ViewPlan ViewPlanner::update(Time now, std::span<const ViewerSample> input) {
   const auto& viewer = options_.viewer;
   double dt = 0;
   if (started_ && now > last_time_) dt = to_seconds(now - last_time_);
   if (!started_ || now > last_time_) last_time_ = now;
 
-  // Who is here: fresh, lost but within the timeout (held), or gone. Sides with hysteresis.
-  std::map<int, ViewerState> present;
+  // Who is here: fresh, lost but within the timeout (held), or gone; the owners from that.
+  std::vector<SideOwnersInput> present;
+  ipd_m_.clear();
   for (const ViewerSample& in : input) {
     const double age_s = now > in.stamp ? to_seconds(now - in.stamp) : 0.0;
     if (age_s > viewer.tracking_timeout_s) continue;
-    const auto old = viewers_.find(in.id);
-    ViewerState v;
-    if (old != viewers_.end()) {
-      v = old->second;
-      const double z = in.eye_m.z();
-      if (v.side == Side::kFront && z < -options_.side_hysteresis_m) {
-        v.side = Side::kBack;
-      } else if (v.side == Side::kBack && z > options_.side_hysteresis_m) {
-        v.side = Side::kFront;
-      }
-      if (v.side != old->second.side) {
-        // Walked through the film into a side somebody owns: that owner keeps it.
-        const int there = own_[static_cast<size_t>(v.side)].owner;
-        v.blocked_by = there != in.id ? there : -1;
-      }
-    } else {
-      v.first_seen = now;
-      v.side = side_of_z(in.eye_m.z());
-    }
-    v.eye_m = in.eye_m;
-    v.ipd_m = in.ipd_m;
-    v.held = age_s > options_.lost_after_s;
-    present[in.id] = v;
+    present.push_back({in.id, in.eye_m, age_s > options_.lost_after_s});
+    ipd_m_[in.id] = in.ipd_m;
   }
-  viewers_ = std::move(present);
-  for (Side side : {Side::kFront, Side::kBack}) assign(side, dt);
+  owners_.update(now, dt, present);
+  const auto& viewers = owners_.viewers();
 
   // Targets: an owned side follows its owner; a free side shows the other_side policy of the
   // other side's owner, or the default eye when nobody is tracked.
   std::array<Target, 2> t;
   for (Side side : {Side::kFront, Side::kBack}) {
-    const int id = own_[static_cast<size_t>(side)].owner;
+    const int id = owners_.owner(side);
     Target& target = t[static_cast<size_t>(side)];
     target = {EyeSource::kSpectator, default_eye(viewer, side), 1.0, -1, -1, 0.0};
     if (id < 0) continue;
-    const ViewerState& v = viewers_.at(id);
+    const SideOwners::Viewer& v = viewers.at(id);
     target = {v.held ? EyeSource::kHeld : EyeSource::kTracked,
               clamp_to_side(v.eye_m, side, viewer.crossing_zone_m),
               1.0,
               id,
               id,
-              v.ipd_m};
+              ipd_m_.at(id)};
   }
   for (Side side : {Side::kFront, Side::kBack}) {
     Target& target = t[static_cast<size_t>(side)];
@@ -240,10 +150,10 @@ ViewPlan ViewPlanner::update(Time now, std::span<const ViewerSample> input) {
 
   ViewPlan plan;
   plan.time = now;
-  const ViewerState* first = nullptr;
+  const SideOwners::Viewer* first = nullptr;
   for (Side side : {Side::kFront, Side::kBack}) {
-    const auto it = viewers_.find(own_[static_cast<size_t>(side)].owner);
-    if (it == viewers_.end()) continue;
+    const auto it = viewers.find(owners_.owner(side));
+    if (it == viewers.end()) continue;
     if (!first || it->second.first_seen < first->first_seen) {
       first = &it->second;
       plan.tracked_side = side;

@@ -15,6 +15,7 @@
 
 #include "fog/core/geometry.hpp"
 #include "fog/core/side.hpp"
+#include "fog/core/side_owners.hpp"
 #include "fog/core/time.hpp"
 #include "fog/scenes/installation.hpp"
 
@@ -34,15 +35,11 @@ struct ViewerSample {
   double ipd_m = 0;  // this viewer's IPD for stereo; 0: the installation's (viewer.ipd_m)
 };
 
-// Which of the viewers on a side owns its view.
-enum class OwnerPolicy {
-  kNearest,  // nearest the film (smallest |z|)
-  kFirst,    // longest-standing (seen first by the planner)
-  kCentre,   // nearest the film's centre line (smallest |x|)
-};
-const char* to_string(OwnerPolicy policy);
-// "nearest", "first", "centre"; nullopt for anything else.
-std::optional<OwnerPolicy> owner_policy_from_string(const std::string& name);
+// Which of the viewers on a side owns its view (the rules live in core's SideOwners, so that
+// light tools apply them too).
+using fog::owner_policy_from_string;
+using fog::OwnerPolicy;
+using fog::to_string;
 
 // Where a view's eye comes from in a plan.
 enum class EyeSource {
@@ -117,28 +114,11 @@ class ViewPlanner {
     double progress = 1.0;  // 0..1, 1 = transition done
     int follows = -1;       // the viewer whose eye the target is (owner, or the mirrored one)
   };
-  struct ViewerState {
-    Time first_seen{};
-    Side side = Side::kFront;  // with hysteresis
-    Vec3 eye_m = Vec3::Zero();
-    double ipd_m = 0;
-    bool held = false;
-    int blocked_by = -1;  // walked into a side owned by this viewer: may not challenge it
-  };
-  struct Ownership {
-    int owner = -1;
-    int challenger = -1;
-    double challenge_s = 0;  // how long `challenger` has been better by the hysteresis
-  };
-
-  double score(const ViewerState& v) const;  // lower is better
-  void assign(Side side, double dt);
-
   ViewPlannerOptions options_;
   bool started_ = false;
   Time last_time_{};
-  std::map<int, ViewerState> viewers_;  // present this frame
-  std::array<Ownership, 2> own_;
+  SideOwners owners_;            // who is present (sides with hysteresis) and who owns a side
+  std::map<int, double> ipd_m_;  // per viewer present: its IPD
   std::array<SideState, 2> state_;
 };
 
