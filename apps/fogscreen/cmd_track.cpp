@@ -10,13 +10,16 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
 #include "command.hpp"
 #include "fog/core/config.hpp"
 #include "fog/core/log.hpp"
+#include "fog/core/side_owners.hpp"
 #include "fog/runtime/site.hpp"
 #include "fog/tracking/head_tracker.hpp"
 #include "fog/tracking/simulated.hpp"
@@ -104,14 +107,17 @@ Result<tracking::TrackingConfig> make_config(const TrackArgs& a, std::filesystem
   return config;
 }
 
-std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, const std::string& name) {
+std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, const std::string& name,
+                        std::optional<Side> owns) {
   Json j = {{"t", t},
             {"viewer", s.viewer_id},
             {"name", name},
             {"position_m", {s.position_m.x(), s.position_m.y(), s.position_m.z()}},
             {"confidence", s.confidence},
             {"side", to_string(s.side)},
-            {"tracking", tracking}};
+            {"tracking", tracking},
+            {"owner", owns.has_value()}};
+  if (owns) j["owns"] = to_string(*owns);
   if (s.target >= 0) j["target"] = s.target;
   if (s.orientation) {
     const auto& q = *s.orientation;
@@ -119,6 +125,44 @@ std::string sample_json(const tracking::HeadSample& s, double t, bool tracking, 
   }
   return j.dump();
 }
+
+// The runtime's side-ownership rules over the filtered samples as they arrive: each sample
+// refreshes its viewer; a viewer whose newest sample is older than the runtime's tracking timeout
+// has left, one older than its lost time is held (the view planner's defaults).
+class OwnerWatch {
+ public:
+  explicit OwnerWatch(const tracking::TrackingConfig& c)
+      : owners_({owner_policy_from_string(c.owner_policy).value_or(OwnerPolicy::kNearest), c.owner_hysteresis_m,
+                 c.owner_dwell_s}) {}
+  // The side viewer s.viewer_id owns after this sample, if any.
+  std::optional<Side> add(const tracking::HeadSample& s) {
+    latest_[s.viewer_id] = s;
+    const Time t = std::max(s.stamp, last_);
+    const double dt = started_ ? to_seconds(t - last_) : 0.0;
+    started_ = true;
+    last_ = t;
+    std::vector<SideOwnersInput> present;
+    for (auto it = latest_.begin(); it != latest_.end();) {
+      const double age_s = to_seconds(t - it->second.stamp);
+      if (age_s > kTimeoutS) {
+        it = latest_.erase(it);
+        continue;
+      }
+      present.push_back({it->first, it->second.position_m, age_s > kLostAfterS});
+      ++it;
+    }
+    owners_.update(t, dt, present);
+    return owners_.owned_by(s.viewer_id);
+  }
+
+ private:
+  static constexpr double kTimeoutS = 1.0;     // viewer.tracking_timeout_s's default
+  static constexpr double kLostAfterS = 0.25;  // ViewPlannerOptions::lost_after_s
+  SideOwners owners_;
+  std::map<int, tracking::HeadSample> latest_;
+  Time last_{};
+  bool started_ = false;
+};
 
 int run_track(const TrackArgs& a) {
   std::filesystem::path base_dir;
@@ -152,15 +196,18 @@ int run_track(const TrackArgs& a) {
   std::atomic<uint64_t> printed{0};
   std::atomic<bool> record_failed{false};
   const Time t0 = now();
+  OwnerWatch owners(*config);
   auto on_filtered = [&](const tracking::HeadSample& s) {
     std::lock_guard lock(out_mutex);
     const double t = to_seconds(s.stamp - t0);
     const std::string name = tracking::viewer_name(*config, s.viewer_id);
+    const auto owns = owners.add(s);
     if (a.json) {
-      std::printf("%s\n", sample_json(s, t, true, name).c_str());
+      std::printf("%s\n", sample_json(s, t, true, name, owns).c_str());
     } else {
-      std::printf("t=%.3f viewer=%d x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s\n", t, s.viewer_id, s.position_m.x(),
-                  s.position_m.y(), s.position_m.z(), s.confidence, to_string(s.side));
+      std::printf("t=%.3f viewer=%d x=%.4f y=%.4f z=%.4f confidence=%.2f side=%s%s\n", t, s.viewer_id, s.position_m.x(),
+                  s.position_m.y(), s.position_m.z(), s.confidence, to_string(s.side),
+                  owns ? (std::string(" owner=") + to_string(*owns)).c_str() : "");
     }
     std::fflush(stdout);
     ++printed;

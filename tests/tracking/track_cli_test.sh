@@ -25,8 +25,8 @@ m=$(wc -l < replay.jsonl)
 [ "$m" -eq "$((n))" ] || [ "$m" -ge "$((n - 2))" ] || fail "replay: $m samples, recorded $n"
 tail -1 replay.jsonl | grep -q '"side":"back"' || fail "replay: does not end behind the film"
 
-# Two simulated visitors, one on each side: every sample names its viewer and side, and the replay
-# of the recording keeps the ids.
+# Two simulated visitors, one on each side: every sample names its viewer, its side and the side it
+# owns, and the replay of the recording keeps the ids.
 cat > front.json <<'JSON'
 {"version": 1, "interpolation": "linear", "loop": true,
  "keys": [{"t": 0, "eye_m": [-0.3, 0, 1.5]}, {"t": 2, "eye_m": [0.3, 0, 1.2]}]}
@@ -43,6 +43,10 @@ done
 grep '"viewer":0' two.jsonl | tail -1 | grep -q '"side":"front"' \
   || fail "two viewers: viewer 0 is not in front: $(grep '"viewer":0' two.jsonl | tail -1)"
 grep '"viewer":1' two.jsonl | tail -1 | grep -q '"side":"back"' || fail "two viewers: viewer 1 is not behind"
+# Each owns its side by the runtime's ownership rules.
+grep '"viewer":0' two.jsonl | tail -1 | grep -q '"owns":"front"' \
+  || fail "two viewers: viewer 0 does not own the front: $(grep '"viewer":0' two.jsonl | tail -1)"
+grep '"viewer":1' two.jsonl | tail -1 | grep -q '"owns":"back"' || fail "two viewers: viewer 1 does not own the back"
 grep -q '"id": 1' two.rec || fail "two viewers: the recording lost the ids"
 "$app" track --source replay --replay two.rec --json --duration 1.8 > two_replay.jsonl 2> two_replay.err
 [ "$(grep -c '"viewer":1' two_replay.jsonl)" -ge "$(($(grep -c '"viewer":1' two.jsonl) - 2))" ] \
