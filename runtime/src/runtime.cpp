@@ -358,6 +358,7 @@ Status Runtime::apply_scene(LoadedScene loaded) {
   poses_dirty_ = true;
   overlays_.clear();
   live_touches_.clear();
+  touch_owners_.clear();  // a touch still down is attributed again by its next event
   scene_index_ = loaded.index;
   scene_name_ = loaded.scene.name;
   scene_files_ = loaded.files;

@@ -8,6 +8,7 @@
 #include <fmt/ranges.h>
 
 #include "fog/scenes/loaders.hpp"
+#include "fog/viewer/renderer.hpp"
 #include "runtime_harness.hpp"
 
 namespace fog::runtime {
@@ -424,6 +425,50 @@ TEST(RuntimeViewers, OneViewerSitesKeepTheSingleViewerHandOver) {
   EXPECT_FALSE(h.devices->several_viewers());
   EXPECT_EQ(h.runtime->plan().view(Side::kFront).owner, 0);
   EXPECT_FALSE(has_line(h.runtime->hud_lines(), "viewer "));
+}
+
+TEST(RuntimeViewers, ASiteWithTwoViewersBuildsOneFilterPerViewerAndTheirIpds) {
+  // tracking.viewers with two eye paths and their IPDs: make_site_devices asks for two viewers,
+  // the planner follows the site's ownership rules, and each side's stereo uses its owner's IPD.
+  fog::test::TempDir dir;
+  (void)test::write_test_site(dir.path());
+  for (const char* name : {"front", "back"}) {
+    const double z = std::string(name) == "front" ? 1.5 : -1.5;
+    fog::test::write_text(dir.path() / (std::string(name) + ".json"),
+                          fmt::format(R"({{"version": 1, "keys": [{{"t": 0, "eye_m": [0, 0, {}]}}]}})", z));
+  }
+  fog::test::write_text(dir.path() / "two.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front", "size_px": [64, 48], "stereo": "side-by-side"}], "scene": "first.json",
+    "tracking": {"source": "path", "owner_policy": "centre", "owner_dwell_s": 0.5,
+                 "viewers": [{"path_file": "front.json", "ipd_m": 0.058}, {"path_file": "back.json", "ipd_m": 0.07}]}})");
+  auto site = load_site(dir.path() / "two.json");
+  ASSERT_TRUE(site.ok()) << site.error().message;
+  auto setup = make_site_devices(*site);
+  ASSERT_TRUE(setup.ok()) << setup.error().message;
+  ASSERT_TRUE(setup->viewers.has_value());
+  EXPECT_EQ(setup->viewers->max_viewers, 2);
+  ASSERT_EQ(setup->viewer_ipd_m.size(), 2u);
+  EXPECT_EQ(setup->viewer_ipd_m[1], 0.07);
+  const auto planner = view_planner_options(*site);
+  EXPECT_EQ(planner.owner_policy, viewer::OwnerPolicy::kCentre);
+  EXPECT_EQ(planner.owner_dwell_s, 0.5);
+  // The IPD travels with the owner into the view's stereo pair.
+  const std::vector<viewer::ViewerSample> viewers{{0, at(0), {0, 0, 1.5}, 0.058}, {1, at(0), {0, 0, -1.5}, 0.07}};
+  viewer::ViewPlanner p(planner);
+  const auto plan = p.update(at(0), viewers);
+  const auto spec = viewer::make_view_spec(site->installation, site->installation.outputs[0], plan.view(Side::kFront));
+  EXPECT_EQ(spec.ipd_m, 0.058);
+  EXPECT_EQ(viewer::make_view_spec(site->installation, site->installation.outputs[0], plan.view(Side::kBack)).ipd_m,
+            0.07);
+  // One viewer: the single-viewer pipeline, as before.
+  fog::test::write_text(dir.path() / "one.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front", "size_px": [64, 48]}], "scene": "first.json",
+    "tracking": {"source": "path", "path": {"file": "front.json"}}})");
+  auto one = load_site(dir.path() / "one.json");
+  ASSERT_TRUE(one.ok()) << one.error().message;
+  auto one_setup = make_site_devices(*one);
+  ASSERT_TRUE(one_setup.ok()) << one_setup.error().message;
+  EXPECT_FALSE(one_setup->viewers.has_value());
 }
 
 }  // namespace

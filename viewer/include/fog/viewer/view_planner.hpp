@@ -114,6 +114,7 @@ class ViewPlanner {
     double progress = 1.0;  // 0..1, 1 = transition done
     int follows = -1;       // the viewer whose eye the target is (owner, or the mirrored one)
   };
+
   ViewPlannerOptions options_;
   bool started_ = false;
   Time last_time_{};
