@@ -72,9 +72,12 @@ Devices::~Devices() { stop(); }
 void Devices::on_head_sample(const tracking::HeadSample& s) {
   std::lock_guard lock(head_mutex_);
   tracks_[viewer_of(s)].newest = s;
-  // Bounded: a frame loop that lags by more than a minute of samples loses the oldest ones.
+  // Bounded: a frame loop that lags by more than 60000 samples per viewer (1000 s at 60 Hz) loses
+  // the oldest ones.
   if (setup_.frame_clock) {
-    if (head_history_.size() >= 60 * 1000) head_history_.erase(head_history_.begin(), head_history_.begin() + 1000);
+    const size_t viewers = setup_.viewers ? size_t(std::max(1, setup_.viewers->max_viewers)) : 1;
+    if (head_history_.size() >= 60 * 1000 * viewers)
+      head_history_.erase(head_history_.begin(), head_history_.begin() + static_cast<std::ptrdiff_t>(1000 * viewers));
     head_history_.push_back(s);
   }
 }
