@@ -1,6 +1,7 @@
 // Renderer::set_scene keeps what the scene before already showed: a model whose data is shared
-// with the previous scene (an exhibit's model added to every scene) keeps its buffers and LOD
-// tree, takes its new placement, and draws exactly as if it had been uploaded again.
+// with the previous scene (an exhibit's model added to every scene), or taken out and added back
+// before the next render, keeps its buffers and LOD tree, takes its new placement, and draws
+// exactly as if it had been uploaded again.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -71,10 +72,24 @@ TEST(SceneUpload, ASharedModelKeepsItsBuffersAndDrawsAsIfUploadedAgain) {
   ASSERT_TRUE(ik.ok() && iff.ok());
   EXPECT_EQ(ik->rgba, iff->rgba) << "the kept model draws differently from a fresh upload";
 
-  // A scene without it frees it; the same data shown again is uploaded again.
+  // Taken out and added back before anything is drawn (the runtime's scene switch: the new scene,
+  // then an exhibit adds its model again): kept.
   SceneContent c;
   c.models = {entry(second, "second", 0.0)};
   ASSERT_TRUE((*kept)->set_scene(c).ok());
+  (*kept)->reset_stats();
+  ASSERT_TRUE((*kept)->set_scene(b).ok());
+  EXPECT_EQ((*kept)->stats().models_kept, 2u);
+  EXPECT_EQ((*kept)->stats().models_uploaded, 0u);
+  auto again = (*kept)->render_view(v, 0);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  auto ia = (*kept)->read_view(*again);
+  ASSERT_TRUE(ia.ok());
+  EXPECT_EQ(ia->rgba, iff->rgba);
+
+  // Taken out and a frame drawn without it: freed, so the same data shown again is uploaded again.
+  ASSERT_TRUE((*kept)->set_scene(c).ok());
+  ASSERT_TRUE((*kept)->render_view(v, 0).ok());
   (*kept)->reset_stats();
   ASSERT_TRUE((*kept)->set_scene(b).ok());
   EXPECT_EQ((*kept)->stats().models_kept, 1u);  // "second"

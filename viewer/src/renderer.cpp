@@ -151,6 +151,8 @@ struct Renderer::Impl {
   GLuint overlay_texture = 0;  // draw_overlay's image, re-uploaded per call
   GLuint empty_vao = 0;
   std::vector<GpuModel> models;
+  std::vector<GpuModel> released;                                   // see set_scene
+  std::vector<std::shared_ptr<const scenes::Model>> released_data;  // their data, for matching
   SceneContent scene;
   std::array<Target, kMaxSlots> targets;
   std::array<ViewSpec, kMaxSlots> views;
@@ -180,7 +182,8 @@ struct Renderer::Impl {
   Impl(GlContext& c, const RendererOptions& o) : context(c), gl(c.gl()), options(o) {}
 
   ~Impl() {
-    release_models();
+    release_models(models);
+    release_waiting();
     for (auto& t : targets) release_target(t);
     release_target(output_target);
     release_target(canvas);
@@ -237,13 +240,18 @@ struct Renderer::Impl {
     return Error("renderer: " + what + ": OpenGL error " + code);
   }
 
-  void release_models() {
-    for (auto& m : models) {
+  void release_models(std::vector<GpuModel>& list) {
+    for (auto& m : list) {
       if (m.vao) gl.DeleteVertexArrays(1, &m.vao);
       if (!m.buffers.empty()) gl.DeleteBuffers(static_cast<GLsizei>(m.buffers.size()), m.buffers.data());
       if (!m.textures.empty()) gl.DeleteTextures(static_cast<GLsizei>(m.textures.size()), m.textures.data());
     }
-    models.clear();
+    list.clear();
+  }
+  // The models the last set_scene took out, kept until the next render in case they come back.
+  void release_waiting() {
+    release_models(released);
+    released_data.clear();
   }
 
   void release_target(Target& t) {
@@ -823,15 +831,25 @@ Result<std::unique_ptr<Renderer>> Renderer::create(GlContext& context, const Ren
 }
 
 Status Renderer::set_scene(const SceneContent& content, const std::function<void(double)>& progress) {
-  // A model the current scene already shows (the same shared data, e.g. an exhibit's model added
-  // to every scene) keeps its buffers and LOD tree: no upload, no tree rebuilt on this thread.
-  const auto& old_models = impl_->scene.models;
-  std::vector<std::optional<size_t>> reuse(content.models.size());
-  std::vector<bool> taken(old_models.size(), false);
+  // A model whose data the current scene, or the scene replaced by the call before, already shows
+  // (the same shared data, e.g. an exhibit's model added again to every new scene) keeps its
+  // buffers and LOD tree: no upload, no tree rebuilt on this thread.
+  Impl& d = *impl_;
+  struct Held {
+    const scenes::Model* data;
+    GpuModel* gpu;
+  };
+  std::vector<Held> held;
+  for (size_t j = 0; j < d.scene.models.size() && j < d.models.size(); ++j) {
+    held.push_back({d.scene.models[j].model.get(), &d.models[j]});
+  }
+  for (size_t j = 0; j < d.released.size(); ++j) held.push_back({d.released_data[j].get(), &d.released[j]});
+  std::vector<GpuModel*> reuse(content.models.size(), nullptr);
+  std::vector<bool> taken(held.size(), false);
   for (size_t i = 0; i < content.models.size(); ++i) {
-    for (size_t j = 0; j < old_models.size() && j < impl_->models.size(); ++j) {
-      if (!taken[j] && content.models[i].model && old_models[j].model == content.models[i].model) {
-        reuse[i] = j;
+    for (size_t j = 0; j < held.size(); ++j) {
+      if (!taken[j] && content.models[i].model && held[j].data == content.models[i].model.get()) {
+        reuse[i] = held[j].gpu;
         taken[j] = true;
         break;
       }
@@ -850,24 +868,22 @@ Status Renderer::set_scene(const SceneContent& content, const std::function<void
     auto sub_progress = [&](double f) {
       if (progress && total) progress((double(done) + f * double(n)) / double(total));
     };
-    auto g = impl_->upload(entry, sub_progress);
+    auto g = d.upload(entry, sub_progress);
     if (!g) {
       // Free what this call uploaded; the previous scene stays.
-      std::swap(impl_->models, uploaded);
-      impl_->release_models();
-      std::swap(impl_->models, uploaded);
+      d.release_models(uploaded);
       return g.error();
     }
     uploaded[i] = std::move(*g);
-    ++impl_->stats.models_uploaded;
+    ++d.stats.models_uploaded;
     done += n;
   }
   for (size_t i = 0; i < content.models.size(); ++i) {
     if (!reuse[i]) continue;
     GpuModel& g = uploaded[i];
-    g = std::move(impl_->models[*reuse[i]]);
-    impl_->models[*reuse[i]] = GpuModel{};  // nothing left there to free
-    ++impl_->stats.models_kept;
+    g = std::move(*reuse[i]);
+    *reuse[i] = GpuModel{};  // nothing left there to free
+    ++d.stats.models_kept;
     const auto& entry = content.models[i];
     g.name = entry.name;
     g.model_to_screen = entry.model_to_screen;
@@ -875,9 +891,20 @@ Status Renderer::set_scene(const SceneContent& content, const std::function<void
     g.point_size_px = static_cast<float>(entry.point_size_px);
     g.style = entry.point_style;
   }
-  impl_->release_models();
-  impl_->models = std::move(uploaded);
-  impl_->scene = content;
+  // What the scene before held and this one does not waits until the next render (a model taken
+  // out and added again before then is kept); what waited from the call before goes now.
+  d.release_models(d.released);
+  d.released.clear();
+  d.released_data.clear();
+  for (size_t j = 0; j < d.scene.models.size() && j < d.models.size(); ++j) {
+    if (!d.models[j].vao) continue;
+    d.released.push_back(std::move(d.models[j]));
+    d.models[j] = GpuModel{};  // a moved-from model still holds its GL names
+    d.released_data.push_back(d.scene.models[j].model);
+  }
+  d.release_models(d.models);
+  d.models = std::move(uploaded);
+  d.scene = content;
   if (progress) progress(1.0);
   return {};
 }
@@ -978,7 +1005,10 @@ Status Renderer::Impl::draw_overlay_into(const Image& image, std::array<int, 4> 
   return impl.check("drawing an overlay");
 }
 
-Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) { return impl_->render(view, slot); }
+Result<ViewHandle> Renderer::render_view(const ViewSpec& view, int slot) {
+  impl_->release_waiting();  // the scene is drawn: what set_scene took out is not coming back
+  return impl_->render(view, slot);
+}
 
 Result<bool> Renderer::reproject_view(ViewHandle view, const Vec3& eye_m) {
   return impl_->reproject_to(view.slot, eye_m);

@@ -99,8 +99,11 @@ class Renderer {
 
   // Uploads the models (replacing any previous scene) and builds LOD trees for big clouds, with
   // `progress` (0..1, calling thread). An error names the model; nothing is half-replaced.
-  // A model whose data the current scene already shows (the same shared_ptr) keeps its buffers
-  // and LOD tree: only its placement, visibility and style are taken from `content`.
+  // A model whose data the current scene already shows (the same shared_ptr), or the scene the
+  // call before replaced (a model taken out and added back before the next render_view, as the
+  // runtime does for an exhibit's model at a scene switch), keeps its buffers and LOD tree: only
+  // its placement, visibility and style are taken from `content`. Models taken out are freed at
+  // the next render_view.
   Status set_scene(const SceneContent& content, const std::function<void(double)>& progress = {});
   const SceneContent& scene() const;
   // Moves model `model` (index into the scene's models) for the following renders without
