@@ -680,13 +680,17 @@ Result<bool> Runtime::frame(Time t) {
     if (timing_.reprojected) low_pass(reproject_frame_ms_, reproject_ms);
   }
   const double to_swap_s = to_seconds(timing_.swap - t);
+  // The deadline holds the frame rate, so it counts the whole frame: the swap and what the
+  // outputs do after it (off-screen: the video and PNG writers), up to this frame's end.
+  const double to_end_s = std::max(to_swap_s, to_seconds(frame_clock(done) - t));
   if (budget_) {
     size_t points = 0;
     for (const auto& v : timing_.views) points = std::max(points, v.points);
     if (stats_.point_budget.size() < kMaxFrameSamples)
       stats_.point_budget.push_back(uint32_t(std::min<size_t>(budget_->budget(), UINT32_MAX)));
-    budget_->update(to_swap_s * 1e3, points);
+    budget_->update(to_end_s * 1e3, points);
   }
+  if (stats_.to_end_ms.size() < kMaxFrameSamples) stats_.to_end_ms.push_back(static_cast<float>(to_end_s * 1e3));
   if (stats_.to_swap_ms.size() < kMaxFrameSamples) stats_.to_swap_ms.push_back(static_cast<float>(to_swap_s * 1e3));
   expected_swap_s_ = stats_.frames == 0 ? to_swap_s : 0.8 * expected_swap_s_ + 0.2 * to_swap_s;
   if (late_asked) {
@@ -768,10 +772,11 @@ std::vector<std::string> Runtime::summary(double wall_s) const {
   if (budget_ && !stats_.to_swap_ms.empty()) {
     std::vector<float> budgets(stats_.point_budget.begin(), stats_.point_budget.end());
     lines.push_back(fmt::format(
-        "frame deadline: target {:.1f} fps ({:.1f} ms), frame start to swap p50 {:.1f} ms, p99 {:.1f} ms; point "
-        "budget per view p50 {:.0f}, last {}",
-        options_.target_fps, 1e3 / options_.target_fps, percentile(stats_.to_swap_ms, 50),
-        percentile(stats_.to_swap_ms, 99), percentile(budgets, 50), budget_->budget()));
+        "frame deadline: target {:.1f} fps ({:.1f} ms), frame start to end p50 {:.1f} ms, p99 {:.1f} ms (to swap "
+        "p50 {:.1f} ms); point budget per view p50 {:.0f}, last {}",
+        options_.target_fps, 1e3 / options_.target_fps, percentile(stats_.to_end_ms, 50),
+        percentile(stats_.to_end_ms, 99), percentile(stats_.to_swap_ms, 50), percentile(budgets, 50),
+        budget_->budget()));
   }
   std::string touch =
       fmt::format("touch: {} events, {} touches, {} on a model", stats_.touch_events, stats_.touches, stats_.picks);

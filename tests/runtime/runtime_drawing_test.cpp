@@ -1,5 +1,5 @@
 // The runtime's drawing through the off-screen presenter: exhibit overlays land on their side's
-// output only.
+// output only; the frame deadline counts what the outputs do after the swap.
 #include "runtime_harness.hpp"
 
 namespace fog::runtime {
@@ -57,6 +57,24 @@ TEST(RuntimeDrawing, ReprojectionOffNeverReProjects) {
   EXPECT_TRUE(h.runtime->stats().reproject_ms.empty());
   EXPECT_TRUE(h.runtime->stats().sample_to_swap_reprojected_ms.empty());
   EXPECT_FALSE(h.runtime->stats().sample_to_swap_plain_ms.empty());
+}
+
+TEST(RuntimeDrawing, TheFrameDeadlineCountsTheWritersAfterTheSwap) {
+  // An output sink that takes 40 ms after the swap (off-screen: the video and PNG writers): the
+  // deadline holds the frame rate, so it counts that time; the swap time does not.
+  RuntimeOptions options;
+  options.target_fps = 5;
+  Harness h({}, {}, options, nullptr, true);
+  h.sink.keep = true;
+  h.sink.delay_ms = 40;
+  h.frames(0, 0.4);
+  const auto& stats = h.runtime->stats();
+  ASSERT_EQ(stats.to_end_ms.size(), stats.frames);
+  ASSERT_EQ(stats.to_swap_ms.size(), stats.frames);
+  for (size_t i = 0; i < stats.frames; ++i) {
+    EXPECT_GE(stats.to_end_ms[i], stats.to_swap_ms[i] + 40.0 - 0.5) << "frame " << i;
+  }
+  EXPECT_EQ(stats.point_budget.size(), stats.frames);
 }
 
 }  // namespace

@@ -78,9 +78,11 @@ class KeepFrames final : public viewer::FrameSink {
   Status consume(const viewer::FrameImages& images) override {
     if (images.outputs) last = *images.outputs;
     ++frames;
+    if (delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));  // a slow writer
     return {};
   }
   bool keep = false;
+  int delay_ms = 0;
   std::vector<viewer::Image> last;
   uint64_t frames = 0;
 };

@@ -44,7 +44,8 @@ struct RuntimeOptions {
   double scene_load_timeout_s = 120.0;
   Reprojection reprojection = Reprojection::kAuto;
   // Frame-deadline point budget: > 0 adapts every view's point budget to hold this frame rate
-  // (frame start to swap); 0 keeps the renderer's fixed budget (RendererOptions).
+  // (frame start to the frame's end: the swap and the outputs' writers after it); 0 keeps the renderer's fixed budget
+  // (RendererOptions).
   double target_fps = 0;
   viewer::FrameBudgetOptions budget;                  // its target_frame_ms is set from target_fps
   viewer::ModelLoader load_model = load_model_entry;  // tests hand in their own
@@ -76,7 +77,9 @@ struct RuntimeStats {
   std::vector<float> sample_to_swap_ms, sample_to_swap_reprojected_ms, sample_to_swap_plain_ms;
   std::vector<float> render_ms;        // per view rendered: render start to end (GL finished)
   std::vector<float> reproject_ms;     // per view re-projected: its late pass
-  std::vector<float> to_swap_ms;       // per frame: frame start to swap (what target_fps holds)
+  std::vector<float> to_swap_ms;       // per frame: frame start to swap
+  std::vector<float> to_end_ms;        // per frame: frame start to its end, writers after the swap included
+                                       // (what target_fps holds)
   std::vector<uint32_t> point_budget;  // per frame with target_fps: the per-view budget used
   uint64_t touch_events = 0;           // down/move/up events handed to the exhibits
   uint64_t touches = 0;                // downs
