@@ -191,7 +191,10 @@ int run_demo(const DemoArgs& args) {
   if (reprojection == "on") ro.reprojection = runtime::Reprojection::kOn;
   if (reprojection == "off") ro.reprojection = runtime::Reprojection::kOff;
   if (reprojection == "alternate") ro.reprojection = runtime::Reprojection::kAlternate;
-  if (args.target_fps >= 0) ro.target_fps = args.target_fps;
+  if (args.target_fps >= 0) {
+    ro.target_fps = args.target_fps;
+    ro.target_refresh = false;  // given: 0 is the fixed budget, not the refresh rate
+  }
   log().info("demo: late re-projection {}, frame deadline {}", runtime::to_string(ro.reprojection),
              ro.target_fps > 0 ? fmt::format("{:.1f} fps", ro.target_fps) : std::string("off"));
   runtime::Runtime rt(*site, **devices, *presenter, ro);

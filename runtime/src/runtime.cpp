@@ -162,6 +162,7 @@ RuntimeOptions runtime_options(const RuntimeConfig& c) {
   o.status_interval_s = c.status_interval_s;
   o.scene_load_timeout_s = c.scene_load_timeout_s;
   o.target_fps = c.target_fps;
+  o.target_refresh = c.target_refresh;
   return o;
 }
 
@@ -307,6 +308,12 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
   // compiles the pass for seconds (measured: 5-18 s under load), so `auto` never tries it.
   const std::string gl = presenter_.describe();
   software_gl_ = gl.find("llvmpipe") != std::string::npos || gl.find("softpipe") != std::string::npos;
+  if (options_.target_fps <= 0 && options_.target_refresh) {
+    if (const auto hz = presenter_.refresh_hz()) {
+      options_.target_fps = *hz;
+      log().info("runtime: frame deadline at the outputs' refresh rate, {:.0f} Hz", *hz);
+    }
+  }
   if (options_.target_fps > 0) {
     auto bo = options_.budget;
     bo.target_frame_ms = 1e3 / options_.target_fps;

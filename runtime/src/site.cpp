@@ -15,7 +15,14 @@ void parse_runtime_section(JsonObject& s, RuntimeConfig& out) {
   s.get("device_retry_s", out.device_retry_s, false, 0.1, 3600.0);
   s.get("scene_load_timeout_s", out.scene_load_timeout_s, false, 1.0, 86400.0);
   s.get_enum("reprojection", out.reprojection, {"auto", "on", "off"});
-  s.get("target_fps", out.target_fps, false, 0.0, 1000.0);
+  if (const Json* fps = s.has("target_fps") ? s.raw("target_fps") : nullptr; fps && fps->is_string()) {
+    std::string mode = "refresh";
+    s.get_enum("target_fps", mode, {"refresh", "off"});
+    out.target_refresh = mode == "refresh";
+    out.target_fps = 0;
+  } else if (fps) {
+    if (s.get("target_fps", out.target_fps, false, 0.0, 1000.0)) out.target_refresh = false;
+  }
   s.finish();
 }
 

@@ -248,6 +248,65 @@ TEST(Site, ReprojectionAndDisplayLatencyAreRead) {
   EXPECT_NE(bad.error().message.find("reprojection"), std::string::npos) << bad.error().message;
 }
 
+TEST(Site, TargetFpsIsANumberRefreshOrOff) {
+  fog::test::TempDir dir;
+  auto plain = load_site(test::write_test_site(dir.path()));
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+  EXPECT_TRUE(plain->runtime.target_refresh) << "the default: the outputs' refresh rate";
+  EXPECT_TRUE(runtime_options(plain->runtime).target_refresh);
+  const std::vector<std::tuple<std::string, bool, double>> cases{
+      {R"("refresh")", true, 0.0}, {R"("off")", false, 0.0}, {"0", false, 0.0}, {"20", false, 20.0}};
+  for (const auto& [value, refresh, fps] : cases) {
+    fog::test::write_text(dir.path() / "fps.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+      "outputs": [{"name": "f", "view": "front", "size_px": [64, 48]}], "scene": "first.json",
+      "runtime": {"target_fps": )" + value + "}}");
+    auto site = load_site(dir.path() / "fps.json");
+    ASSERT_TRUE(site.ok()) << value << ": " << site.error().message;
+    EXPECT_EQ(site->runtime.target_refresh, refresh) << value;
+    EXPECT_DOUBLE_EQ(site->runtime.target_fps, fps) << value;
+  }
+  fog::test::write_text(dir.path() / "bad_fps.json", R"({"version": 1, "screen": {"width_m": 2, "height_m": 1.5},
+    "outputs": [{"name": "f", "view": "front", "size_px": [64, 48]}], "scene": "first.json",
+    "runtime": {"target_fps": "vsync"}})");
+  auto bad = load_site(dir.path() / "bad_fps.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("target_fps"), std::string::npos) << bad.error().message;
+}
+
+// A presenter whose outputs swap at 30 Hz (a window presenter on a 30 Hz monitor).
+class ThirtyHertz final : public viewer::Presenter {
+ public:
+  ThirtyHertz() {
+    auto p = viewer::create_null_presenter();
+    inner_ = std::move(*p);
+  }
+  Status set_scene(const viewer::SceneContent& c) override { return inner_->set_scene(c); }
+  Status set_model_transform(size_t m, const Eigen::Affine3d& p) override { return inner_->set_model_transform(m, p); }
+  Status set_model_visible(size_t m, bool v) override { return inner_->set_model_visible(m, v); }
+  Status present(const viewer::PresentFrame& f) override { return inner_->present(f); }
+  std::string describe() const override { return "30 Hz test presenter"; }
+  void request_screenshot(const std::filesystem::path&) override {}
+  std::optional<double> refresh_hz() const override { return 30.0; }
+
+ private:
+  std::unique_ptr<viewer::Presenter> inner_;
+};
+
+TEST(Runtime, TheFrameDeadlineDefaultsToTheOutputsRefreshRate) {
+  Harness h;
+  ThirtyHertz presenter;
+  for (bool refresh : {true, false}) {
+    RuntimeOptions options = runtime_options(h.site.runtime);  // the installation's default: refresh
+    options.target_refresh = refresh;
+    options.watch_scene = false;
+    Runtime rt(h.site, *h.devices, presenter, options);
+    ASSERT_TRUE(rt.load_first_scene().ok());
+    for (int i = 0; i < 5; ++i) ASSERT_TRUE(rt.frame(at(0.04 * i)).ok());
+    // A deadline records the budget it used each frame; the fixed budget records nothing.
+    EXPECT_EQ(rt.stats().point_budget.size(), refresh ? 5u : 0u) << (refresh ? "refresh" : "fixed");
+  }
+}
+
 TEST(Site, OneReaderValidatesEverySectionAndResolvesPaths) {
   fog::test::TempDir dir;
   const auto file = test::write_test_site(dir.path());

@@ -87,6 +87,12 @@ constexpr size_t kMaxQueuedInput = 256;
 
 class GlfwWindow final : public GlWindow {
  public:
+  double refresh_hz() const override {
+    GLFWmonitor* monitor = glfwGetWindowMonitor(window_);
+    if (!monitor) monitor = glfwGetPrimaryMonitor();
+    const GLFWvidmode* mode = monitor ? glfwGetVideoMode(monitor) : nullptr;
+    return mode && mode->refreshRate > 0 ? double(mode->refreshRate) : 0.0;
+  }
   explicit GlfwWindow(GLFWwindow* window) : window_(window) {
     glfwSetWindowUserPointer(window_, this);
     glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {

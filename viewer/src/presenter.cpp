@@ -327,6 +327,14 @@ class WindowPresenter final : public Presenter {
   std::string describe() const override {
     return preview_ ? "one preview window" : fmt::format("{} full-screen windows", windows_.size());
   }
+  std::optional<double> refresh_hz() const override {
+    std::optional<double> lowest;
+    for (const auto& w : windows_) {
+      const double hz = w->window->refresh_hz();
+      if (hz > 0 && (!lowest || hz < *lowest)) lowest = hz;
+    }
+    return lowest;
+  }
   void request_screenshot(const std::filesystem::path& file) override { screenshot_ = file; }
 
   bool preview_ = false;

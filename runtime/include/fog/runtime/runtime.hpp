@@ -47,6 +47,9 @@ struct RuntimeOptions {
   // (frame start to the frame's end: the swap and the outputs' writers after it); 0 keeps the renderer's fixed budget
   // (RendererOptions).
   double target_fps = 0;
+  // With target_fps 0: hold the presenter's refresh rate where it has one (windows on monitors;
+  // Presenter::refresh_hz), else keep the fixed budget. An installation's default (docs/runtime.md).
+  bool target_refresh = false;
   viewer::FrameBudgetOptions budget;                  // its target_frame_ms is set from target_fps
   viewer::ModelLoader load_model = load_model_entry;  // tests hand in their own
 };

@@ -32,7 +32,9 @@ struct RuntimeConfig {
   double device_retry_s = 2.0;          // a head tracker that cannot start is retried this often
   double scene_load_timeout_s = 120.0;  // a scene load running longer is abandoned (logged)
   std::string reprojection = "auto";    // late re-projection: "auto", "on", "off" (docs/runtime.md)
-  double target_fps = 0;                // frame-deadline point budget; 0 = off (fixed budget)
+  double target_fps = 0;                // frame-deadline point budget at this rate; 0 = see target_refresh
+  bool target_refresh = true;           // "target_fps": "refresh" (the default): the outputs' monitor
+                                        // refresh rate where they have one; "off" or 0: fixed budget
 };
 void parse_runtime_section(JsonObject& section, RuntimeConfig& out);
 

@@ -93,6 +93,9 @@ class GlWindow : public GlContext {
   virtual std::vector<InputEvent> take_input() = 0;
   virtual std::array<double, 2> cursor_px() const = 0;  // framebuffer pixels from the top-left
   virtual bool mouse_down() const = 0;                  // left button held
+  // The refresh rate of the monitor the window is full screen on, else of the primary monitor
+  // (a window's swaps wait for it with vsync), in Hz; 0 when the display does not say.
+  virtual double refresh_hz() const = 0;
 };
 Result<std::unique_ptr<GlWindow>> create_window(const WindowOptions& options = {});
 // Processes pending window events (glfwPollEvents); main thread only. No-op without GLFW windows.

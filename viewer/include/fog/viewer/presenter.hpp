@@ -137,6 +137,9 @@ class Presenter {
   virtual std::vector<InputEvent> take_input() { return {}; }
   virtual bool closed() const { return false; }
   virtual std::string describe() const = 0;
+  // The rate the outputs are swapped at: windows, the lowest refresh rate of their monitors (Hz);
+  // nullopt off-screen, without windows, or when the display does not say.
+  virtual std::optional<double> refresh_hz() const { return std::nullopt; }
   // The next present() writes its first window's (or the preview's) image to `file` (PNG).
   virtual void request_screenshot(const std::filesystem::path& file) = 0;
 };
