@@ -1,12 +1,14 @@
 // `fogscreen render`: off-screen images of every output of an installation for given eyes (or timed
 // eye paths), one per viewer, as the projectors would show them; with --views also what a viewer on
-// each side sees. Two eyes, one on each side: each side is rendered for its own viewer. Used by CI,
-// golden tests and for checking an installation without projectors.
+// each side sees. Two eyes, one on each side: each side is rendered for its own viewer. Several
+// films: every output of every film, each film planned from the eyes in the room frame R. Used by
+// CI, golden tests and for checking an installation without projectors.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,7 @@
 #include "fog/runtime/site.hpp"
 #include "fog/scenes/installation.hpp"
 #include "fog/scenes/scene.hpp"
+#include "fog/viewer/films.hpp"
 #include "fog/viewer/gl_context.hpp"
 #include "fog/viewer/image.hpp"
 #include "fog/viewer/placement_check.hpp"
@@ -70,40 +73,64 @@ std::string frame_suffix(std::optional<size_t> frame) {
   return buf;
 }
 
-// Renders every output (and with --views both side views) for one plan.
-Status render_frame(viewer::Renderer& renderer, const scenes::Installation& inst, const viewer::ViewPlan& plan,
-                    const fs::path& out, bool views, std::optional<size_t> frame) {
+// Renders every output of every film (and with --views both side views of each film), each film
+// from its own plan; the scene's models are placed in R and moved into each film's S_i.
+Status render_frame(viewer::Renderer& renderer, const scenes::Installation& inst,
+                    std::span<const viewer::FilmGeometry> films, std::span<const viewer::SceneModel> models_in_room,
+                    const std::vector<viewer::ViewPlan>& plans, const fs::path& out, bool views,
+                    std::optional<size_t> frame) {
   int slot = 0;
+  std::optional<size_t> placed;  // the film the renderer's models are placed for
+  auto place = [&](size_t film) -> Status {
+    if (placed == film || films.size() == 1) return {};
+    if (Status s = viewer::place_scene_for_film(renderer, models_in_room, films[film]); !s) return s;
+    placed = film;
+    return {};
+  };
   for (const auto& output : inst.outputs) {
-    const auto spec = viewer::make_view_spec(inst, output, plan.view(output.view));
+    const size_t film = output.film_index < films.size() ? output.film_index : 0;
+    if (Status s = place(film); !s) return s;
+    const auto& planned = plans[film].view(output.view);
+    const auto spec = viewer::make_film_view_spec(inst, output, planned);
     auto view = renderer.render_view(spec, slot);
     if (!view) return view.error();
     auto image = renderer.render_output_image(*view, output);
     if (!image) return image.error();
     const fs::path file = out / (output.name + frame_suffix(frame) + ".png");
     if (Status s = viewer::write_png(file, *image); !s) return s;
-    const int owner = plan.view(output.view).owner;
-    log().info("wrote {} ({} view, eye {:.3f},{:.3f},{:.3f}{}{}{})", file.string(), to_string(output.view),
-               spec.eye_m.x(), spec.eye_m.y(), spec.eye_m.z(), owner >= 0 ? fmt::format(", viewer {}", owner) : "",
+    const int owner = planned.owner;
+    log().info("wrote {} ({}{} view, eye {:.3f},{:.3f},{:.3f}{}{}{})", file.string(),
+               films.size() > 1 ? films[film].name + " " : std::string(), to_string(output.view), spec.eye_m.x(),
+               spec.eye_m.y(), spec.eye_m.z(), owner >= 0 ? fmt::format(", viewer {}", owner) : "",
                output.mirror_x ? ", mirrored" : "", output.warp_corners_px ? ", warped" : "");
   }
   if (!views) return {};
-  for (Side side : {Side::kFront, Side::kBack}) {
-    const scenes::OutputConfig* first = inst.first_output_for(side);
-    scenes::OutputConfig plain;
-    if (first) plain = *first;
-    plain.view = side;
-    plain.mirror_x = false;
-    plain.warp_corners_px.reset();
-    // What a viewer sees is one image: stereo packing belongs to the projector output.
-    plain.stereo = scenes::StereoMode::kMono;
-    auto view = renderer.render_view(viewer::make_view_spec(inst, plain, plan.view(side)), slot);
-    if (!view) return view.error();
-    auto image = renderer.read_view(*view);
-    if (!image) return image.error();
-    const fs::path file = out / (std::string(to_string(side)) + frame_suffix(frame) + ".png");
-    if (Status s = viewer::write_png(file, *image); !s) return s;
-    log().info("wrote {}", file.string());
+  for (size_t film = 0; film < films.size(); ++film) {
+    if (Status s = place(film); !s) return s;
+    for (Side side : {Side::kFront, Side::kBack}) {
+      const scenes::OutputConfig* first = nullptr;
+      for (const auto& o : inst.outputs) {
+        if (o.film_index == film && o.view == side && !first) first = &o;
+      }
+      scenes::OutputConfig plain;
+      if (first) plain = *first;
+      plain.view = side;
+      plain.film_index = film;
+      plain.mirror_x = false;
+      plain.warp_corners_px.reset();
+      // What a viewer sees is one image: stereo packing belongs to the projector output.
+      plain.stereo = scenes::StereoMode::kMono;
+      auto view = renderer.render_view(viewer::make_film_view_spec(inst, plain, plans[film].view(side)), slot);
+      if (!view) return view.error();
+      auto image = renderer.read_view(*view);
+      if (!image) return image.error();
+      // One film: front.png / back.png as always; several: view-<film>-front.png (not to be taken
+      // for an output named <film>-front).
+      const std::string name = (films.size() > 1 ? "view-" + films[film].name + "-" : std::string()) + to_string(side);
+      const fs::path file = out / (name + frame_suffix(frame) + ".png");
+      if (Status s = viewer::write_png(file, *image); !s) return s;
+      log().info("wrote {}", file.string());
+    }
   }
   return {};
 }
@@ -195,12 +222,20 @@ int run_render(const RenderArgs& args) {
 
   // The ownership rules of `run`: each side is owned by the viewer on it (with two on one side, the
   // site's tracking.owner_policy); a side without a viewer shows viewer.other_side.
+  // Several films: the eyes are in the room frame R, and each film plans its own two sides from
+  // them in its S_i (a viewer between two films is on the back of one and the front of the
+  // other). One film: R = S.
   const viewer::ViewPlannerOptions planner_options = runtime::view_planner_options(*site);
+  const auto films = viewer::film_geometry(*inst);
   if (paths.empty()) {
-    std::vector<Vec3> eyes;
-    for (const auto& e : args.eyes) eyes.push_back(parse_eye(e));
-    const auto plan = viewer::ViewPlanner::plan_static(planner_options, eyes);
-    if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, std::nullopt); !s) {
+    std::vector<viewer::ViewPlan> plans;
+    for (const auto& film : films) {
+      std::vector<Vec3> eyes;
+      for (const auto& e : args.eyes) eyes.push_back(viewer::eye_in_film(film, parse_eye(e)).eye_m);
+      plans.push_back(viewer::ViewPlanner::plan_static(planner_options, eyes));
+    }
+    if (Status s = render_frame(**renderer, *inst, films, content->models, plans, args.out, args.views, std::nullopt);
+        !s) {
       log().error("{}", s.error().message);
       return 1;
     }
@@ -210,7 +245,7 @@ int run_render(const RenderArgs& args) {
   // crossings and changes of owner ease exactly as they would live. Time stamps are synthetic, so
   // the output is deterministic. The sequence lasts as long as the longest path (a shorter one
   // holds its last key).
-  viewer::ViewPlanner planner(planner_options);
+  std::vector<viewer::ViewPlanner> planners(films.size(), viewer::ViewPlanner(planner_options));
   double duration_s = 0;
   for (const auto& p : paths) duration_s = std::max(duration_s, p.duration_s());
   const size_t frames = static_cast<size_t>(std::floor(duration_s * args.fps + 1e-9)) + 1;
@@ -220,8 +255,11 @@ int run_render(const RenderArgs& args) {
     const Time stamp = time_from_seconds(t);
     std::vector<viewer::ViewerSample> viewers;
     for (size_t k = 0; k < paths.size(); ++k) viewers.push_back({int(k), stamp, paths[k].at(t - t0), 0.0});
-    const auto plan = planner.update(stamp, viewers);
-    if (Status s = render_frame(**renderer, *inst, plan, args.out, args.views, i); !s) {
+    std::vector<viewer::ViewPlan> plans;
+    for (size_t f = 0; f < films.size(); ++f) {
+      plans.push_back(planners[f].update(stamp, viewer::samples_in_film(films[f], viewers)));
+    }
+    if (Status s = render_frame(**renderer, *inst, films, content->models, plans, args.out, args.views, i); !s) {
       log().error("{}", s.error().message);
       return 1;
     }
@@ -237,7 +275,8 @@ FOG_COMMAND(render, "render", "Render every output of an installation off-screen
   sub.add_option("--installation", args->installation, "installation file (default: the bundled one)");
   sub.add_option("--scene", args->scene, "scene file (default: the installation's scene)");
   sub.add_option("--eye", args->eyes,
-                 "tracked eye midpoint X,Y,Z in metres (screen frame); once per viewer (two: one on each side)")
+                 "tracked eye midpoint X,Y,Z in metres (screen frame; with several films the room frame); once "
+                 "per viewer (two: one on each side)")
       ->allow_extra_args(false)
       ->check(eye_value());
   sub.add_option("--out", args->out, "output folder")->required()->check(writable_dir());

@@ -34,7 +34,7 @@ target_compile_definitions(runtime_app_test PRIVATE ${_runtime_defs})
 add_dependencies(runtime_app_test fogscreen fog_default_content)
 # The command line's conventions (docs/cli.md): sub-command and option errors, help, version,
 # range checks, output paths checked first, plain progress in logs; plus fog::Progress in-process.
-fog_test(runtime_cli_test SOURCES cli_test.cpp LIBS fog::viewer LABELS integration)
+fog_test(runtime_cli_test SOURCES cli_test.cpp LIBS fog::viewer fog::site LABELS integration)
 target_compile_definitions(runtime_cli_test PRIVATE ${_runtime_defs})
 add_dependencies(runtime_cli_test fogscreen fog_default_content)
 if(FOG_XVFB_RUN)

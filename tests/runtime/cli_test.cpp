@@ -16,6 +16,8 @@
 #include "fog/core/progress.hpp"
 #include "fog/scenes/loaders.hpp"
 #include "fog/test/support.hpp"
+#include "fog/runtime/site.hpp"
+#include "fog/viewer/films.hpp"
 #include "fog/viewer/image.hpp"
 #include "fog/viewer/projection.hpp"
 
@@ -255,6 +257,86 @@ TEST(Cli, RenderTwoEyesRendersEachSideForItsOwnViewer) {
   }
   // Each --eye must be three finite numbers.
   expect_usage_error(run_app({"render", "--eye", "0,0,2", "--eye", "1,2", "--out", out.string()}, dir), "--eye");
+}
+
+TEST(Cli, RenderSeveralFilmsRendersEveryOutputOfEveryFilmFromTheRoomEye) {
+  // Three films in a room (two side by side, one at 90 degrees) and markers placed in R: one eye
+  // in R in front of all three; every front output shows the markers where that film's own
+  // projection of the eye (carried into its S_i) puts them, and every output of every film is
+  // written.
+  TempDir dir;
+  struct M {
+    Vec3 p;  // in R
+    std::array<uint8_t, 3> rgb;
+  };
+  const std::vector<M> markers{{{-1.3, 0.3, 0.2}, {255, 0, 0}},   {{-0.6, -0.3, -0.1}, {0, 255, 0}},
+                               {{0.7, 0.2, 0.1}, {0, 0, 255}},    {{1.4, -0.3, -0.2}, {255, 255, 0}},
+                               {{2.4, 0.3, -0.6}, {255, 0, 255}}, {{2.3, -0.2, -1.4}, {0, 255, 255}}};
+  scenes::Model cloud;
+  for (const auto& m : markers) {
+    cloud.positions.insert(cloud.positions.end(), {float(m.p.x()), float(m.p.y()), float(m.p.z())});
+    cloud.colors.insert(cloud.colors.end(), {m.rgb[0], m.rgb[1], m.rgb[2], 255});
+  }
+  cloud.recompute_bounds();
+  ASSERT_TRUE(scenes::write_ply(dir / "markers.ply", cloud).ok());
+  write_text(dir / "scene.json", R"({"version": 1, "name": "markers", "background": [0, 0, 0],
+    "models": [{"path": "markers.ply", "point_size_px": 7}]})");
+  write_text(dir / "installation.json", R"({"version": 1, "name": "three films",
+    "films": [
+      {"name": "left", "width_m": 2.0, "height_m": 1.5, "position_m": [-1.0, 0, 0]},
+      {"name": "right", "width_m": 2.0, "height_m": 1.5, "position_m": [1.0, 0, 0]},
+      {"name": "side", "width_m": 1.6, "height_m": 1.5, "position_m": [2.6, 0, -1.0], "rotation_deg": [0, -90, 0]}],
+    "outputs": [
+      {"name": "left-front", "film": "left", "view": "front", "size_px": [240, 180]},
+      {"name": "left-back", "film": "left", "view": "back", "size_px": [240, 180], "mirror_x": true},
+      {"name": "right-front", "film": "right", "view": "front", "size_px": [240, 180], "mirror_x": true},
+      {"name": "right-back", "film": "right", "view": "back", "size_px": [240, 180]},
+      {"name": "side-front", "film": "side", "view": "front", "size_px": [192, 180]},
+      {"name": "side-back", "film": "side", "view": "back", "size_px": [192, 180]}],
+    "scene": "scene.json"})");
+  auto site = runtime::load_site(dir / "installation.json");
+  ASSERT_TRUE(site.ok()) << site.error().message;
+  const auto films = viewer::film_geometry(site->installation);
+  ASSERT_EQ(films.size(), 3u);
+  const Vec3 eye_room(0.2, 0.1, 2.6);
+  const fs::path out = dir / "out";
+  const Outcome o = run_app({"render", "--installation", (dir / "installation.json").string(), "--eye", "0.2,0.1,2.6",
+                             "--views", "--out", out.string()},
+                            dir);
+  ASSERT_EQ(o.code, 0) << o.output;
+  for (const auto& output : site->installation.outputs) {
+    EXPECT_TRUE(fs::exists(out / (output.name + ".png"))) << output.name;
+  }
+  for (const char* film : {"left", "right", "side"}) {
+    EXPECT_TRUE(fs::exists(out / ("view-" + std::string(film) + "-front.png"))) << film;
+    EXPECT_TRUE(fs::exists(out / ("view-" + std::string(film) + "-back.png"))) << film;
+  }
+  int checked_total = 0;
+  for (const auto& output : site->installation.outputs) {
+    const auto& film = films[output.film_index];
+    const auto eye = viewer::eye_in_film(film, eye_room);
+    ASSERT_EQ(eye.side, Side::kFront) << film.name << ": the eye stands in front of every film";
+    if (output.view != Side::kFront) continue;
+    const auto f =
+        viewer::off_axis_frustum(viewer::view_corners(Side::kFront, film.width_m, film.height_m), eye.eye_m, 0.05, 100);
+    auto image = viewer::read_png(out / (output.name + ".png"));
+    ASSERT_TRUE(image.ok()) << image.error().message;
+    const viewer::OutputMapping mapping(image->width, image->height, output.mirror_x, std::nullopt);
+    int checked = 0;
+    for (const auto& m : markers) {
+      auto p = viewer::project_to_pixel(f, film.T_S_from_R() * m.p, image->width, image->height);
+      if (!p || p->x() < 6 || p->y() < 6 || p->x() > image->width - 6 || p->y() > image->height - 6) continue;
+      *p = mapping.view_to_output(*p);
+      const auto found = colour_centre(*image, m.rgb);
+      ASSERT_TRUE(found.has_value()) << output.name << ": marker not found near " << p->transpose();
+      EXPECT_LT((*found - *p).norm(), 1.5)
+          << output.name << ": at " << found->transpose() << ", predicted " << p->transpose();
+      ++checked;
+    }
+    EXPECT_GE(checked, 1) << output.name;
+    checked_total += checked;
+  }
+  EXPECT_GE(checked_total, 5);
 }
 
 TEST(Cli, ScanWithoutAnyScanExitsNonZero) {
