@@ -199,18 +199,13 @@ std::optional<Vec2> colour_centre(const viewer::Image& image, std::array<uint8_t
   return sum / double(n);
 }
 
-TEST(Cli, RenderTwoEyesRendersEachSideForItsOwnViewer) {
-  // `render --eye A --eye B`, A in front and B behind: coloured markers land, in each side's view
-  // and in its mirrored projector output, where that side's own viewer's projection puts them.
-  TempDir dir;
-  struct M {
-    Vec3 p;
-    std::array<uint8_t, 3> rgb;
-  };
-  const std::vector<M> markers{{{-0.5, 0.3, 0.1}, {255, 0, 0}},
-                               {{0.4, -0.2, -0.1}, {0, 255, 0}},
-                               {{0.0, 0.0, 0.3}, {0, 0, 255}},
-                               {{0.3, 0.4, -0.4}, {255, 255, 0}}};
+// A coloured point in the scene (metres, the frame the scene is placed in).
+struct ColourMarker {
+  Vec3 p;
+  std::array<uint8_t, 3> rgb;
+};
+// markers.ply (7 px points) and scene.json showing it on black, in `dir`.
+void write_marker_scene(const fs::path& dir, const std::vector<ColourMarker>& markers) {
   scenes::Model cloud;
   for (const auto& m : markers) {
     cloud.positions.insert(cloud.positions.end(), {float(m.p.x()), float(m.p.y()), float(m.p.z())});
@@ -220,6 +215,17 @@ TEST(Cli, RenderTwoEyesRendersEachSideForItsOwnViewer) {
   ASSERT_TRUE(scenes::write_ply(dir / "markers.ply", cloud).ok());
   write_text(dir / "scene.json", R"({"version": 1, "name": "markers", "background": [0, 0, 0],
     "models": [{"path": "markers.ply", "point_size_px": 7}]})");
+}
+
+TEST(Cli, RenderTwoEyesRendersEachSideForItsOwnViewer) {
+  // `render --eye A --eye B`, A in front and B behind: coloured markers land, in each side's view
+  // and in its mirrored projector output, where that side's own viewer's projection puts them.
+  TempDir dir;
+  const std::vector<ColourMarker> markers{{{-0.5, 0.3, 0.1}, {255, 0, 0}},
+                                          {{0.4, -0.2, -0.1}, {0, 255, 0}},
+                                          {{0.0, 0.0, 0.3}, {0, 0, 255}},
+                                          {{0.3, 0.4, -0.4}, {255, 255, 0}}};
+  write_marker_scene(dir.path(), markers);
   write_text(dir / "installation.json", R"({"version": 1, "name": "two viewers",
     "screen": {"width_m": 2.0, "height_m": 1.5},
     "outputs": [{"name": "front-projector", "view": "front", "size_px": [320, 240], "mirror_x": true},
@@ -265,22 +271,11 @@ TEST(Cli, RenderSeveralFilmsRendersEveryOutputOfEveryFilmFromTheRoomEye) {
   // projection of the eye (carried into its S_i) puts them, and every output of every film is
   // written.
   TempDir dir;
-  struct M {
-    Vec3 p;  // in R
-    std::array<uint8_t, 3> rgb;
-  };
-  const std::vector<M> markers{{{-1.3, 0.3, 0.2}, {255, 0, 0}},   {{-0.6, -0.3, -0.1}, {0, 255, 0}},
-                               {{0.7, 0.2, 0.1}, {0, 0, 255}},    {{1.4, -0.3, -0.2}, {255, 255, 0}},
-                               {{2.4, 0.3, -0.6}, {255, 0, 255}}, {{2.3, -0.2, -1.4}, {0, 255, 255}}};
-  scenes::Model cloud;
-  for (const auto& m : markers) {
-    cloud.positions.insert(cloud.positions.end(), {float(m.p.x()), float(m.p.y()), float(m.p.z())});
-    cloud.colors.insert(cloud.colors.end(), {m.rgb[0], m.rgb[1], m.rgb[2], 255});
-  }
-  cloud.recompute_bounds();
-  ASSERT_TRUE(scenes::write_ply(dir / "markers.ply", cloud).ok());
-  write_text(dir / "scene.json", R"({"version": 1, "name": "markers", "background": [0, 0, 0],
-    "models": [{"path": "markers.ply", "point_size_px": 7}]})");
+  const std::vector<ColourMarker> markers{
+      {{-1.3, 0.3, 0.2}, {255, 0, 0}},   {{-0.6, -0.3, -0.1}, {0, 255, 0}},
+      {{0.7, 0.2, 0.1}, {0, 0, 255}},    {{1.4, -0.3, -0.2}, {255, 255, 0}},
+      {{2.4, 0.3, -0.6}, {255, 0, 255}}, {{2.3, -0.2, -1.4}, {0, 255, 255}}};  // in R
+  write_marker_scene(dir.path(), markers);
   write_text(dir / "installation.json", R"({"version": 1, "name": "three films",
     "films": [
       {"name": "left", "width_m": 2.0, "height_m": 1.5, "position_m": [-1.0, 0, 0]},

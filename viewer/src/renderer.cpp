@@ -1,6 +1,7 @@
 #include "fog/viewer/renderer.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -49,21 +50,13 @@ Result<GLuint> compile(const GlFunctions& gl, GLenum type, const char* source, c
   return shader;
 }
 
-Result<Program> link(const GlFunctions& gl, const char* vs, const char* fs, const char* what) {
-  auto v = compile(gl, GL_VERTEX_SHADER, vs, what);
-  if (!v) return v.error();
-  auto f = compile(gl, GL_FRAGMENT_SHADER, fs, what);
-  if (!f) {
-    gl.DeleteShader(*v);
-    return f.error();
-  }
+// Links the compiled `shaders` into a program (deleting the shaders either way).
+Result<Program> link_shaders(const GlFunctions& gl, std::initializer_list<GLuint> shaders, const char* what) {
   Program p;
   p.id = gl.CreateProgram();
-  gl.AttachShader(p.id, *v);
-  gl.AttachShader(p.id, *f);
+  for (GLuint s : shaders) gl.AttachShader(p.id, s);
   gl.LinkProgram(p.id);
-  gl.DeleteShader(*v);
-  gl.DeleteShader(*f);
+  for (GLuint s : shaders) gl.DeleteShader(s);
   GLint ok = 0;
   gl.GetProgramiv(p.id, GL_LINK_STATUS, &ok);
   if (!ok) {
@@ -75,23 +68,21 @@ Result<Program> link(const GlFunctions& gl, const char* vs, const char* fs, cons
   return p;
 }
 
+Result<Program> link(const GlFunctions& gl, const char* vs, const char* fs, const char* what) {
+  auto v = compile(gl, GL_VERTEX_SHADER, vs, what);
+  if (!v) return v.error();
+  auto f = compile(gl, GL_FRAGMENT_SHADER, fs, what);
+  if (!f) {
+    gl.DeleteShader(*v);
+    return f.error();
+  }
+  return link_shaders(gl, {*v, *f}, what);
+}
+
 Result<Program> link_compute(const GlFunctions& gl, const char* cs, const char* what) {
   auto c = compile(gl, GL_COMPUTE_SHADER, cs, what);
   if (!c) return c.error();
-  Program p;
-  p.id = gl.CreateProgram();
-  gl.AttachShader(p.id, *c);
-  gl.LinkProgram(p.id);
-  gl.DeleteShader(*c);
-  GLint ok = 0;
-  gl.GetProgramiv(p.id, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log_text[2048] = {};
-    gl.GetProgramInfoLog(p.id, sizeof(log_text), nullptr, log_text);
-    gl.DeleteProgram(p.id);
-    return Error(std::string("renderer: ") + what + " program: " + log_text);
-  }
-  return p;
+  return link_shaders(gl, {*c}, what);
 }
 
 struct GpuSubmesh {
@@ -213,13 +204,15 @@ struct Renderer::Impl {
     auto rp = link(gl, shaders::kReprojectVertex, shaders::kReprojectFragment, "re-projection");
     if (!rp) return rp.error();
     reproject = *rp;
-    auto fp = link(gl, shaders::kComposeVertex, shaders::kFillFragment, "hole fill");
+    const std::string fill_source = shaders::fill_fragment_source();
+    auto fp = link(gl, shaders::kComposeVertex, fill_source.c_str(), "hole fill");
     if (!fp) return fp.error();
     fill = *fp;
     if (gl.has_compute && options.compute_reprojection) {
       // Where the context compiles it (OpenGL 4.3); else the point pass re-projects.
       auto sp = link_compute(gl, shaders::kReprojectSplatCompute, "re-projection splat");
-      auto fb = link_compute(gl, shaders::kFillCompute, "hole fill");
+      const std::string fill_compute = shaders::fill_compute_source();
+      auto fb = link_compute(gl, fill_compute.c_str(), "hole fill");
       if (sp && fb) {
         splat = *sp;
         splat_fill = *fb;

@@ -1,5 +1,7 @@
-// GLSL 3.30 core sources of the renderer's three programs.
+// GLSL sources of the renderer's programs: OpenGL 3.3 core, and 4.3 for late re-projection's compute passes.
 #pragma once
+
+#include <string>
 
 namespace fog::viewer::shaders {
 
@@ -190,56 +192,20 @@ void main() {
 }
 )";
 
-// The hole fill of the compute path (the fragment pass below, as a compute shader: llvmpipe
-// runs it at about a third of the fragment pass's cost): writes every pixel of `view_color`.
-inline constexpr const char* kFillCompute = R"(#version 430 core
-layout(local_size_x = 8, local_size_y = 8) in;
+// Last pass: pixels no point landed on (alpha 0: disocclusions, cracks where the surface grew, the
+// border P0 did not see) take the farthest of the nearest ring of covered neighbours, so what was
+// hidden is filled with what lies behind, not with the occluder; holes wider than `radius` take
+// the background colour. One body (kFillColour) for both paths: a full-screen fragment pass reading
+// the point pass's depth (OpenGL 3.3), and a compute pass reading the compute splat's depth bits,
+// which llvmpipe runs at a fraction of the fragment pass's cost. Each source declares
+// splat_depth_at() before the body.
+inline constexpr const char* kFillColour = R"(
 uniform sampler2D splat_color;
-uniform usampler2D splat_depth;
 uniform vec3 background;
 uniform int radius;
-layout(rgba8, binding = 0) uniform writeonly image2D view_color;
-void main() {
-  ivec2 size = textureSize(splat_color, 0);
-  ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-  if (px.x >= size.x || px.y >= size.y) return;
+vec3 fill_colour(ivec2 px, ivec2 size) {
   vec4 c = texelFetch(splat_color, px, 0);
-  if (c.a > 0.5) { imageStore(view_color, px, vec4(c.rgb, 1.0)); return; }
-  for (int r = 1; r <= radius; ++r) {
-    float best = -1.0;
-    vec3 best_color = vec3(0.0);
-    for (int side = 0; side < 4; ++side) {
-      for (int j = 0; j < 2 * r; ++j) {
-        ivec2 o = side == 0 ? ivec2(-r + j, -r) : side == 1 ? ivec2(r, -r + j) : side == 2 ? ivec2(r - j, r) : ivec2(-r, r - j);
-        ivec2 q = px + o;
-        if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
-        vec4 s = texelFetch(splat_color, q, 0);
-        if (s.a < 0.5) continue;
-        float d = uintBitsToFloat(texelFetch(splat_depth, q, 0).r);
-        if (d > best) { best = d; best_color = s.rgb; }
-      }
-    }
-    if (best >= 0.0) { imageStore(view_color, px, vec4(best_color, 1.0)); return; }
-  }
-  imageStore(view_color, px, vec4(background, 1.0));
-}
-)";
-
-// Second pass (full-screen triangle): pixels no point landed on (alpha 0: disocclusions, cracks
-// where the surface grew, the border P0 did not see) take the farthest of the nearest ring of
-// covered neighbours, so what was hidden is filled with what lies behind, not with the occluder;
-// holes wider than `radius` take the background colour.
-inline constexpr const char* kFillFragment = R"(#version 330 core
-uniform sampler2D splat_color;
-uniform sampler2D splat_depth;
-uniform vec3 background;
-uniform int radius;
-out vec4 frag_color;
-void main() {
-  ivec2 px = ivec2(gl_FragCoord.xy);
-  ivec2 size = textureSize(splat_color, 0);
-  vec4 c = texelFetch(splat_color, px, 0);
-  if (c.a > 0.5) { frag_color = vec4(c.rgb, 1.0); return; }
+  if (c.a > 0.5) return c.rgb;
   for (int r = 1; r <= radius; ++r) {
     float best = -1.0;
     vec3 best_color = vec3(0.0);
@@ -251,14 +217,42 @@ void main() {
         if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
         vec4 s = texelFetch(splat_color, q, 0);
         if (s.a < 0.5) continue;
-        float d = texelFetch(splat_depth, q, 0).r;
+        float d = splat_depth_at(q);
         if (d > best) { best = d; best_color = s.rgb; }
       }
     }
-    if (best >= 0.0) { frag_color = vec4(best_color, 1.0); return; }
+    if (best >= 0.0) return best_color;
   }
-  frag_color = vec4(background, 1.0);
+  return background;
 }
 )";
+
+inline std::string fill_fragment_source() {
+  return std::string(R"(#version 330 core
+uniform sampler2D splat_depth;
+float splat_depth_at(ivec2 q) { return texelFetch(splat_depth, q, 0).r; }
+)") + kFillColour +
+         R"(
+out vec4 frag_color;
+void main() { frag_color = vec4(fill_colour(ivec2(gl_FragCoord.xy), textureSize(splat_color, 0)), 1.0); }
+)";
+}
+
+inline std::string fill_compute_source() {
+  return std::string(R"(#version 430 core
+layout(local_size_x = 8, local_size_y = 8) in;
+uniform usampler2D splat_depth;
+float splat_depth_at(ivec2 q) { return uintBitsToFloat(texelFetch(splat_depth, q, 0).r); }
+)") + kFillColour +
+         R"(
+layout(rgba8, binding = 0) uniform writeonly image2D view_color;
+void main() {
+  ivec2 size = textureSize(splat_color, 0);
+  ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+  if (px.x >= size.x || px.y >= size.y) return;
+  imageStore(view_color, px, vec4(fill_colour(px, size), 1.0));
+}
+)";
+}
 
 }  // namespace fog::viewer::shaders
