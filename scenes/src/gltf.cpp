@@ -323,6 +323,14 @@ class GltfBuilder {
         auto idx = view_accessor(g_, prim.indices, "indices");
         if (!idx) return idx.error();
         if (idx->components != 1) return Error("indices accessor must be SCALAR");
+        // The spec allows unsigned integers only; a float accessor's values (NaN, 1e36) are no index.
+        if (idx->component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            idx->component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            idx->component_type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+          return Error("mesh " + std::to_string(mesh_index) + ": indices accessor " + std::to_string(prim.indices) +
+                       " has componentType " + std::to_string(idx->component_type) +
+                       " (indices must be unsigned byte 5121, short 5123 or int 5125)");
+        }
         // Whole triangles only (a trailing partial one is ignored), written in place; the first
         // index out of range is the error.
         const size_t first = out_.indices.size(), count = idx->count / 3 * 3;
@@ -351,7 +359,7 @@ class GltfBuilder {
             } else {
               v = get(*idx, i, 0);
             }
-            if (v < 0 || v >= static_cast<double>(n)) bad = i, bad_value = v;
+            if (!(v >= 0 && v < static_cast<double>(n))) bad = i, bad_value = v;
             out[i] = static_cast<uint32_t>(base + static_cast<size_t>(bad == SIZE_MAX ? v : 0));
           }
         }

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <stb_image_write.h>
 
 #include "fog/scenes/loaders.hpp"
@@ -214,6 +216,29 @@ TEST(Gltf, BufferUriOutsideTheModelsFolderIsRefusedUnlessAllowed) {
   test::write_text(dir / "models" / "in.gltf", gltf("tri.bin"));
   auto in = load_model(dir / "models" / "in.gltf");
   ASSERT_TRUE(in.ok()) << in.error().message;
+}
+
+TEST(Gltf, FloatIndicesAreRefusedByName) {
+  // Found by fuzz_gltf: a float accessor as indices (value 5.3e36) reached an out-of-range
+  // conversion while the error message was built. The spec allows unsigned integers only.
+  test::TempDir dir;
+  std::string bin;
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  bin.append(reinterpret_cast<const char*>(pos), 36);
+  const float idx[3] = {0.0f, 5.3e36f, std::nanf("")};
+  bin.append(reinterpret_cast<const char*>(idx), 12);
+  test::write_text(dir / "tri.bin", bin);
+  test::write_text(dir / "float_indices.gltf", R"({"asset": {"version": "2.0"},
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+    "buffers": [{"byteLength": 48, "uri": "tri.bin"}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "SCALAR"}]})");
+  auto r = load_model(dir / "float_indices.gltf");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("float_indices.gltf"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("indices accessor 1 has componentType 5126"), std::string::npos)
+      << r.error().message;
 }
 
 }  // namespace
