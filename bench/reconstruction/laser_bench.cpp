@@ -125,18 +125,24 @@ BENCHMARK(BM_LocalMatchingAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(
 BENCHMARK(BM_LocalMatchingCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The whole pipeline (default options: tracking, loop closures and graph optimisation on the
-// worker thread, final pass) on the first state.range(0) scans (0 = the whole log): ms per scan of
-// each stage, in the CPU time of the thread that ran it, and the tracking thread's wall-clock wait
-// for the worker at the hand-over.
+// worker thread, final pass) on the first state.range(0) scans (0 = the whole log), the closure
+// job launched at every state.range(1)-th node (closure_every): ms per scan of each stage, in the
+// CPU time of the thread that ran it, the tracking thread's wall-clock wait for the worker at the
+// hand-over, and the process CPU time of the whole run (both threads).
 void pipeline(benchmark::State& state, const char* name) {
   const auto* all = load(name);
   if (!all) return state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
   std::vector<rc::PlanarScan> scans = *all;
   if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
     scans.resize(static_cast<size_t>(state.range(0)));
+  rc::LocalizationOptions o;
+  o.closure_every = static_cast<int>(state.range(1));
   rc::LocalizationResult::Timing t;
+  double cpu_s = 0;
   for (auto _ : state) {
-    auto r = rc::localize_scans(scans);
+    const std::clock_t start = std::clock();
+    auto r = rc::localize_scans(scans, o);
+    cpu_s += static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
     if (r) {
       t.local_map_s += r->timing.local_map_s;
       t.matching_s += r->timing.matching_s;
@@ -154,13 +160,14 @@ void pipeline(benchmark::State& state, const char* name) {
   state.counters["optimize_ms"] = t.optimization_s * per_scan;
   state.counters["final_pass_ms"] = t.final_pass_s * per_scan;
   state.counters["wait_ms"] = t.closure_wait_s * per_scan;
+  state.counters["cpu_ms_per_scan"] = cpu_s * per_scan;
 }
 void BM_PipelineIntel(benchmark::State& state) { pipeline(state, "intel-corrected.log.gz"); }
 void BM_PipelineAces(benchmark::State& state) { pipeline(state, "aces-corrected.log.gz"); }
 void BM_PipelineCsail(benchmark::State& state) { pipeline(state, "csail-corrected.log.gz"); }
-BENCHMARK(BM_PipelineIntel)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK(BM_PipelineAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK(BM_PipelineCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineIntel)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineAces)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_PipelineCsail)->Args({200, 1})->Args({200, 2})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

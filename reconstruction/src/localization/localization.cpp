@@ -128,11 +128,12 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     int node = 0;
     size_t scan = 0;
     bool dense = false;
-    bool optimize = false;                    // optimise the graph first (the previous job asked for it)
-    PoseGraph graph;                          // at launch: the nodes, and the edges when optimizing
-    std::vector<Pose2> local;                 // tracker-frame poses of the nodes
-    std::vector<size_t> keys;                 // scan of each node
-    int submap_first = -1, submap_last = -1;  // a submap to finish first (-1: none)
+    bool optimize = false;                         // optimise the graph first (the previous job asked for it)
+    PoseGraph graph;                               // at launch: the nodes, and the edges when optimizing
+    std::vector<Pose2> local;                      // tracker-frame poses of the nodes
+    std::vector<const CorrelativePatch*> patches;  // of the nodes (immutable, never freed during the run)
+    std::vector<size_t> keys;                      // scan of each node
+    std::vector<std::pair<int, int>> finish;       // submaps (first, last node) to finish first
     // Results, taken up at the next node.
     std::vector<PoseEdge> edges;
     bool optimized = false;
@@ -156,8 +157,9 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   // then on), as a correlative field for the branch-and-bound search of loop closures, NDT grids
   // for the sub-cell refinement, and a thinned copy for the free-space check.
   struct Submap {
-    int first = 0, last = 0;  // nodes [first, last]; `first` is the submap's frame
-    std::unique_ptr<CorrelativeGrid> field;
+    int first = 0, last = 0;                 // nodes [first, last]; `first` is the submap's frame
+    std::unique_ptr<CorrelativeGrid> field;  // in the tracker's frame, where `frame` is the first node's pose
+    Pose2 frame;
     std::unique_ptr<NdtPyramid> ndt;
     std::vector<Vec2> thinned;
     std::vector<Vec2> centres;                                // its nodes' positions in its frame
@@ -171,13 +173,12 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     sm.last = last;
     const Pose2 to_local = job.local[static_cast<size_t>(first)].inverse();
     std::vector<Vec2> pts = transformed(map_points(job.keys, first, last, job.local), to_local);
-    std::vector<std::pair<Vec2, Vec2>> segs;
-    for (int k = first; k <= last; ++k) {
-      const Pose2 at = to_local.compose(job.local[static_cast<size_t>(k)]);
-      for (const auto& [a, b] : key_segments(scans[job.keys[static_cast<size_t>(k)]].points))
-        segs.emplace_back(at.apply(a), at.apply(b));
-    }
-    sm.field = std::make_unique<CorrelativeGrid>(pts, o.correlative, segs);
+    // The field in the tracker's frame, assembled from the key scans' patches (drawn once each;
+    // drawing the submap's points and segments again cost aces 7-80 ms per submap).
+    sm.frame = job.local[static_cast<size_t>(first)];
+    std::vector<const CorrelativePatch*> parts;
+    for (int k = first; k <= last; ++k) parts.push_back(job.patches[static_cast<size_t>(k)]);
+    sm.field = std::make_unique<CorrelativeGrid>(parts, o.correlative);
     sm.ndt = std::make_unique<NdtPyramid>(pts, ndt);
     const size_t keep = std::max<size_t>(1, o.free_space_points);
     const double stride = std::max(1.0, static_cast<double>(pts.size()) / static_cast<double>(keep));
@@ -229,10 +230,12 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       const Submap& sm = submaps[s];
       const Pose2 frame = nodes[static_cast<size_t>(sm.first)];
       const Pose2 guess = frame.inverse().compose(pose);
-      const std::vector<CorrelativeMatch> peaks = sm.field->search_peaks(
-          pts, guess, o.submap_window, nullptr, 2, o.peak_separation_m, o.peak_separation_rad, o.loop_ambiguity_drop);
+      std::vector<CorrelativeMatch> peaks =
+          sm.field->search_peaks(pts, sm.frame.compose(guess), o.submap_window, nullptr, 2, o.peak_separation_m,
+                                 o.peak_separation_rad, o.loop_ambiguity_drop);
       if (peaks.empty() || peaks.front().score < o.submap_min_score) continue;
-      const CorrelativeMatch& best = peaks.front();
+      CorrelativeMatch& best = peaks.front();
+      best.pose = sm.frame.inverse().compose(best.pose);  // in the submap's frame
       const double correction = std::hypot(best.pose.x - guess.x, best.pose.y - guess.y);
       if (correction > o.submap_confirmed_correction_m) continue;
       if (peaks.size() > 1) continue;
@@ -351,9 +354,10 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     }
     const double c1 = thread_cpu_s();
     job.optimize_cpu_s = c1 - c0;
-    if (job.submap_first >= 0) finish_submap(job, job.submap_first, job.submap_last);
-    close_node_loops(job);
-    if (!job.dense || o.submap_dense) close_submap_loops(job);
+    for (const auto& [first, last] : job.finish) finish_submap(job, first, last);
+    const bool submap_loops = !job.dense || o.submap_dense;
+    if (!(submap_loops && o.node_loops_only_without_submaps)) close_node_loops(job);
+    if (submap_loops) close_submap_loops(job);
     loop_edges_pending += job.edges.size();
     if (loop_edges_pending >= static_cast<size_t>(std::max(1, o.optimize_every))) {
       job.request_optimize = true;
@@ -364,7 +368,8 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   std::unique_ptr<ClosureJob> job;
   std::thread worker;
   bool optimize_requested = false;
-  int submap_first = 0;  // first node of the submap being filled
+  int submap_first = 0;                           // first node of the submap being filled
+  std::vector<std::pair<int, int>> full_submaps;  // filled since the last launch, to be finished
   const bool closures = o.loop_candidates > 0 || o.submap_candidates > 0;
   // The last job's results: its optimised nodes (those added since move rigidly with the last of
   // them; the tracker's frame is not touched) and its closure edges.
@@ -408,15 +413,10 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     if (job->optimize) job->graph.edges = graph.edges;
     job->launch_edges = graph.edges.size();
     job->local = local_nodes;
+    for (const auto& p : node_patch) job->patches.push_back(p.get());
     job->keys = key_scan;
-    // Submaps: every submap_keyframes consecutive nodes; finished ones become search grids.
-    if (node + 1 - submap_first >= std::max(1, o.submap_keyframes)) {
-      if (o.submap_candidates > 0) {
-        job->submap_first = submap_first;
-        job->submap_last = node;
-      }
-      submap_first = node + 1;
-    }
+    job->finish = std::move(full_submaps);
+    full_submaps.clear();
     if (o.background_closures) {
       worker = std::thread([&run_job, j = job.get()] { run_job(*j); });
     } else {
@@ -527,7 +527,12 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
       result.timing.local_map_s += t1 - t0;
       // Dense data (several scans per key step) tracks with little drift (see loop_check_min_scans).
       const bool dense = i - key_scan[static_cast<size_t>(last_node)] >= o.loop_check_min_scans;
-      if (closures) {
+      // Submaps: every submap_keyframes consecutive nodes; finished ones become search grids.
+      if (node + 1 - submap_first >= std::max(1, o.submap_keyframes)) {
+        if (o.submap_candidates > 0) full_submaps.emplace_back(submap_first, node);
+        submap_first = node + 1;
+      }
+      if (closures && node % std::max(1, o.closure_every) == 0) {
         take_up();
         launch(node, i, dense);
       }

@@ -323,6 +323,11 @@ struct LocalizationOptions {
   double submap_confirm_rad = 0.05;
   double submap_max_free_space = 0.1;
   bool submap_dense = false;  // also on dense data (on the simulated run they cost ATE 4 -> 16 mm)
+  // The node closures (loop_candidates) are searched only for nodes whose submap closures are not
+  // (dense data unless submap_dense): where both are, the node closures cost four fifths of the
+  // closure job (an NDT pyramid built and searched per candidate) and make the whole logs no more
+  // accurate (ATE intel 0.080 -> 0.072 m, aces 0.084 -> 0.076 m, csail 0.154 m either way).
+  bool node_loops_only_without_submaps = true;
   // The graph is re-optimised after this many loop edges. It moves the map-frame estimates only,
   // never the tracker's frame.
   int optimize_every = 5;
@@ -332,6 +337,12 @@ struct LocalizationOptions {
   // is added, a point fixed by the data: the poses are the same with false (the job run inline,
   // taken up at the same point), only the tracking thread's time differs.
   bool background_closures = true;
+  // The job is launched at every closure_every-th node only (its node's closures searched, the
+  // submaps filled since finished) and taken up at the next launch, closure_every nodes later: the
+  // worker then has that many nodes of tracking time for one node's searches, and the tracking
+  // thread on the thinned logs (a node per scan) rarely waits for it. 1 = every node (whole logs
+  // ATE intel / aces / csail 0.070 / 0.087 / 0.163 m; 2: 0.070 / 0.081 / 0.133 m).
+  int closure_every = 2;
   // After every optimisation, loop edges more than 10 sigma off are dropped and the graph
   // optimised again (as at the end of the run, where it is always done).
   bool remove_outliers_every_optimisation = true;
