@@ -331,11 +331,11 @@ struct LocalizationOptions {
   // The graph is re-optimised after this many loop edges. It moves the map-frame estimates only,
   // never the tracker's frame.
   int optimize_every = 5;
-  // The loop-closure search of each new node (and the optimisation its predecessors' closures
-  // asked for, and the submap finished with it) runs as one job on a worker thread, so that the
-  // tracking thread only matches; its result is taken up (the worker joined) when the next node
-  // is added, a point fixed by the data: the poses are the same with false (the job run inline,
-  // taken up at the same point), only the tracking thread's time differs.
+  // The loop-closure search of a new node (every closure_every-th; and the optimisation earlier
+  // closures asked for, and the submaps finished since the last job) runs as one job on a worker
+  // thread, so that the tracking thread only matches; its result is taken up (the worker joined)
+  // when the next job is launched, a point fixed by the data: the poses are the same with false
+  // (the job run inline, taken up at the same point), only the tracking thread's time differs.
   bool background_closures = true;
   // The job is launched at every closure_every-th node only (its node's closures searched, the
   // submaps filled since finished) and taken up at the next launch, closure_every nodes later: the
