@@ -5,6 +5,8 @@
 // old one, SIGHUP reloads, SIGTERM stops it cleanly.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include <fcntl.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -114,7 +116,9 @@ TEST(RuntimeRun, PreviewWindowShowsBothOutputs) {
   EXPECT_GT(bright_fraction(*image, 0, 0, 200, top, 150), 0.05);
   EXPECT_GT(bright_fraction(*image, half, 0, 200, top, 150), 0.05);
   const std::string log = app.log_text();
-  EXPECT_NE(log.find("one preview window for 2 outputs"), std::string::npos) << log;
+  // The presenter names its GL renderer (the runtime reads it to keep `auto` re-projection off on
+  // software GL).
+  EXPECT_TRUE(std::regex_search(log, std::regex("one preview window on GLFW: .*for 2 outputs"))) << log;
   // No scanner here: touch shows as not connected, rendering carries on.
   EXPECT_NE(log.find("touch: "), std::string::npos) << log;
 }

@@ -324,8 +324,10 @@ class WindowPresenter final : public Presenter {
     }
     return false;
   }
+  // Names the GL renderer too: the runtime keeps `auto` re-projection off on software GL by it.
   std::string describe() const override {
-    return preview_ ? "one preview window" : fmt::format("{} full-screen windows", windows_.size());
+    const std::string gl = windows_.empty() ? std::string() : " on " + windows_.front()->window->description();
+    return (preview_ ? std::string("one preview window") : fmt::format("{} full-screen windows", windows_.size())) + gl;
   }
   std::optional<double> refresh_hz() const override {
     std::optional<double> lowest;
