@@ -83,17 +83,29 @@ void BM_IntelMapBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_IntelMapBuild)->Arg(200)->Arg(0)->Unit(benchmark::kSecond)->Iterations(1);
 
+// The first state.range(0) scans of log `name` (0 = all); nullopt (the benchmark skipped, saying
+// why) when the log is absent.
+std::optional<std::vector<rc::PlanarScan>> first_scans(benchmark::State& state, const char* name) {
+  const auto* all = load(name);
+  if (!all) {
+    state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
+    return std::nullopt;
+  }
+  std::vector<rc::PlanarScan> scans = *all;
+  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
+    scans.resize(static_cast<size_t>(state.range(0)));
+  return scans;
+}
+
 // The local matching alone (issue #19's real-time target: < 13.3 ms per scan on one core, the
 // LMS200's 75 Hz sweep): scan-to-local-map tracking (correlative search with the
 // motion prior and free-space judging, NDT refinement, key scans into the chain), with the loop
 // closures and the final pass against the map switched off; ms per scan of the first
 // state.range(0) scans of a log.
 void local_matching(benchmark::State& state, const char* name) {
-  const auto* all = load(name);
-  if (!all) return state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
-  std::vector<rc::PlanarScan> scans = *all;
-  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
-    scans.resize(static_cast<size_t>(state.range(0)));
+  auto first = first_scans(state, name);
+  if (!first) return;
+  const std::vector<rc::PlanarScan>& scans = *first;
   rc::LocalizationOptions o;
   o.loop_candidates = 0;
   o.submap_candidates = 0;
@@ -130,11 +142,9 @@ BENCHMARK(BM_LocalMatchingCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations
 // CPU time of the thread that ran it, the tracking thread's wall-clock wait for the worker at the
 // hand-over, and the process CPU time of the whole run (both threads).
 void pipeline(benchmark::State& state, const char* name) {
-  const auto* all = load(name);
-  if (!all) return state.SkipWithError((std::string("../shared/data/lms/") + name + " is absent").c_str());
-  std::vector<rc::PlanarScan> scans = *all;
-  if (state.range(0) > 0 && scans.size() > static_cast<size_t>(state.range(0)))
-    scans.resize(static_cast<size_t>(state.range(0)));
+  auto first = first_scans(state, name);
+  if (!first) return;
+  const std::vector<rc::PlanarScan>& scans = *first;
   rc::LocalizationOptions o;
   o.closure_every = static_cast<int>(state.range(1));
   rc::LocalizationResult::Timing t;
