@@ -315,8 +315,8 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
               site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
   hud_visible_ = options_.hud;
-  // Software rasterisers: the late pass costs one to three renders there, and its first use
-  // compiles the pass for seconds (measured: 5-18 s under load), so `auto` never tries it.
+  // Software rasterisers: the late pass costs a quarter to half of a render there, and its first
+  // use compiles the passes for seconds (measured: 5-18 s under load), so `auto` never tries it.
   const std::string gl = presenter_.describe();
   software_gl_ = gl.find("llvmpipe") != std::string::npos || gl.find("softpipe") != std::string::npos;
   if (options_.target_fps <= 0 && options_.target_refresh) {

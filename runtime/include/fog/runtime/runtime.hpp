@@ -32,7 +32,7 @@ enum class Reprojection {
   kAuto,       // views whose eye follows the head (tracked, mirror) when the late eye moved, while
                // it pays: the measured re-projection of a frame's views costs under a quarter of
                // rendering them (else only one frame in 100 re-projects, to measure again); never
-               // on a software rasteriser (llvmpipe: the pass costs more than a render)
+               // on a software rasteriser (llvmpipe compiles the passes for seconds on first use)
   kOn,         // every mono view, every frame (benchmarks)
                // (all modes: never to a late eye more than 10 cm from the planned one)
   kOff,        // never
