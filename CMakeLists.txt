@@ -46,23 +46,21 @@ if(FOG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The cluster mode (several machines, one MPI job; docs/cluster.md): optional, on by default when
+# FindMPI finds an MPI C library. Without it the single-process runtime is unchanged (the cluster
+# module then builds only its frame state, fog::cluster_state).
+find_package(MPI COMPONENTS C QUIET)
+option(FOG_WITH_MPI "Build fog::cluster (MPI frame-state sync for several machines)" ${MPI_C_FOUND})
+if(FOG_WITH_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "FOG_WITH_MPI is ON but no MPI C library was found (apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+
 # Modules in dependency order (arrows point one way: see docs/architecture.md), then the apps
 # (thin programs over the libraries) and the example exhibits built on fog::runtime.
-set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer runtime)
+set(FOG_MODULES core scenes tracking touch calibration reconstruction viewer cluster runtime)
 foreach(module IN LISTS FOG_MODULES)
   add_subdirectory(${module})
 endforeach()
-# The cluster mode (several machines, one MPI job; docs/cluster.md): optional, on by default when
-# FindMPI finds an MPI C library. Without it the single-process runtime is unchanged.
-find_package(MPI COMPONENTS C QUIET)
-option(FOG_WITH_MPI "Build fog::cluster (MPI frame-state sync for several machines)" ${MPI_C_FOUND})
-if(FOG_WITH_MPI)
-  if(NOT MPI_C_FOUND)
-    message(FATAL_ERROR "FOG_WITH_MPI is ON but no MPI C library was found (apt-get install libopenmpi-dev openmpi-bin)")
-  endif()
-  add_subdirectory(cluster)
-  list(APPEND FOG_MODULES cluster)
-endif()
 add_subdirectory(apps/fogscreen)
 add_subdirectory(apps/fogscreen-calibrate)
 add_subdirectory(examples)

@@ -7,7 +7,7 @@ fog_module(runtime EXCLUDE src/site.cpp)
 fog_module(site SOURCES src/site.cpp)
 target_link_libraries(fog_site PUBLIC fog::core fog::scenes fog::tracking fog::touch)
 target_link_libraries(fog_runtime
-  PUBLIC fog::core fog::site fog::scenes fog::tracking fog::touch fog::viewer
+  PUBLIC fog::core fog::site fog::scenes fog::tracking fog::touch fog::viewer fog::cluster_state
   PRIVATE fog::reconstruction fog::calibration fmt::fmt)
 # Live sites may track with a camera: the library fog::tracking opens for it is built with this one.
 add_dependencies(fog_runtime fog_tracking_camera)

@@ -59,8 +59,13 @@ function(fog_command_module name)
 endfunction()
 fog_command_module(fogscreen-devices SOURCES ${_device_sources} LIBS fog::site)
 add_dependencies(fogscreen-devices fog_tracking_camera)  # `track` with a camera opens it
-fog_command_module(fogscreen-full SOURCES frame_sinks.cpp ${_full_sources}
+fog_command_module(fogscreen-full SOURCES frame_sinks.cpp cluster_mode.cpp ${_full_sources}
                    LIBS fog::runtime fog::calibration fog::reconstruction opencv_core opencv_imgproc opencv_videoio)
+if(FOG_WITH_MPI)
+  # run --cluster / demo --cluster (cluster_mode.cpp); without MPI they say the build has none.
+  target_link_libraries(fogscreen-full PRIVATE fog::cluster)
+  target_compile_definitions(fogscreen-full PRIVATE FOG_WITH_MPI=1)
+endif()
 
 # The bundled installation's second scene (scenes/default/building.json) shows the acquired
 # building: a simulated acquisition run through the synthetic building, its laser-flow model

@@ -1,6 +1,6 @@
 // fogscreen demo [--out DIR] [--duration S] [--offscreen] [--fps N] [--no-hud] [--no-video]
 //                [--stats FILE] [--unplug-at S] [--screenshot FILE] [--reprojection MODE]
-//                [--target-fps N] [--load-points N] [--visitors 1|2]
+//                [--target-fps N] [--load-points N] [--visitors 1|2] [--switch-every S] [--cluster]
 // The bundled default installation with emulated devices and no configuration: an LMS200
 // emulator on a pseudo-terminal (in-process thread) measures a booth and the scripted fingers of
 // fog::runtime's demo script; the touch runtime reads that pty through the real driver; two
@@ -8,7 +8,8 @@
 // sculpture at the same time from both sides, and one walks through the film (--visitors 1: the
 // one visitor who walks up to the film, through it and looks back). With a
 // display: the preview window. Without one (or --offscreen): fixed-step off-screen frames into an
-// MJPG video and PNG frames.
+// MJPG video and PNG frames. --cluster: one rank of an MPI job (docs/cluster.md): rank 0 runs the
+// emulated devices, every rank draws its outputs into --out/rank-<r>.
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -16,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include "cluster_mode.hpp"
 #include "command.hpp"
 #include "fog/core/log.hpp"
 #include "fog/runtime/check.hpp"
@@ -52,10 +54,13 @@ struct DemoArgs {
   double unplug_at_s = -1;
   std::string screenshot;
   double idle_reset_s = 2.0;
-  std::string reprojection;  // empty: the installation's (alternate with --stats)
-  double target_fps = -1;    // < 0: the installation's runtime.target_fps
-  size_t load_points = 0;    // a synthetic cloud of this many points added to every scene
-  int visitors = 2;          // simulated visitors (tracked viewers): 1 or 2
+  std::string reprojection;   // empty: the installation's (alternate with --stats)
+  double target_fps = -1;     // < 0: the installation's runtime.target_fps
+  size_t load_points = 0;     // a synthetic cloud of this many points added to every scene
+  int visitors = 2;           // simulated visitors (tracked viewers): 1 or 2
+  double switch_every_s = 0;  // > 0: the next scene every this many seconds
+  bool cluster = false;
+  std::string record_states;
 };
 
 // One JSON line per second of exhibit time: frames, RSS, frame times, CPU time per frame.
@@ -117,12 +122,28 @@ int run_demo(const DemoArgs& args) {
     return 2;
   }
   runtime::install_runtime_signals();
+  std::optional<ClusterRole> role;
+  if (args.cluster) {
+    if (!cluster_supported()) {
+      log().error("demo: --cluster: this build of fogscreen has no MPI (FOG_WITH_MPI off)");
+      return 2;
+    }
+    auto r = join_cluster(site->installation, args.record_states);
+    if (!r) return fail(r.error().message);
+    role = std::move(*r);
+  }
+  const bool device_rank = !role || role->device_rank();
+  const scenes::Installation& shown = role ? role->installation : site->installation;
 
   // The emulated scanner: the booth and the scripted finger, mapped into the scanner's frame by
   // the installation's own placement, behind a stable link (the site's touch section points at it).
   const runtime::DemoScript script = runtime::demo_script(args.visitors);
-  auto scanner = runtime::EmulatedScanner::create(*site, script.strokes);
-  if (!scanner) return fail(scanner.error().message);
+  std::unique_ptr<runtime::EmulatedScanner> scanner;
+  if (device_rank) {
+    auto made = runtime::EmulatedScanner::create(*site, script.strokes);
+    if (!made) return fail(made.error().message);
+    scanner = std::move(*made);
+  }
 
   // Window or off-screen. The sinks outlive the presenter that feeds them.
   viewer::PngSink pngs({}, {}, now());
@@ -134,7 +155,7 @@ int run_demo(const DemoArgs& args) {
     viewer::WindowPresenterOptions wo;
     wo.preview = true;
     wo.title = "fogscreen demo";
-    auto w = viewer::create_window_presenter(site->installation, wo);
+    auto w = viewer::create_window_presenter(shown, wo);
     if (w) {
       presenter = std::move(*w);
     } else {
@@ -146,7 +167,8 @@ int run_demo(const DemoArgs& args) {
     offscreen = true;
   }
   const double duration_s = args.duration_s > 0 ? args.duration_s : (offscreen ? runtime::kDemoCycleS : 0.0);
-  const fs::path out = fs::absolute(args.out);
+  // Every rank of a cluster job writes its own outputs' frames.
+  const fs::path out = role ? fs::absolute(args.out) / fmt::format("rank-{}", role->rank) : fs::absolute(args.out);
   // PNG frames: over one cycle, the script's moments (visitors arriving, touching at once from
   // both sides, walking through, touching from behind); else spread over the run.
   std::vector<double> png_times{3.5, 6.2, 12.8, 17.0};
@@ -165,22 +187,24 @@ int run_demo(const DemoArgs& args) {
     viewer::OffscreenPresenterOptions po;
     po.preview_width_px = kVideoWidthPx;
     if (!args.no_video) {
-      auto v = app::VideoSink::open(out / "fogscreen-demo.avi", args.fps,
-                                    viewer::preview_canvas_size(site->installation, kVideoWidthPx));
+      auto v =
+          app::VideoSink::open(out / "fogscreen-demo.avi", args.fps, viewer::preview_canvas_size(shown, kVideoWidthPx));
       if (!v) return fail(v.error().message);
       video = std::move(*v);
       po.sinks.push_back(video.get());
     }
     po.sinks.push_back(&pngs);
-    auto p = viewer::create_offscreen_presenter(site->installation, po);
+    auto p = viewer::create_offscreen_presenter(shown, po);
     if (!p) return fail(p.error().message);
     presenter = std::move(*p);
     log().info("demo: {}", presenter->describe());
   }
 
   runtime::DeviceSetup setup;
-  runtime::set_demo_visitors(script, setup);
-  setup.touch = site->touch;
+  if (device_rank) {
+    runtime::set_demo_visitors(script, setup);
+    setup.touch = site->touch;
+  }
   setup.frame_clock = offscreen;
   auto devices = runtime::Devices::create(std::move(setup));
   if (!devices) return fail(devices.error().message);
@@ -202,25 +226,43 @@ int run_demo(const DemoArgs& args) {
   }
   log().info("demo: late re-projection {}, frame deadline {}", runtime::to_string(ro.reprojection),
              ro.target_fps > 0 ? fmt::format("{:.1f} fps", ro.target_fps) : std::string("off"));
+  if (role) {
+    ro.sync = role->sync;
+    ro.outputs = role->outputs;
+  }
   runtime::Runtime rt(*site, **devices, *presenter, ro);
   viewer::InteractionOptions io;
   io.idle_reset_s = args.idle_reset_s;
   rt.add_exhibit(std::make_unique<runtime::DemoAttributionCheck>(script));
+  if (args.switch_every_s > 0) rt.add_exhibit(std::make_unique<runtime::SceneCycle>(args.switch_every_s));
   rt.add_exhibit(std::make_unique<runtime::DirectManipulation>(io));
   if (args.load_points > 0) {
     log().info("demo: adding a synthetic load of {} points to every scene", args.load_points);
     rt.add_exhibit(std::make_unique<runtime::AddModelToEveryScene>(runtime::demo_load_cloud(args.load_points)));
   }
-  if (Status s = rt.load_first_scene(); !s) return fail(s.error().message);
+  if (Status s = rt.load_first_scene(); !s) {
+    log().error("demo: {}", s.error().message);
+    return role ? cluster_exit_status(*role, 1) : 1;
+  }
+  if (role) {
+    if (Status s = cluster_startup(*role); !s) {
+      log().error("demo: {}", s.error().message);
+      exit_now_if_rank_lost(cluster_exit_status(*role, 1));
+      return 1;
+    }
+  }
 
   // Devices start last, so the scene upload does not eat into the exhibit's first seconds.
-  auto& emu = (*scanner)->emulator();
-  if (Status s = (*scanner)->start(); !s) return fail(s.error().message);
+  if (scanner) {
+    if (Status s = scanner->start(); !s) return fail(s.error().message);
+  }
   const Time start = now();
   pngs.set_start(start);
   (*devices)->start();
-  log().info("demo: LMS200 emulator on {}, {} simulated visitor{} at 60 Hz", emu.pty_path(), script.visitors.size(),
-             script.visitors.size() > 1 ? "s" : "");
+  if (scanner) {
+    log().info("demo: LMS200 emulator on {}, {} simulated visitor{} at 60 Hz", scanner->emulator().pty_path(),
+               script.visitors.size(), script.visitors.size() > 1 ? "s" : "");
+  }
 
   StatsWriter stats;
   if (!args.stats.empty() && !stats.open(args.stats)) return fail("cannot write " + args.stats);
@@ -230,11 +272,12 @@ int run_demo(const DemoArgs& args) {
   if (offscreen) lo.fixed_fps = args.fps;
   lo.device_margin_s = kDeviceLatencyMarginS;
   lo.before_frame = [&](Time, double exhibit_s) {
-    (*scanner)->tick();  // the script repeats every cycle
+    if (!scanner) return;
+    scanner->tick();  // the script repeats every cycle
     if (args.unplug_at_s >= 0 && !unplugged && exhibit_s >= args.unplug_at_s) {
       unplugged = true;
       log().info("demo: unplugging the emulated scanner for 2 s");
-      emu.unplug(2.0);
+      scanner->emulator().unplug(2.0);
     }
   };
   lo.after_frame = [&](Time, double exhibit_s) { stats.frame(rt, exhibit_s); };
@@ -250,8 +293,13 @@ int run_demo(const DemoArgs& args) {
   }
   const double wall_s = to_seconds(now() - start);
   (*devices)->stop();
-  (*scanner)->stop();
+  if (scanner) scanner->stop();
   if (video) (void)video->finish();
+  if (role) rc = cluster_exit_status(*role, rc);
+  if (rc == cluster::kExitRankLost) {
+    for (const auto& line : rt.summary(wall_s)) log().info("demo: {}", line);
+    exit_now_if_rank_lost(rc);
+  }
 
   std::printf("demo: %s\n", offscreen ? "off-screen run with emulated devices" : "windowed run with emulated devices");
   for (const auto& line : rt.summary(wall_s)) std::printf("demo: %s\n", line.c_str());
@@ -260,7 +308,8 @@ int run_demo(const DemoArgs& args) {
       std::printf("demo: video %s (%llu frames, MJPG, %.0f fps)\n", video->path().string().c_str(),
                   static_cast<unsigned long long>(video->frames()), args.fps);
     }
-    std::printf("demo: %zu PNG frames of both outputs\n", pngs.written().size());
+    std::printf("demo: %zu PNG frames of %s\n", pngs.written().size(),
+                role ? fmt::format("rank {}'s outputs", role->rank).c_str() : "both outputs");
     std::printf("demo: wrote %s\n", out.string().c_str());
   }
   std::fflush(stdout);
@@ -303,6 +352,14 @@ FOG_COMMAND(
                      "simulated visitors: 2 (one on each side, touching at once) or 1 (the single visitor)")
           ->capture_default_str()
           ->check(CLI::Range(1, 2));
+      sub.add_option("--switch-every", a->switch_every_s, "switch to the next scene every this many seconds")
+          ->check(finite_range(0, 86400));
+      sub.add_flag("--cluster", a->cluster,
+                   "be one rank of an MPI job (mpirun -np N fogscreen demo --cluster): rank 0 runs the emulated "
+                   "devices, every rank draws its outputs into --out/rank-<r>; exits 75 when a rank is lost");
+      sub.add_option("--record-states", a->record_states,
+                     "with --cluster: write every frame state rank 0 broadcasts to this file")
+          ->check(writable_file());
       sub.add_option("--idle-reset", a->idle_reset_s, "seconds without input before the model eases back")
           ->capture_default_str()
           ->check(finite_range(0, 86400));

@@ -78,6 +78,17 @@ class Reader {
     v = b == 1;
     return true;
   }
+  // A small enumeration value, at most `max`.
+  bool get_max(uint8_t& v, uint8_t max, const char* what) {
+    const size_t at = at_;
+    if (!get(v, what)) return false;
+    if (v > max) {
+      at_ = at;
+      fail(std::string(what) + " " + std::to_string(v) + " is over " + std::to_string(max));
+      return false;
+    }
+    return true;
+  }
   // A list count within `limit`, and small enough that `item_bytes` each fit in what is left.
   bool get_count(uint32_t& n, uint32_t limit, size_t item_bytes, const char* what) {
     const size_t at = at_;
@@ -108,7 +119,9 @@ class Reader {
 constexpr size_t kViewerBytes = 4 + 3 * 8 + 8;
 constexpr size_t kViewBytes = 4 + 3 * 8 + 8 + 8;
 constexpr size_t kModelBytes = 12 * 8 + 1;
-constexpr size_t kTouchBytes = 4 + 4 + 1 + 2 * 8 + 4;
+constexpr size_t kTouchBytes = 4 + 4 + 1 + 2 * 8 + 4 + 1 + 3 * 8 + 8 + 4 + 6 * 8;
+constexpr size_t kPlanViewBytes = 3 * 8 + 8 + 8 + 1 + 1 + 4;
+constexpr size_t kFilmPlanBytes = 1 + 2 * kPlanViewBytes;
 
 }  // namespace
 
@@ -121,6 +134,12 @@ Result<std::vector<uint8_t>> encode_frame_state(const FrameState& s, size_t max_
   if (s.views.size() > kMaxOutputViews) return over("views", s.views.size(), kMaxOutputViews);
   if (s.models.size() > kMaxModels) return over("models", s.models.size(), kMaxModels);
   if (s.touches.size() > kMaxTouches) return over("touches", s.touches.size(), kMaxTouches);
+  if (s.plans.size() > kMaxFilms) return over("plans", s.plans.size(), kMaxFilms);
+  if (s.keys.size() > kMaxKeys) return over("keys", s.keys.size(), kMaxKeys);
+  if (s.hud.size() > kMaxHudLines) return over("HUD lines", s.hud.size(), kMaxHudLines);
+  for (const auto& line : s.hud) {
+    if (line.size() > kMaxHudLineBytes) return over("HUD line bytes", line.size(), kMaxHudLineBytes);
+  }
   Writer w;
   for (uint8_t b : kMagic) w.put(b);
   w.put(kFrameStateVersion);
@@ -155,6 +174,32 @@ Result<std::vector<uint8_t>> encode_frame_state(const FrameState& s, size_t max_
     w.put(t.position_m.x());
     w.put(t.position_m.y());
     w.put(t.viewer_id);
+    w.put(t.phase);
+    w.put_vec3(t.eye_m);
+    w.put(t.stamp_s);
+    w.put(t.model);
+    w.put_vec3(t.hit_m);
+    w.put_vec3(t.hit_model);
+  }
+  w.put(uint32_t(s.plans.size()));
+  for (const auto& p : s.plans) {
+    w.put(p.tracked_side);
+    for (const auto& v : p.views) {
+      w.put_vec3(v.eye_m);
+      w.put(v.intensity);
+      w.put(v.ipd_m);
+      w.put(v.source);
+      w.put(uint8_t(v.easing));
+      w.put(v.owner);
+    }
+  }
+  w.put(uint32_t(s.keys.size()));
+  for (uint8_t k : s.keys) w.put(k);
+  w.put(uint8_t(s.hud_visible));
+  w.put(uint32_t(s.hud.size()));
+  for (const auto& line : s.hud) {
+    w.put(uint32_t(line.size()));
+    for (char c : line) w.put(static_cast<uint8_t>(c));
   }
   w.put(s.load_scene_index);
   w.put(s.load_generation);
@@ -223,9 +268,41 @@ Result<FrameState> decode_frame_state(std::span<const uint8_t> bytes, size_t max
     bool back = false;
     ok = r.get(t.id, "touch id") && r.get(t.film, "touch film") && r.get_bool(back, "touch side") &&
          r.get_finite(t.position_m.x(), "touch position_m") && r.get_finite(t.position_m.y(), "touch position_m") &&
-         r.get(t.viewer_id, "touch viewer_id");
+         r.get(t.viewer_id, "touch viewer_id") && r.get_max(t.phase, 2, "touch phase") &&
+         r.get_vec3(t.eye_m, "touch eye_m") && r.get_finite(t.stamp_s, "touch stamp_s") &&
+         r.get(t.model, "touch model") && r.get_vec3(t.hit_m, "touch hit_m") &&
+         r.get_vec3(t.hit_model, "touch hit_model");
     t.side = back ? Side::kBack : Side::kFront;
     s.touches.push_back(t);
+  }
+  ok = ok && r.get_count(n, kMaxFilms, kFilmPlanBytes, "plan count");
+  for (uint32_t i = 0; ok && i < n; ++i) {
+    FilmPlan p;
+    ok = r.get_max(p.tracked_side, 2, "plan tracked_side");
+    for (auto& v : p.views) {
+      ok = ok && r.get_vec3(v.eye_m, "plan eye_m") && r.get_finite(v.intensity, "plan intensity") &&
+           r.get_finite(v.ipd_m, "plan ipd_m") && r.get_max(v.source, 4, "plan source") &&
+           r.get_bool(v.easing, "plan easing") && r.get(v.owner, "plan owner");
+    }
+    s.plans.push_back(p);
+  }
+  ok = ok && r.get_count(n, kMaxKeys, 1, "key count");
+  for (uint32_t i = 0; ok && i < n; ++i) {
+    uint8_t k = 0;
+    ok = r.get_max(k, 9, "key");
+    s.keys.push_back(k);
+  }
+  ok = ok && r.get_bool(s.hud_visible, "hud_visible") && r.get_count(n, kMaxHudLines, 4, "HUD line count");
+  for (uint32_t i = 0; ok && i < n; ++i) {
+    uint32_t len = 0;
+    ok = r.get_count(len, kMaxHudLineBytes, 1, "HUD line length");
+    std::string line;
+    for (uint32_t c = 0; ok && c < len; ++c) {
+      uint8_t b = 0;
+      ok = r.get(b, "HUD line");
+      line.push_back(static_cast<char>(b));
+    }
+    s.hud.push_back(std::move(line));
   }
   ok = ok && r.get(s.load_scene_index, "load_scene_index") && r.get(s.load_generation, "load_generation") &&
        r.get_bool(s.quit, "quit");

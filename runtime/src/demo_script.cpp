@@ -131,6 +131,15 @@ void set_demo_visitors(const DemoScript& script, DeviceSetup& setup) {
   setup.viewers = std::move(viewers);
 }
 
+void SceneCycle::on_frame(ExhibitContext& context, const ExhibitFrame& frame) {
+  if (every_s_ <= 0 || context.scene_count() < 2) return;
+  if (next_s_ < 0) next_s_ = every_s_;
+  if (frame.exhibit_s < next_s_) return;
+  next_s_ += every_s_;
+  ++asked_;
+  context.switch_scene(context.scene_index() + 1, "--switch-every");
+}
+
 void DemoAttributionCheck::on_frame(ExhibitContext&, const ExhibitFrame& frame) { exhibit_s_ = frame.exhibit_s; }
 
 bool DemoAttributionCheck::on_touch(ExhibitContext&, const ExhibitTouch& touch) {

@@ -310,7 +310,9 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
       devices_(devices),
       presenter_(presenter),
       options_(std::move(options)),
-      planner_(view_planner_options(site)),
+      present_inst_(options_.outputs.empty() ? site.installation
+                                             : scenes::installation_with_outputs(site.installation, options_.outputs)),
+      films_(viewer::film_geometry(site.installation)),
       loader_(options_.scene_load_timeout_s, options_.load_model, site.installation.asset_paths,
               site.installation.screen_height_m),
       context_(std::make_unique<Context>(*this)) {
@@ -330,7 +332,18 @@ Runtime::Runtime(const Site& site, Devices& devices, viewer::Presenter& presente
     bo.target_frame_ms = 1e3 / options_.target_fps;
     budget_.emplace(bo);
   }
-  plan_ = viewer::ViewPlanner::plan_static(view_planner_options(site), std::nullopt);
+  for (size_t f = 0; f < films_.size(); ++f) {
+    planners_.emplace_back(view_planner_options(site));
+    plans_.push_back(viewer::ViewPlanner::plan_static(view_planner_options(site), std::nullopt));
+  }
+  plan_ = plans_.front();
+  if (options_.sync) {
+    // The other ranks have no late head sample: re-projecting on rank 0 alone would show its
+    // outputs another frame than theirs.
+    options_.reprojection = Reprojection::kOff;
+    // A rank's first frame compiles its shaders and uploads the scene: the others wait that long.
+    next_sync_timeout_s_ = options_.scene_load_timeout_s;
+  }
 }
 
 Runtime::~Runtime() = default;
@@ -371,7 +384,8 @@ Status Runtime::apply_scene(LoadedScene loaded) {
   scene_files_ = loaded.files;
   failed_files_.clear();
   ++stats_.scene_loads;
-  log().info("scene: showing \"{}\" ({}, {} models)", scene_name_, loaded.scene.file.string(), content_.models.size());
+  log().info("scene: showing \"{}\" ({}, {} models) at frame {}", scene_name_, loaded.scene.file.string(),
+             content_.models.size(), stats_.frames);
   // Once per model and load: placement problems go to the log (loader warnings were logged with
   // their files while loading) and both to the HUD.
   for (const auto& w : viewer::placement_warnings(content_, site_.installation)) {
@@ -387,6 +401,19 @@ void Runtime::request_scene(size_t index, const std::string& why) {
   const auto& list = site_.installation.scenes;
   if (list.empty()) return;
   index %= list.size();
+  if (options_.sync) {
+    // Rank 0 decides (the others' exhibits ask the same and are not heard); every rank loads it.
+    if (!leads()) return;
+    if (asked_generation_ > applied_generation_) {
+      log().info("scene: {} asked for {} while a cluster-wide load is running: dropped", why, list[index].string());
+      return;
+    }
+    ++asked_generation_;
+    asked_index_ = static_cast<int32_t>(index);
+    asked_why_ = why;
+    log().info("scene: loading {} on every rank ({}, load {})", list[index].string(), why, asked_generation_);
+    return;
+  }
   if (loader_.request(list[index], index, why)) {
     log().info("scene: loading {} ({})", list[index].string(), why);
   } else if (loader_.busy()) {
@@ -423,8 +450,12 @@ void Runtime::handle_loader(Time t) {
   release_free_memory();
 }
 
-std::optional<size_t> Runtime::pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const {
-  const Vec3 target(film.x(), film.y(), 0.0);
+std::optional<size_t> Runtime::pick(size_t film, const Vec3& eye_s, const Vec2& film_point, Vec3& hit_m,
+                                    Vec3& hit_model) const {
+  // In R: the eye and the finger of film `film`'s S_i moved into the room, where the models are.
+  const Isometry3 T = film < films_.size() ? films_[film].T_R_from_S : Isometry3::Identity();
+  const Vec3 eye = T * eye_s;
+  const Vec3 target = T * Vec3(film_point.x(), film_point.y(), 0.0);
   std::optional<size_t> best;
   double best_t = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < models_.size(); ++i) {
@@ -455,12 +486,12 @@ bool Runtime::reprojection_pays() const {
   return reproject_frame_ms_ < kReprojectionPaysFraction * render_frame_ms_;
 }
 
-int Runtime::followed_viewer(Side side) const {
-  const auto& view = plan_.view(side);
-  if (view.source == viewer::EyeSource::kMirror) return plan_.view(opposite(side)).owner;
+int Runtime::followed_viewer(const viewer::ViewPlan& plan, Side side) const {
+  const auto& view = plan.view(side);
+  if (view.source == viewer::EyeSource::kMirror) return plan.view(opposite(side)).owner;
   if (view.owner >= 0) return view.owner;
   // A view that follows nobody: the longest-standing owner's, else the first viewer's sample.
-  if (plan_.tracked_side) return plan_.view(*plan_.tracked_side).owner;
+  if (plan.tracked_side) return plan.view(*plan.tracked_side).owner;
   return heads_.viewers.empty() ? -1 : heads_.viewers.front().id;
 }
 
@@ -472,12 +503,14 @@ std::optional<Time> Runtime::planned_head_stamp() const {
 }
 
 std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, Time late_t, std::optional<Time>& asked) {
-  const auto& planned = plan_.view(output.view);
+  const size_t film = output.film_index < plans_.size() ? output.film_index : 0;
+  const auto& plan = plans_[film];
+  const auto& planned = plan.view(output.view);
   const bool follows_head =
       planned.source == viewer::EyeSource::kTracked || planned.source == viewer::EyeSource::kMirror;
   if (options_.reprojection != Reprojection::kOn && !follows_head) return std::nullopt;
   // The late sample is the one of the viewer this view follows (its owner, or the mirrored one).
-  const int id = followed_viewer(output.view);
+  const int id = followed_viewer(plan, output.view);
   const auto* p0 = heads_.find(id);
   if (!p0) return options_.reprojection == Reprojection::kOn ? std::optional<Vec3>(planned.eye_m) : std::nullopt;
   if (!asked) asked = late_t;
@@ -486,7 +519,10 @@ std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, Time l
   if (!p1) return options_.reprojection == Reprojection::kOn ? std::optional<Vec3>(planned.eye_m) : std::nullopt;
   // The plan's eye moved as the head moved between the two predictions (mirrored through the
   // film for the mirror view), kept on its side of the film as the planner keeps it.
-  Vec3 delta = follows_head ? Vec3(p1->eye_m - p0->eye_m) : Vec3::Zero();
+  // The move in the film's S_i (the samples are in R; one film: R = S).
+  const Vec3 move_r = p1->eye_m - p0->eye_m;
+  Vec3 delta = follows_head ? Vec3(films_.size() > 1 ? Vec3(films_[film].T_S_from_R().linear() * move_r) : move_r)
+                            : Vec3::Zero();
   if (planned.source == viewer::EyeSource::kMirror) delta.z() = -delta.z();
   if (options_.reprojection != Reprojection::kOn && delta.norm() < kMinLateMoveM) return std::nullopt;
   // A frame that took long (a first frame compiling shaders, a fixed-step frame behind its time)
@@ -500,32 +536,37 @@ std::optional<Vec3> Runtime::late_eye(const scenes::OutputConfig& output, Time l
   return eye;
 }
 
-std::pair<Side, int> Runtime::attribute_touch(const Vec2& film_m) const {
+std::pair<Side, int> Runtime::attribute_touch(size_t film, const Vec2& film_m) const {
   // Whose hand: with both sides owned, the owner whose hand is likeliest at the touch point. The
   // scanner's plane is parallel to the film and cannot tell which face an arm came through, so the
   // owners' heads decide: a visitor within an arm's reach of the film touches near where they
   // stand along it (their eye projected onto the film), and one farther away would have to lean
   // in by the rest. With one owner, that owner's side; with none, the scan plane's side.
+  const auto& plan = plans_[film < plans_.size() ? film : 0];
   std::optional<Side> best;
   double best_cost = std::numeric_limits<double>::infinity();
   for (Side side : {Side::kFront, Side::kBack}) {
-    const int owner = plan_.view(side).owner;
+    const int owner = plan.view(side).owner;
     if (owner < 0) continue;
     const auto* v = heads_.find(owner);
-    const Vec3 eye = v ? v->eye_m : plan_.view(side).eye_m;
+    const Vec3 eye =
+        v ? (films_.size() > 1 ? viewer::eye_in_film(films_[film], v->eye_m).eye_m : v->eye_m) : plan.view(side).eye_m;
     const double cost = (Vec2(eye.x(), eye.y()) - film_m).norm() + std::max(0.0, std::abs(eye.z()) - kArmReachM);
     if (cost < best_cost) {
       best_cost = cost;
       best = side;
     }
   }
-  if (!best) return {plan_.tracked_side.value_or(devices_.default_touch_side()), -1};
-  return {*best, plan_.view(*best).owner};
+  if (!best) return {plan.tracked_side.value_or(devices_.default_touch_side()), -1};
+  return {*best, plan.view(*best).owner};
 }
 
-void Runtime::handle_touches(Time t) {
+std::vector<ExhibitTouch> Runtime::take_touches(Time t) {
   // A touch keeps the side (and viewer) of its down until its up: a drag goes on with the eye of
-  // the side it started from, while the other side's visitor touches with theirs.
+  // the side it started from, while the other side's visitor touches with theirs. The touch
+  // scanner is the first film's (docs/cluster.md: one scanner per film is not wired yet).
+  constexpr size_t film = 0;
+  std::vector<ExhibitTouch> out;
   for (const auto& e : devices_.touches_until(t)) {
     ExhibitTouch touch;
     switch (e.type) {
@@ -541,31 +582,45 @@ void Runtime::handle_touches(Time t) {
       default:
         continue;  // bodies walking through never touch
     }
-    ++stats_.touch_events;
     touch.id = e.id;
+    touch.film = film;
     touch.position_m = e.position_m;
     auto owner = touch_owners_.find(e.id);
-    if (owner == touch_owners_.end()) owner = touch_owners_.emplace(e.id, attribute_touch(e.position_m)).first;
+    if (owner == touch_owners_.end()) owner = touch_owners_.emplace(e.id, attribute_touch(film, e.position_m)).first;
     touch.side = owner->second.first;
     touch.viewer = owner->second.second;
-    touch.eye_m = plan_.view(touch.side).eye_m;
+    touch.eye_m = plans_[film].view(touch.side).eye_m;
     touch.stamp = e.event_stamp;
-    touch.model = pick(touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
-    if (touch.phase == viewer::TouchPhase::kDown) {
-      ++stats_.touches;
-      ++stats_.touches_by_side[static_cast<size_t>(touch.side)];
-      if (touch.model) ++stats_.picks;
-      live_touches_.push_back(touch.id);
-      log().debug("touch {} down at ({:.3f}, {:.3f}) from the {}{}: {}", e.id, e.position_m.x(), e.position_m.y(),
-                  to_string(touch.side), touch.viewer >= 0 ? fmt::format(" (viewer {})", touch.viewer) : "",
-                  touch.model ? "picked " + models_[*touch.model].name : "on fog");
-    } else if (touch.phase == viewer::TouchPhase::kUp) {
-      live_touches_.erase(std::remove(live_touches_.begin(), live_touches_.end(), touch.id), live_touches_.end());
-      touch_owners_.erase(e.id);
-    }
-    for (auto& x : exhibits_) {
-      if (x->on_touch(*context_, touch)) break;
-    }
+    touch.model = pick(film, touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
+    if (touch.phase == viewer::TouchPhase::kUp) touch_owners_.erase(e.id);
+    out.push_back(touch);
+  }
+  return out;
+}
+
+void Runtime::dispatch_touch(const ExhibitTouch& touch) {
+  ++stats_.touch_events;
+  if (touch.phase == viewer::TouchPhase::kDown) {
+    ++stats_.touches;
+    ++stats_.touches_by_side[static_cast<size_t>(touch.side)];
+    if (touch.model) ++stats_.picks;
+    live_touches_.push_back(touch.id);
+    log().debug("touch {} down at ({:.3f}, {:.3f}) from the {}{}: {}", touch.id, touch.position_m.x(),
+                touch.position_m.y(), to_string(touch.side),
+                touch.viewer >= 0 ? fmt::format(" (viewer {})", touch.viewer) : "",
+                touch.model && *touch.model < models_.size() ? "picked " + models_[*touch.model].name : "on fog");
+  } else if (touch.phase == viewer::TouchPhase::kUp) {
+    live_touches_.erase(std::remove(live_touches_.begin(), live_touches_.end(), touch.id), live_touches_.end());
+  }
+  for (auto& x : exhibits_) {
+    if (x->on_touch(*context_, touch)) break;
+  }
+}
+
+void Runtime::dispatch_key(viewer::KeyAction key) {
+  const Side key_side = plan_.tracked_side.value_or(Side::kFront);
+  for (auto& x : exhibits_) {
+    if (x->on_key(*context_, key, key_side)) break;
   }
 }
 
@@ -606,78 +661,373 @@ std::vector<viewer::ViewOverlay> Runtime::overlays(Time t) {
   return out;
 }
 
+void Runtime::build_hud(Time t, const std::vector<viewer::HudDevice>& devices) {
+  while (!messages_.empty() && to_seconds(t - messages_.front().first) > kMessageShowS) {
+    messages_.erase(messages_.begin());
+  }
+  viewer::HudInfo info;
+  info.title = site_.installation.name;
+  info.scene = scene_name_;
+  info.fps = fps_;
+  info.frame_time_ms = last_frame_ms_;
+  if (heads_.age_s) info.head_age_ms = *heads_.age_s * 1e3;
+  info.sample_to_swap_ms = last_sample_to_swap_ms_;
+  info.reprojected = last_reprojected_;
+  if (auto a = devices_.touch_age_s(t)) info.touch_age_ms = *a * 1e3;
+  info.devices = devices;
+  if (options_.sync) {
+    viewer::HudDevice d;
+    d.name = "cluster";
+    d.ok = true;
+    d.status = fmt::format("{} ranks in step", options_.sync->size());
+    info.devices.push_back(d);
+  }
+  for (Side s : {Side::kFront, Side::kBack}) {
+    info.eyes[static_cast<size_t>(s)] = plan_.view(s).eye_m;
+    info.eye_sources[static_cast<size_t>(s)] = viewer::to_string(plan_.view(s).source);
+  }
+  info.active_side = plan_.tracked_side;
+  if (devices_.several_viewers()) info.viewers = hud_viewers();
+  info.live_touches = static_cast<int>(live_touches_.size());
+  for (const auto& [when, m] : messages_) info.messages.push_back(m);
+  hud_ = viewer::hud_lines(info);
+}
+
+namespace {
+cluster::PlanView to_state(const viewer::PlannedView& v) {
+  return {v.eye_m, v.intensity, v.ipd_m, static_cast<uint8_t>(v.source), v.easing, v.owner};
+}
+viewer::PlannedView from_state(const cluster::PlanView& v) {
+  viewer::PlannedView p;
+  p.eye_m = v.eye_m;
+  p.intensity = v.intensity;
+  p.ipd_m = v.ipd_m;
+  p.source = static_cast<viewer::EyeSource>(v.source);
+  p.easing = v.easing;
+  p.owner = v.owner;
+  return p;
+}
+}  // namespace
+
+void Runtime::fill_state(Time t, const std::vector<ExhibitTouch>& touches, const std::vector<viewer::KeyAction>& keys) {
+  cluster::FrameState& s = state_;
+  s = cluster::FrameState{};
+  s.frame = stats_.frames;
+  s.time_s = to_seconds(t - first_frame_);
+  for (const auto& v : heads_.viewers) s.viewers.push_back({v.id, v.eye_m, v.ipd_m});
+  for (const auto& plan : plans_) {
+    cluster::FilmPlan p;
+    p.tracked_side = plan.tracked_side ? static_cast<uint8_t>(*plan.tracked_side) : 2;
+    for (Side side : {Side::kFront, Side::kBack}) p.views[static_cast<size_t>(side)] = to_state(plan.view(side));
+    s.plans.push_back(p);
+  }
+  const auto& outputs = site_.installation.outputs;
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const auto& planned =
+        plans_[outputs[i].film_index < plans_.size() ? outputs[i].film_index : 0].view(outputs[i].view);
+    s.views.push_back({static_cast<uint32_t>(i), planned.eye_m, planned.intensity, planned.ipd_m});
+  }
+  for (const auto& m : models_) {
+    cluster::ModelPose p;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) p.affine[size_t(r * 4 + c)] = m.pose.matrix()(r, c);
+    }
+    p.visible = m.visible;
+    s.models.push_back(p);
+  }
+  s.scene_index = static_cast<int32_t>(scene_index_);
+  for (const auto& e : touches) {
+    cluster::TouchState ts;
+    ts.id = static_cast<int32_t>(e.id);
+    ts.film = static_cast<uint32_t>(e.film);
+    ts.side = e.side;
+    ts.position_m = e.position_m;
+    ts.viewer_id = e.viewer;
+    ts.phase = static_cast<uint8_t>(e.phase);
+    ts.eye_m = e.eye_m;
+    ts.stamp_s = to_seconds(e.stamp - first_frame_);
+    ts.model = e.model ? static_cast<int32_t>(*e.model) : -1;
+    ts.hit_m = e.hit_m;
+    ts.hit_model = e.hit_model;
+    s.touches.push_back(ts);
+  }
+  for (auto k : keys) s.keys.push_back(static_cast<uint8_t>(k));
+  s.load_scene_index = asked_index_;
+  s.load_generation = asked_generation_;
+  s.hud_visible = hud_visible_;
+  for (const auto& line : hud_) {
+    if (s.hud.size() == cluster::kMaxHudLines) break;
+    s.hud.push_back(line.substr(0, cluster::kMaxHudLineBytes));
+  }
+  s.quit = stop_requested() || quit_ || presenter_.closed();
+}
+
+void Runtime::take_state(std::vector<ExhibitTouch>& touches, std::vector<viewer::KeyAction>& keys) {
+  const cluster::FrameState& s = state_;
+  // Rank 0's exhibit time on this rank's clock: every rank's exhibits see the same times.
+  frame_t_ = first_frame_ + from_seconds(s.time_s);
+  heads_.viewers.clear();
+  for (const auto& v : s.viewers) {
+    viewer::ViewerSample sample;
+    sample.id = v.id;
+    sample.eye_m = v.eye_m;
+    sample.ipd_m = v.ipd_m;
+    sample.stamp = frame_t_;
+    heads_.viewers.push_back(sample);
+  }
+  for (size_t f = 0; f < plans_.size() && f < s.plans.size(); ++f) {
+    auto& plan = plans_[f];
+    plan.time = frame_t_;
+    plan.tracked_side =
+        s.plans[f].tracked_side < 2 ? std::optional<Side>(static_cast<Side>(s.plans[f].tracked_side)) : std::nullopt;
+    for (Side side : {Side::kFront, Side::kBack})
+      plan.view(side) = from_state(s.plans[f].views[static_cast<size_t>(side)]);
+  }
+  plan_ = plans_.front();
+  touches.clear();
+  for (const auto& ts : s.touches) {
+    ExhibitTouch e;
+    e.id = static_cast<uint32_t>(ts.id);
+    e.phase = static_cast<viewer::TouchPhase>(ts.phase);
+    e.film = ts.film;
+    e.position_m = ts.position_m;
+    e.side = ts.side;
+    e.viewer = ts.viewer_id;
+    e.eye_m = ts.eye_m;
+    e.stamp = first_frame_ + from_seconds(ts.stamp_s);
+    if (ts.model >= 0) e.model = static_cast<size_t>(ts.model);
+    e.hit_m = ts.hit_m;
+    e.hit_model = ts.hit_model;
+    touches.push_back(e);
+  }
+  keys.clear();
+  for (uint8_t k : s.keys) keys.push_back(static_cast<viewer::KeyAction>(k));
+  hud_visible_ = s.hud_visible;
+  hud_ = s.hud;
+}
+
+void Runtime::take_models() {
+  const cluster::FrameState& s = state_;
+  // Rank 0's model poses after its exhibits are the truth; this rank's exhibits, run on the same
+  // input (and seeing the same poses before they ran), should agree.
+  if (s.models.size() == models_.size()) {
+    for (size_t i = 0; i < models_.size(); ++i) {
+      Eigen::Affine3d pose = Eigen::Affine3d::Identity();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = s.models[i].affine[size_t(r * 4 + c)];
+      }
+      if (pose.matrix() != models_[i].pose.matrix() || models_[i].visible != s.models[i].visible) {
+        models_[i].pose = pose;
+        models_[i].visible = s.models[i].visible;
+        poses_dirty_ = true;
+      }
+    }
+  } else if (!models_mismatch_logged_) {
+    models_mismatch_logged_ = true;
+    log().warn(
+        "cluster: rank 0's frame state has {} models, this rank's scene {}: model poses not taken (an "
+        "exhibit adds models on one rank only?)",
+        s.models.size(), models_.size());
+  }
+}
+
+Status Runtime::agree_on_scene(Time t) {
+  const auto& list = site_.installation.scenes;
+  const uint32_t generation = state_.load_generation;
+  if (generation <= applied_generation_) return {};
+  // A new load asked for by rank 0: every rank starts it once.
+  if (generation > loading_generation_ && !loader_.busy() && state_.load_scene_index >= 0 && !list.empty()) {
+    const size_t index = size_t(state_.load_scene_index) % list.size();
+    if (loader_.request(list[index], index, "cluster load " + std::to_string(generation))) {
+      loading_generation_ = generation;
+      ready_.reset();
+    }
+  }
+  auto take = [&](std::optional<SceneLoader::Done> done) {
+    if (!done) return;
+    if (done->result.ok()) {
+      ready_ = std::move(*done->result);
+    } else {
+      log().error("scene: cluster load {} failed on this rank: {}", loading_generation_, done->result.error().message);
+      ready_.reset();
+    }
+    loaded_generation_ = loading_generation_;
+    release_free_memory();
+  };
+  take(loader_.poll());
+  // Collective: every rank calls these on the same frames (the state and applied_generation_ are
+  // the same everywhere).
+  auto everyone_done = options_.sync->all_loaded(loaded_generation_);
+  if (!everyone_done) return everyone_done.error();
+  if (*everyone_done < generation) return {};
+  // Only a replay gets here before its own load is done (a job's answer counts this rank too).
+  if (loaded_generation_ < generation && loading_generation_ == generation) {
+    take(loader_.wait([] { return !stop_requested(); }));
+  }
+  const bool mine_ok = ready_.has_value() && loaded_generation_ == generation;
+  auto everyone_ok = options_.sync->all_loaded(mine_ok ? generation : generation - 1);
+  if (!everyone_ok) return everyone_ok.error();
+  applied_generation_ = generation;
+  if (*everyone_ok < generation) {
+    ++stats_.scene_load_failures;
+    log().error("scene: cluster load {} failed on at least one rank: every rank keeps \"{}\"", generation, scene_name_);
+    note("scene load failed on a rank, kept the old scene", t);
+    ready_.reset();
+    return {};
+  }
+  auto files = ready_->files;
+  if (Status s = apply_scene(std::move(*ready_)); !s) {
+    ++stats_.scene_load_failures;
+    failed_files_ = files;
+    log().error("scene: cannot show the new scene on this rank: {}; keeping \"{}\"", s.error().message, scene_name_);
+  }
+  ready_.reset();
+  // This frame uploads the new scene on every rank before the barrier, and the next frame's
+  // broadcast waits for the slowest upload.
+  next_sync_timeout_s_ = options_.scene_load_timeout_s;
+  return {};
+}
+
+Error Runtime::cluster_failure(const Error& error, Time t) {
+  // (ClusterSync has logged it; the caller logs the error it gets.) One last frame on this rank alone (no sync), the
+  // HUD shown with what happened.
+  note("cluster: " + error.message, t);
+  note("cluster: this rank stops; the job exits for a restart", t);
+  std::vector<std::string> hud = hud_;
+  for (const auto& [when, m] : messages_) hud.push_back(m);
+  viewer::PresentFrame pf;
+  pf.installation = &present_inst_;
+  pf.plan = &plan_;
+  if (films_.size() > 1) pf.film_plans = &plans_;
+  pf.hud = &hud;
+  pf.index = stats_.frames;
+  pf.t = frame_t_;
+  if (Status s = presenter_.present(pf); !s) log().warn("cluster: the last frame: {}", s.error().message);
+  return error;
+}
+
 Result<bool> Runtime::frame(Time t) {
   const Time work_start = now();
   frame_t_ = t;
+  const bool leader = leads();
   if (!started_) {
     started_ = true;
     first_frame_ = t;
     for (auto& m : messages_) m.first = t;  // noted by the first scene, before frame times began
     for (auto& e : exhibits_) e->on_start(*context_);
   }
-  if (stop_requested() || quit_ || presenter_.closed()) return false;
+  // A cluster job ends on rank 0's word (its quit travels in the frame state) or when the sync
+  // fails (a stop signal stops every rank's sync call, docs/cluster.md); alone, here.
+  const bool stopping = stop_requested() || quit_ || presenter_.closed();
+  if (!options_.sync && stopping) return false;
 
-  // Scenes: SIGHUP, changed files, exhibits ask; loads run in the background.
-  if (const uint32_t hups = take_reload_requests()) {
+  // Scenes: SIGHUP, changed files, exhibits ask; loads run in the background. In a cluster job
+  // rank 0 asks and every rank loads (agree_on_scene).
+  if (const uint32_t hups = take_reload_requests(); hups && leader) {
     if (hups > 1) {
       stats_.reloads_coalesced += hups - 1;
       log().info("scene: {} SIGHUPs since the last frame: one reload", hups);
     }
     request_scene(scene_index_, "SIGHUP");
   }
-  if (options_.watch_scene && !loader_.busy() &&
+  if (leader && options_.watch_scene && !loader_.busy() &&
       (!last_watch_ || to_seconds(t - *last_watch_) >= options_.watch_interval_s)) {
     last_watch_ = t;
     if (files_changed(scene_files_) && (failed_files_.empty() || files_changed(failed_files_))) {
       request_scene(scene_index_, "scene files changed");
     }
   }
-  handle_loader(t);
+  if (!options_.sync) handle_loader(t);
 
   // Eyes, predicted to when this frame is expected to reach the film: the swap (as far ahead of
   // the frame's start as recent frames took) plus the projector's own latency.
   auto frame_clock = [&](Time wall) { return t + (wall - work_start); };
-  double latency_s = 0;
-  for (const auto& o : site_.installation.outputs) {
-    if (!plan_.tracked_side || plan_.view(o.view).owner >= 0)
-      latency_s = std::max(latency_s, o.display_latency_ms * 1e-3);
-  }
   timing_ = FrameTiming{};
   timing_.t = t;
-  timing_.predicted_for = t + from_seconds(expected_swap_s_ + latency_s);
-  heads_ = devices_.heads_at(t, timing_.predicted_for);
-  plan_ = planner_.update(t, heads_.viewers);
-  timing_.head_stamp = planned_head_stamp();
+  std::vector<ExhibitTouch> touches;
+  std::vector<viewer::KeyAction> keys;
+  std::vector<viewer::HudDevice> devices;
+  if (leader) {
+    double latency_s = 0;
+    for (const auto& o : site_.installation.outputs) {
+      if (!plan_.tracked_side || plan_.view(o.view).owner >= 0)
+        latency_s = std::max(latency_s, o.display_latency_ms * 1e-3);
+    }
+    timing_.predicted_for = t + from_seconds(expected_swap_s_ + latency_s);
+    heads_ = devices_.heads_at(t, timing_.predicted_for);
+    // Each film plans its own two sides from the viewers in R, moved into its S_i (one film: R = S).
+    for (size_t f = 0; f < films_.size(); ++f) {
+      plans_[f] = films_.size() == 1 ? planners_[f].update(t, heads_.viewers)
+                                     : planners_[f].update(t, viewer::samples_in_film(films_[f], heads_.viewers));
+    }
+    plan_ = plans_.front();
+    timing_.head_stamp = planned_head_stamp();
+    touches = take_touches(t);
 
-  handle_touches(t);
-
-  // Keys: H, Tab and Esc are the runtime's; the rest go to the exhibits.
-  const Side key_side = plan_.tracked_side.value_or(Side::kFront);
-  for (const auto& in : presenter_.take_input()) {
-    const auto k = key_action(in);
-    if (!k) continue;
-    if (*k == viewer::KeyAction::kQuit) return false;
-    if (*k == viewer::KeyAction::kToggleHud) {
-      hud_visible_ = !hud_visible_;
-      continue;
+    // Keys: H, Tab and Esc are the runtime's; the rest go to the exhibits.
+    for (const auto& in : presenter_.take_input()) {
+      const auto k = key_action(in);
+      if (!k) continue;
+      if (*k == viewer::KeyAction::kQuit) {
+        quit_ = true;
+        continue;
+      }
+      if (*k == viewer::KeyAction::kToggleHud) {
+        hud_visible_ = !hud_visible_;
+        continue;
+      }
+      if (*k == viewer::KeyAction::kNextScene) {
+        request_scene(scene_index_ + 1, "next scene");
+        continue;
+      }
+      keys.push_back(*k);
     }
-    if (*k == viewer::KeyAction::kNextScene) {
-      request_scene(scene_index_ + 1, "next scene");
-      continue;
-    }
-    for (auto& x : exhibits_) {
-      if (x->on_key(*context_, *k, key_side)) break;
-    }
+    if (!options_.sync && quit_) return false;
+  } else {
+    (void)presenter_.take_input();  // rank 0's keyboard drives the job
   }
 
   ExhibitFrame ef;
-  ef.t = t;
-  ef.exhibit_s = to_seconds(t - first_frame_);
   ef.index = stats_.frames;
   ef.plan = &plan_;
-  ef.tracked_side = plan_.tracked_side;
-  for (auto& x : exhibits_) x->on_frame(*context_, ef);
-  if (quit_) return false;
+  ef.plans = &plans_;
+  auto run_exhibits = [&] {
+    for (const auto& touch : touches) dispatch_touch(touch);
+    for (auto k : keys) dispatch_key(k);
+    ef.t = frame_t_;
+    ef.exhibit_s = to_seconds(frame_t_ - first_frame_);
+    ef.tracked_side = plan_.tracked_side;
+    for (auto& x : exhibits_) x->on_frame(*context_, ef);
+  };
+  {
+    // The rate frames are actually made at (wall clock), also when fixed-step frames lag or lead.
+    const Time wall = now();
+    recent_frames_.push_back(wall);
+    while (recent_frames_.size() > 2 && to_seconds(wall - recent_frames_.front()) > 1.0) {
+      recent_frames_.erase(recent_frames_.begin());
+    }
+    const double span = recent_frames_.size() > 1 ? to_seconds(recent_frames_.back() - recent_frames_.front()) : 0;
+    fps_ = span > 0 ? double(recent_frames_.size() - 1) / span : 0;
+  }
+  if (leader) {
+    run_exhibits();
+    if (!options_.sync && quit_) return false;
+    devices = devices_.status(t, plan_.tracked_side.has_value());
+    build_hud(t, devices);
+  }
+
+  if (options_.sync) {
+    if (leader) fill_state(t, touches, keys);
+    const auto timeout = std::exchange(next_sync_timeout_s_, std::nullopt);
+    if (Status s = options_.sync->broadcast(state_, timeout); !s) return cluster_failure(s.error(), t);
+    if (state_.quit) return false;
+    if (!leader) {
+      take_state(touches, keys);
+      run_exhibits();
+      take_models();
+    }
+    if (Status s = agree_on_scene(t); !s) return cluster_failure(s.error(), t);
+  }
 
   if (poses_dirty_) {
     for (size_t i = 0; i < models_.size(); ++i) {
@@ -687,49 +1037,15 @@ Result<bool> Runtime::frame(Time t) {
     poses_dirty_ = false;
   }
 
-  // HUD.
-  const auto devices = devices_.status(t, plan_.tracked_side.has_value());
-  // The rate frames are actually made at (wall clock), also when fixed-step frames lag or lead.
-  const Time wall = now();
-  recent_frames_.push_back(wall);
-  while (recent_frames_.size() > 2 && to_seconds(wall - recent_frames_.front()) > 1.0) {
-    recent_frames_.erase(recent_frames_.begin());
-  }
-  const double span = recent_frames_.size() > 1 ? to_seconds(recent_frames_.back() - recent_frames_.front()) : 0;
-  const double fps = span > 0 ? double(recent_frames_.size() - 1) / span : 0;
-  while (!messages_.empty() && to_seconds(t - messages_.front().first) > kMessageShowS) {
-    messages_.erase(messages_.begin());
-  }
-  {
-    viewer::HudInfo info;
-    info.title = site_.installation.name;
-    info.scene = scene_name_;
-    info.fps = fps;
-    info.frame_time_ms = last_frame_ms_;
-    if (heads_.age_s) info.head_age_ms = *heads_.age_s * 1e3;
-    info.sample_to_swap_ms = last_sample_to_swap_ms_;
-    info.reprojected = last_reprojected_;
-    if (auto a = devices_.touch_age_s(t)) info.touch_age_ms = *a * 1e3;
-    info.devices = devices;
-    for (Side s : {Side::kFront, Side::kBack}) {
-      info.eyes[static_cast<size_t>(s)] = plan_.view(s).eye_m;
-      info.eye_sources[static_cast<size_t>(s)] = viewer::to_string(plan_.view(s).source);
-    }
-    info.active_side = plan_.tracked_side;
-    if (devices_.several_viewers()) info.viewers = hud_viewers();
-    info.live_touches = static_cast<int>(live_touches_.size());
-    for (const auto& [when, m] : messages_) info.messages.push_back(m);
-    hud_ = viewer::hud_lines(info);
-  }
-
-  const auto view_overlays = overlays(t);
+  const auto view_overlays = overlays(frame_t_);
   viewer::PresentFrame pf;
-  pf.installation = &site_.installation;
+  pf.installation = &present_inst_;
   pf.plan = &plan_;
+  if (films_.size() > 1) pf.film_plans = &plans_;
+  pf.t = frame_t_;
   pf.hud = hud_visible_ ? &hud_ : nullptr;
   pf.overlays = &view_overlays;
   pf.index = stats_.frames;
-  pf.t = t;
   viewer::PresentTiming present_timing;
   pf.timing = &present_timing;
   if (budget_) pf.point_budget_per_view = budget_->budget();
@@ -743,7 +1059,19 @@ Result<bool> Runtime::frame(Time t) {
       return late_eye(output, frame_clock(now()), late_asked);
     };
   }
-  if (Status s = presenter_.present(pf); !s) return s.error();
+  bool sync_failed = false;
+  if (options_.sync) {
+    // The swap barrier: every rank's outputs of this frame are drawn before any is swapped.
+    pf.before_swap = [&]() -> Status {
+      const Status s = options_.sync->barrier_before_swap(next_sync_timeout_s_);
+      sync_failed = !s.ok();
+      return s;
+    };
+  }
+  if (Status s = presenter_.present(pf); !s) {
+    if (sync_failed) return cluster_failure(s.error(), t);
+    return s.error();
+  }
 
   const Time done = now();
   last_frame_ms_ = to_seconds(done - work_start) * 1e3;
@@ -811,8 +1139,9 @@ Result<bool> Runtime::frame(Time t) {
     last_status_ = t;
     std::string dev;
     for (const auto& d : devices) dev += fmt::format("; {} {}", d.name, d.status);
-    log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, sample to swap {}, RSS {} MB{}", fps, last_frame_ms_,
-               heads_.age_s ? fmt::format("{:.0f} ms", *heads_.age_s * 1e3) : std::string("-"),
+    if (options_.sync) dev += fmt::format("; cluster rank {} of {}", options_.sync->rank(), options_.sync->size());
+    log().info("runtime: {:.1f} fps, frame {:.1f} ms, head age {}, sample to swap {}, RSS {} MB{}", fps_,
+               last_frame_ms_, heads_.age_s ? fmt::format("{:.0f} ms", *heads_.age_s * 1e3) : std::string("-"),
                sample_to_swap
                    ? fmt::format("{:.0f} ms{}", *sample_to_swap, timing_.reprojected ? " (re-projected)" : "")
                    : std::string("-"),

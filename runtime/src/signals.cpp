@@ -7,8 +7,13 @@ namespace fog::runtime {
 namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<uint32_t> g_reloads{0};
+std::atomic<void (*)()> g_stop_hook{nullptr};
 static_assert(std::atomic<uint32_t>::is_always_lock_free);
-void on_stop_signal(int) { g_stop = true; }
+static_assert(std::atomic<void (*)()>::is_always_lock_free);
+void on_stop_signal(int) {
+  g_stop = true;
+  if (auto hook = g_stop_hook.load()) hook();
+}
 void on_reload_signal(int) { g_reloads.fetch_add(1); }
 }  // namespace
 
@@ -21,6 +26,7 @@ void install_runtime_signals() {
   sa.sa_handler = on_reload_signal;
   sigaction(SIGHUP, &sa, nullptr);
 }
+void set_stop_signal_hook(void (*hook)()) { g_stop_hook = hook; }
 bool stop_requested() { return g_stop.load(); }
 void request_stop() { g_stop = true; }
 void clear_stop_request() { g_stop = false; }

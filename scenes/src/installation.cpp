@@ -73,6 +73,15 @@ Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, in
   return installation.cluster.ranks[size_t(rank)];
 }
 
+Installation installation_with_outputs(const Installation& installation, std::span<const size_t> outputs) {
+  Installation out = installation;
+  out.outputs.clear();
+  for (size_t i : outputs) {
+    if (i < installation.outputs.size()) out.outputs.push_back(installation.outputs[i]);
+  }
+  return out;
+}
+
 const OutputConfig* Installation::first_output_for(Side side) const {
   for (const auto& o : outputs) {
     if (o.view == side) return &o;

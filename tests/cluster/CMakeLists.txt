@@ -1,9 +1,14 @@
 # cluster tests: the frame-state codec (unit), and MPI jobs of several ranks on this one machine
 # (mpirun --oversubscribe, label cluster): lockstep with a scene switch, a killed rank, a hung
 # rank, a late rank, and three ranks rendering the three-film site byte-identical to one process.
-fog_test(cluster_frame_state_test SOURCES frame_state_test.cpp LIBS fog::cluster LABELS unit TIMEOUT 60)
-fog_fuzzer(fuzz_frame_state SOURCES fuzz_frame_state.cpp LIBS fog::cluster
+fog_test(cluster_frame_state_test SOURCES frame_state_test.cpp LIBS fog::cluster_state fog::scenes LABELS unit TIMEOUT 60)
+fog_fuzzer(fuzz_frame_state SOURCES fuzz_frame_state.cpp LIBS fog::cluster_state
            CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/frame_state)
+if(NOT FOG_WITH_MPI)
+  return()  # the rest runs MPI jobs
+endif()
+target_link_libraries(cluster_frame_state_test PRIVATE fog::cluster)
+target_compile_definitions(cluster_frame_state_test PRIVATE FOG_TEST_WITH_MPI=1)
 
 add_executable(cluster_ranks cluster_ranks.cpp ${CMAKE_SOURCE_DIR}/tests/viewer/render_fixtures.cpp)
 target_include_directories(cluster_ranks PRIVATE ${CMAKE_SOURCE_DIR}/tests/viewer)
@@ -21,3 +26,15 @@ endforeach()
 # The 60 s run of issue #18 (frames paced at 60 Hz): label soak, not in the default run.
 add_test(NAME cluster.soak COMMAND ${_run} soak ${CMAKE_CURRENT_BINARY_DIR}/soak)
 set_tests_properties(cluster.soak PROPERTIES LABELS "soak;cluster" TIMEOUT 180 RUN_SERIAL TRUE)
+
+# The same through the app: `fogscreen run --cluster` / `demo --cluster` as MPI jobs, against a
+# single-process replay of the recorded frame states (run_fogscreen.sh says what each case holds).
+set(_app ${CMAKE_CURRENT_SOURCE_DIR}/run_fogscreen.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:fogscreen>
+    ${CMAKE_BINARY_DIR}/content/default)
+foreach(_case run-images demo-lockstep run-kill)
+  add_test(NAME cluster.app.${_case} COMMAND ${_app} ${_case} ${CMAKE_CURRENT_BINARY_DIR}/app-${_case})
+  set_tests_properties(cluster.app.${_case} PROPERTIES LABELS "integration;cluster" TIMEOUT 300 RUN_SERIAL TRUE)
+endforeach()
+# 60 s of the demo on 2 ranks, a scene switch every 4 s (issue #18's lockstep run): label soak.
+add_test(NAME cluster.app.demo-soak COMMAND ${_app} demo-lockstep ${CMAKE_CURRENT_BINARY_DIR}/app-demo-soak 60)
+set_tests_properties(cluster.app.demo-soak PROPERTIES LABELS "soak;cluster" TIMEOUT 600 RUN_SERIAL TRUE)

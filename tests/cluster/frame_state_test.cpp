@@ -2,10 +2,14 @@
 // encoded state gives an error naming the byte offset (never a crash).
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <limits>
 
-#include "fog/cluster/cluster_sync.hpp"
 #include "fog/cluster/frame_state.hpp"
+#if defined(FOG_TEST_WITH_MPI)
+#include "fog/cluster/cluster_sync.hpp"
+#endif
 
 namespace fog::cluster {
 namespace {
@@ -21,7 +25,29 @@ FrameState sample_state() {
   p.visible = false;
   s.models = {ModelPose{}, p};
   s.scene_index = 2;
-  s.touches = {{17, 2, Side::kBack, Vec2(0.3, -0.2), 4}};
+  TouchState touch;
+  touch.id = 17;
+  touch.film = 2;
+  touch.side = Side::kBack;
+  touch.position_m = Vec2(0.3, -0.2);
+  touch.viewer_id = 4;
+  touch.phase = 1;
+  touch.eye_m = Vec3(0.1, 1.5, -1.2);
+  touch.stamp_s = 2057.2;
+  touch.model = 1;
+  touch.hit_m = Vec3(0.2, 0.1, 0.3);
+  touch.hit_model = Vec3(-0.5, 0.25, 2);
+  s.touches = {touch};
+  FilmPlan plan;
+  plan.tracked_side = 1;
+  plan.views[1].eye_m = Vec3(0.2, 0.1, -1.4);
+  plan.views[1].source = 0;
+  plan.views[1].owner = 4;
+  plan.views[1].easing = true;
+  s.plans = {plan, FilmPlan{}};
+  s.keys = {8, 0};
+  s.hud_visible = true;
+  s.hud = {"fogscreen  scene \"a\"", "", "viewer 4 back owner"};
   s.load_scene_index = 3;
   s.load_generation = 9;
   s.quit = true;
@@ -59,8 +85,8 @@ TEST(FrameState, CorruptionIsNamed) {
   bytes[0] = 'X';
   EXPECT_NE(decode_frame_state(bytes).error().message.find("offset 0: not a frame state"), std::string::npos);
   bytes = good;
-  bytes[4] = 2;
-  EXPECT_NE(decode_frame_state(bytes).error().message.find("offset 4: version 2"), std::string::npos);
+  bytes[4] = 3;
+  EXPECT_NE(decode_frame_state(bytes).error().message.find("offset 4: version 3"), std::string::npos);
   // The viewer count (offset 12 + 8 + 8 = 28) over its limit.
   bytes = good;
   bytes[28] = 0xff;
@@ -105,6 +131,18 @@ TEST(FrameState, LimitsAreEnforcedOnBothSides) {
   EXPECT_NE(d.error().message.find("over the limit of 16"), std::string::npos) << d.error().message;
 }
 
+TEST(FrameState, TheFuzzersSeedIsAStateOfThisVersion) {
+  // fuzz_frame_state starts from it: a seed of an older version would only reach the version check.
+  std::ifstream in(std::string(FOG_SOURCE_DIR) + "/tests/cluster/fuzz_seeds/frame_state/frame.bin", std::ios::binary);
+  ASSERT_TRUE(in.good());
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto state = decode_frame_state(bytes);
+  ASSERT_TRUE(state.ok()) << state.error().message;
+  EXPECT_FALSE(state->plans.empty());
+  EXPECT_FALSE(state->hud.empty());
+}
+
+#if defined(FOG_TEST_WITH_MPI)
 TEST(FrameState, ClusterOptionsComeFromTheSiteSection) {
   scenes::ClusterConfig c;
   c.frame_timeout_s = 0.75;
@@ -113,6 +151,7 @@ TEST(FrameState, ClusterOptionsComeFromTheSiteSection) {
   EXPECT_DOUBLE_EQ(o.frame_timeout_s, 0.75);
   EXPECT_DOUBLE_EQ(o.startup_timeout_s, 30);
 }
+#endif
 
 }  // namespace
 }  // namespace fog::cluster

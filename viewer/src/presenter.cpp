@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "fog/core/log.hpp"
+#include "fog/viewer/films.hpp"
 #include "fog/viewer/hud.hpp"
 #include "fog/viewer/projection.hpp"
 
@@ -83,8 +84,51 @@ Image mirrored(const Image& in) {
   return out;
 }
 
+// One renderer's models with several films: the presenter is given each model's pose in R and
+// moves the renderer's models into a film's S_i before that film's views (one transform per model,
+// nothing uploaded). With one film (S = R) it only passes the transforms on.
+class FilmPlacement {
+ public:
+  explicit FilmPlacement(const scenes::Installation& inst) : films_(film_geometry(inst)) {}
+  Status set_scene(Renderer& r, const SceneContent& content) {
+    if (Status s = r.set_scene(content); !s) return s;
+    room_.clear();
+    for (const auto& m : content.models) room_.push_back(m.model_to_screen);
+    placed_.reset();  // as given: in R
+    return {};
+  }
+  Status set_model_transform(Renderer& r, size_t model, const Eigen::Affine3d& model_to_room) {
+    if (model < room_.size()) room_[model] = model_to_room;
+    if (!placed_ || model >= room_.size()) return r.set_model_transform(model, model_to_room);
+    return r.set_model_transform(model, model_to_film(films_[*placed_], model_to_room));
+  }
+  // Before rendering an output of film `film` (its index; out of range: film 0).
+  Status place(Renderer& r, size_t film) {
+    if (films_.size() <= 1) return {};
+    if (film >= films_.size()) film = 0;
+    if (placed_ == film) return {};
+    for (size_t i = 0; i < room_.size(); ++i) {
+      if (Status s = r.set_model_transform(i, model_to_film(films_[film], room_[i])); !s) return s;
+    }
+    placed_ = film;
+    return {};
+  }
+  // A point of R in the output's film frame.
+  Vec3 in_film(const scenes::OutputConfig& output, const Vec3& p_room) const {
+    if (films_.size() <= 1) return p_room;
+    const size_t film = output.film_index < films_.size() ? output.film_index : 0;
+    return films_[film].T_S_from_R() * p_room;
+  }
+
+ private:
+  std::vector<FilmGeometry> films_;
+  std::vector<Eigen::Affine3d> room_;
+  std::optional<size_t> placed_;
+};
+
 // Draws the overlays of the output's side into its (rendered, maybe re-projected) view.
-Status draw_overlays(Renderer& r, const PresentFrame& f, const scenes::OutputConfig& output, ViewHandle view) {
+Status draw_overlays(Renderer& r, const FilmPlacement& films, const PresentFrame& f, const scenes::OutputConfig& output,
+                     ViewHandle view) {
   if (!f.overlays) return {};
   const int w = output.size_px[0], h = output.size_px[1];
   for (const auto& o : *f.overlays) {
@@ -93,7 +137,7 @@ Status draw_overlays(Renderer& r, const PresentFrame& f, const scenes::OutputCon
     if (o.anchor_m) {
       const auto frustum = r.frustum(view);
       if (!frustum) continue;
-      const auto p = project_to_pixel(*frustum, *o.anchor_m, w, h);
+      const auto p = project_to_pixel(*frustum, films.in_film(output, *o.anchor_m), w, h);
       if (!p) continue;  // behind the eye
       x = p->x() - o.image.width / 2.0;
       y = p->y() - o.image.height - 4.0;
@@ -107,7 +151,8 @@ Status draw_overlays(Renderer& r, const PresentFrame& f, const scenes::OutputCon
 // Renders the views of `outputs` (at most one per slot: 8), then — once all are done, as close
 // to the swap as the frame allows — asks for each output's late eye and re-projects its view, then
 // draws each side's overlays. Timing goes to f.timing when set.
-Result<std::vector<ViewHandle>> render_views(Renderer& r, const PresentFrame& f, const std::vector<size_t>& outputs) {
+Result<std::vector<ViewHandle>> render_views(Renderer& r, FilmPlacement& films, const PresentFrame& f,
+                                             const std::vector<size_t>& outputs) {
   const auto& inst = *f.installation;
   std::vector<ViewHandle> views;
   std::vector<size_t> timing_index;
@@ -118,7 +163,8 @@ Result<std::vector<ViewHandle>> render_views(Renderer& r, const PresentFrame& f,
     vt.side = output.view;
     vt.render_start = now();
     const size_t points_before = r.stats().points_drawn;
-    auto view = r.render_view(make_view_spec(inst, output, f.plan->view(output.view)), static_cast<int>(k));
+    if (Status s = films.place(r, output.film_index); !s) return s.error();
+    auto view = r.render_view(make_film_view_spec(inst, output, f.planned(output)), static_cast<int>(k));
     if (!view) return view.error();
     vt.points = r.stats().points_drawn - points_before;
     if (f.timing) {
@@ -146,7 +192,7 @@ Result<std::vector<ViewHandle>> render_views(Renderer& r, const PresentFrame& f,
     }
   }
   for (size_t k = 0; k < outputs.size(); ++k) {
-    if (Status s = draw_overlays(r, f, inst.outputs[outputs[k]], views[k]); !s) return s.error();
+    if (Status s = draw_overlays(r, films, f, inst.outputs[outputs[k]], views[k]); !s) return s.error();
   }
   return views;
 }
@@ -162,7 +208,7 @@ std::vector<std::vector<size_t>> batches(const std::vector<size_t>& outputs) {
 }
 
 // Every output tiled on the canvas with its label, then the HUD top-left below the labels.
-Status compose_preview(Renderer& r, const PresentFrame& f, const std::vector<Image>& labels) {
+Status compose_preview(Renderer& r, FilmPlacement& films, const PresentFrame& f, const std::vector<Image>& labels) {
   const auto& inst = *f.installation;
   const auto fb = r.canvas_size_px();
   if (Status s = r.clear_default_framebuffer({0.0, 0.0, 0.0}); !s) return s;
@@ -172,7 +218,7 @@ Status compose_preview(Renderer& r, const PresentFrame& f, const std::vector<Ima
   for (const auto& batch : batches(all)) {
     std::vector<size_t> outputs;
     for (size_t ti : batch) outputs.push_back(tiles[ti].output);
-    auto views = render_views(r, f, outputs);
+    auto views = render_views(r, films, f, outputs);
     if (!views) return views.error();
     for (size_t k = 0; k < batch.size(); ++k) {
       const size_t ti = batch[k];
@@ -197,11 +243,11 @@ Status compose_preview(Renderer& r, const PresentFrame& f, const std::vector<Ima
 
 // One output full-size, with the HUD; on a rear-projection (mirrored) output the HUD is mirrored
 // like the image, so the viewer on the far side reads it (top-left from there).
-Status compose_single(Renderer& r, const PresentFrame& f, size_t output_index) {
+Status compose_single(Renderer& r, FilmPlacement& films, const PresentFrame& f, size_t output_index) {
   const auto& output = f.installation->outputs[output_index];
   const auto fb = r.canvas_size_px();
   if (Status s = r.clear_default_framebuffer({0.0, 0.0, 0.0}); !s) return s;
-  auto views = render_views(r, f, {output_index});
+  auto views = render_views(r, films, f, {output_index});
   if (!views) return views.error();
   if (Status s = r.compose_output(views->front(), output, {0, 0, fb[0], fb[1]}); !s) return s;
   if (f.hud) {
@@ -232,6 +278,7 @@ class WindowPresenter final : public Presenter {
     std::unique_ptr<Renderer> renderer;
     std::vector<size_t> outputs;  // indices into installation.outputs
     std::vector<Image> labels;
+    std::unique_ptr<FilmPlacement> films;
   };
 
   ~WindowPresenter() override {
@@ -252,6 +299,7 @@ class WindowPresenter final : public Presenter {
     if (!renderer) return renderer.error();
     w->renderer = std::move(*renderer);
     w->outputs = std::move(outputs);
+    w->films = std::make_unique<FilmPlacement>(*installation_);
     log().info("window: {}", w->window->description());
     windows_.push_back(std::move(w));
     return {};
@@ -260,13 +308,13 @@ class WindowPresenter final : public Presenter {
   Status set_scene(const SceneContent& content) override {
     for (auto& w : windows_) {
       if (Status s = w->window->make_current(); !s) return s;
-      if (Status s = w->renderer->set_scene(content); !s) return s;
+      if (Status s = w->films->set_scene(*w->renderer, content); !s) return s;
     }
     return {};
   }
   Status set_model_transform(size_t model, const Eigen::Affine3d& m) override {
     for (auto& w : windows_) {
-      if (Status s = w->renderer->set_model_transform(model, m); !s) return s;
+      if (Status s = w->films->set_model_transform(*w->renderer, model, m); !s) return s;
     }
     return {};
   }
@@ -291,9 +339,9 @@ class WindowPresenter final : public Presenter {
           w.labels = labels_for(inst, fb);
           labels_canvas_ = fb;
         }
-        if (Status s = compose_preview(r, f, w.labels); !s) return s;
+        if (Status s = compose_preview(r, *w.films, f, w.labels); !s) return s;
       } else {
-        if (Status s = compose_single(r, f, w.outputs.front()); !s) return s;
+        if (Status s = compose_single(r, *w.films, f, w.outputs.front()); !s) return s;
       }
       if (wi == 0 && !screenshot_.empty()) {
         auto shot = r.read_default_framebuffer({0, 0, fb[0], fb[1]});
@@ -303,6 +351,9 @@ class WindowPresenter final : public Presenter {
         if (Status s = write_png(file, *shot); !s) return s;
         log().info("screenshot: wrote {} ({}x{})", file.string(), fb[0], fb[1]);
       }
+    }
+    if (f.before_swap) {
+      if (Status s = f.before_swap(); !s) return s;
     }
     for (auto& w : windows_) w->window->swap_buffers();
     if (f.timing) f.timing->swap = now();
@@ -340,6 +391,7 @@ class WindowPresenter final : public Presenter {
   void request_screenshot(const std::filesystem::path& file) override { screenshot_ = file; }
 
   bool preview_ = false;
+  const scenes::Installation* installation_ = nullptr;  // while create_window_presenter adds windows
   std::vector<std::unique_ptr<Window>> windows_;
 
  private:
@@ -370,12 +422,13 @@ class OffscreenPresenter final : public Presenter {
     canvas_ = preview_canvas_size(inst, options_.preview_width_px);
     if (Status s = renderer_->set_canvas_size(canvas_); !s) return s;
     labels_ = labels_for(inst, canvas_);
+    films_ = std::make_unique<FilmPlacement>(inst);
     return {};
   }
 
-  Status set_scene(const SceneContent& content) override { return renderer_->set_scene(content); }
+  Status set_scene(const SceneContent& content) override { return films_->set_scene(*renderer_, content); }
   Status set_model_transform(size_t model, const Eigen::Affine3d& m) override {
-    return renderer_->set_model_transform(model, m);
+    return films_->set_model_transform(*renderer_, model, m);
   }
   Status set_model_visible(size_t model, bool visible) override { return renderer_->set_model_visible(model, visible); }
 
@@ -396,7 +449,7 @@ class OffscreenPresenter final : public Presenter {
       std::vector<size_t> all(inst.outputs.size());
       for (size_t i = 0; i < all.size(); ++i) all[i] = i;
       for (const auto& batch : batches(all)) {
-        auto views = render_views(*renderer_, outputs_frame, batch);
+        auto views = render_views(*renderer_, *films_, outputs_frame, batch);
         if (!views) return views.error();
         for (size_t k = 0; k < batch.size(); ++k) {
           auto image = renderer_->render_output_image((*views)[k], inst.outputs[batch[k]]);
@@ -410,7 +463,7 @@ class OffscreenPresenter final : public Presenter {
       }
     }
     if (want_preview) {
-      if (Status s = compose_preview(*renderer_, f, labels_); !s) return s;
+      if (Status s = compose_preview(*renderer_, *films_, f, labels_); !s) return s;
       if (f.timing) {
         renderer_->finish();
         f.timing->swap = now();
@@ -424,6 +477,9 @@ class OffscreenPresenter final : public Presenter {
         if (Status s = write_png(file, preview_); !s) return s;
         log().info("screenshot: wrote {} ({}x{})", file.string(), canvas_[0], canvas_[1]);
       }
+    }
+    if (f.before_swap) {
+      if (Status s = f.before_swap(); !s) return s;
     }
     FrameImages images{&f, want_outputs ? &outputs_ : nullptr, want_preview ? &preview_ : nullptr};
     for (FrameSink* s : options_.sinks) {
@@ -439,6 +495,7 @@ class OffscreenPresenter final : public Presenter {
   OffscreenPresenterOptions options_;
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<FilmPlacement> films_;
   std::array<int, 2> canvas_{0, 0};
   std::vector<Image> labels_;
   std::vector<Image> outputs_;
@@ -454,7 +511,7 @@ class NullPresenter final : public Presenter {
   }
   Status set_model_transform(size_t model, const Eigen::Affine3d&) override { return check(model); }
   Status set_model_visible(size_t model, bool) override { return check(model); }
-  Status present(const PresentFrame&) override { return {}; }
+  Status present(const PresentFrame& f) override { return f.before_swap ? f.before_swap() : Status{}; }
   std::string describe() const override { return "no output (null presenter)"; }
   void request_screenshot(const std::filesystem::path&) override {}
 
@@ -491,6 +548,7 @@ Status PngSink::consume(const FrameImages& images) {
 Result<std::unique_ptr<Presenter>> create_window_presenter(const scenes::Installation& inst,
                                                            WindowPresenterOptions options) {
   auto p = std::make_unique<WindowPresenter>();
+  p->installation_ = &inst;
   bool all_monitors = !inst.outputs.empty();
   for (const auto& o : inst.outputs) all_monitors = all_monitors && !o.monitor.empty();
   p->preview_ = options.preview || !all_monitors;

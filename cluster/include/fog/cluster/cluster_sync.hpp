@@ -16,15 +16,11 @@
 #include <vector>
 
 #include "fog/cluster/frame_state.hpp"
+#include "fog/cluster/frame_sync.hpp"
 #include "fog/core/result.hpp"
 #include "fog/scenes/installation.hpp"
 
 namespace fog::cluster {
-
-// The exit status of a rank that ends because another rank was lost (died, hung, or the MPI
-// library reported an error): EX_TEMPFAIL, "try again" — the service manager restarts the job
-// (docs/cluster.md, docs/systemd). Distinct from every other exit code of `fogscreen` (docs/cli.md).
-inline constexpr int kExitRankLost = 75;
 
 struct ClusterOptions {
   // A broadcast, barrier or agreement that does not complete within this: a rank is lost. With the
@@ -45,7 +41,7 @@ struct ClusterOptions {
 // service manager stopping the job: exit 0).
 enum class SyncFailure { kNone, kRankLost, kBadState, kStopped };
 
-class ClusterSync {
+class ClusterSync final : public FrameSync {
  public:
   // Initialises MPI (MPI_Init_thread, unless already initialised; then finalised by the
   // destructor) and works on a duplicate of MPI_COMM_WORLD with MPI_ERRORS_RETURN.
@@ -53,13 +49,12 @@ class ClusterSync {
   // Works on a duplicate of an existing communicator, given as its Fortran handle
   // (MPI_Comm_c2f(comm)); MPI stays the caller's to finalise.
   static Result<std::unique_ptr<ClusterSync>> from_communicator(int fortran_comm, const ClusterOptions& options = {});
-  ~ClusterSync();
+  ~ClusterSync() override;
   ClusterSync(const ClusterSync&) = delete;
   ClusterSync& operator=(const ClusterSync&) = delete;
 
-  int rank() const;
-  int size() const;
-  bool is_device_rank() const { return rank() == 0; }
+  int rank() const override;
+  int size() const override;
   const ClusterOptions& options() const;
 
   // Start-up handshake: every rank reports in (with its host name and pid, logged by rank 0), rank
@@ -69,13 +64,13 @@ class ClusterSync {
   // Rank 0's `state` is sent to every rank and replaces theirs (rank 0's stays as it is).
   // `timeout_s`: this call's deadline instead of frame_timeout_s (e.g. the frame after a scene
   // switch, when every rank uploads the new scene before it gets here).
-  Status broadcast(FrameState& state, std::optional<double> timeout_s = std::nullopt);
+  Status broadcast(FrameState& state, std::optional<double> timeout_s = std::nullopt) override;
   // Returns once every rank has called it for this frame: the last step before swapping buffers.
-  Status barrier_before_swap(std::optional<double> timeout_s = std::nullopt);
+  Status barrier_before_swap(std::optional<double> timeout_s = std::nullopt) override;
   // Every rank gives the newest scene-load generation it has finished loading; every rank gets
   // the smallest of them. The same answer on every rank in the same frame, so all switch together
   // once it reaches the generation asked for.
-  Result<uint32_t> all_loaded(uint32_t my_loaded_generation);
+  Result<uint32_t> all_loaded(uint32_t my_loaded_generation) override;
 
   // Async-signal-safe: the app's SIGTERM/SIGINT handler calls it. The call in progress (or the
   // next) stops waiting and holds the roll call: every rank alive -> kStopped; ranks missing ->

@@ -94,6 +94,20 @@ class AddModelToEveryScene final : public Exhibit {
   std::string error_;
 };
 
+// Switches to the next scene every `every_s` seconds of exhibit time (the demo's --switch-every:
+// scene switches for soak and cluster runs).
+class SceneCycle final : public Exhibit {
+ public:
+  explicit SceneCycle(double every_s) : every_s_(every_s) {}
+  void on_frame(ExhibitContext& context, const ExhibitFrame& frame) override;
+  std::string summary() const override { return std::to_string(asked_) + " scene switches asked for"; }
+
+ private:
+  double every_s_;
+  double next_s_ = -1;
+  uint64_t asked_ = 0;
+};
+
 // A private folder (mkdtemp under $TMPDIR) removed with everything in it on destruction: where the
 // emulated scanner's stable link lives (what /dev/serial/by-id is on site; pty numbers are shared
 // by every process, so a driver must never be handed /dev/pts/N).

@@ -31,25 +31,27 @@ namespace fog::runtime {
 struct ExhibitTouch {
   uint32_t id = 0;  // stable from down to up
   viewer::TouchPhase phase = viewer::TouchPhase::kDown;
-  Vec2 position_m = Vec2::Zero();  // on the film, in S
+  Vec2 position_m = Vec2::Zero();  // on the film, in its S (several films: S_i of `film`)
+  size_t film = 0;                 // which film (Installation::films); one film: 0
   // The face it came from, kept from down to up: with a visitor on each side, the side whose
   // owner's head is nearest the touch point; with one tracked visitor, theirs; else the scanner's.
   Side side = Side::kFront;
   int viewer = -1;            // the tracked viewer it is attributed to (that side's owner); -1: nobody
-  Vec3 eye_m = Vec3::Zero();  // that side's eye this frame (the ray's origin)
+  Vec3 eye_m = Vec3::Zero();  // that side's eye this frame (the ray's origin), in the film's S
   Time stamp{};
   std::optional<size_t> model;    // the visible model the ray from eye_m through the finger enters first
-  Vec3 hit_m = Vec3::Zero();      // where it enters that model's bounds, in S (valid with `model`)
+  Vec3 hit_m = Vec3::Zero();      // where it enters that model's bounds, in S (several films: R)
   Vec3 hit_model = Vec3::Zero();  // the same point in the model's own (file) frame
 };
 
 // One frame, as an exhibit sees it.
 struct ExhibitFrame {
-  Time t{};              // the frame's time (steady clock, or the simulated/fixed-step clock)
-  double exhibit_s = 0;  // seconds since the runtime's first frame
-  uint64_t index = 0;    // frames since start
-  const viewer::ViewPlan* plan = nullptr;
-  std::optional<Side> tracked_side;  // the side someone is tracked on (viewer.tracking_timeout_s)
+  Time t{};                                // the frame's time (steady clock, or the simulated/fixed-step clock)
+  double exhibit_s = 0;                    // seconds since the runtime's first frame
+  uint64_t index = 0;                      // frames since start
+  const viewer::ViewPlan* plan = nullptr;  // the (first) film's plan
+  const std::vector<viewer::ViewPlan>* plans = nullptr;  // every film's, each in its S_i
+  std::optional<Side> tracked_side;                      // the side someone is tracked on (viewer.tracking_timeout_s)
   const Vec3& eye(Side side) const { return plan->view(side).eye_m; }
   bool tracked() const { return tracked_side.has_value(); }
 };

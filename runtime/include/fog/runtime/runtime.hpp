@@ -1,10 +1,12 @@
 // The frame loop of a live exhibit: each frame() takes every tracked viewer's newest sample and
-// the touches from the Devices, plans both sides' views (each side rendered for its owner),
+// the touches from the Devices, plans both sides' views of every film (each side rendered for its
+// owner; several films: each planned in its own S_i from the viewers in R),
 // assigns each touch its side and viewer, runs the exhibits, keeps the scene (background loads on
 // SIGHUP, file changes, exhibit requests; a broken reload keeps the old scene), builds the HUD and
 // draws through a viewer::Presenter. The clock is the caller's: live loops pass now(), fixed-step
 // and simulated runs (tests) their own times. Main thread only; frame() never waits for a device
-// or a scene load.
+// or a scene load. In a cluster job (RuntimeOptions::sync) frame() also waits for the other ranks:
+// the frame state, the scene-load agreement and the swap barrier, each with the job's deadline.
 #pragma once
 
 #include <array>
@@ -16,12 +18,14 @@
 #include <utility>
 #include <vector>
 
+#include "fog/cluster/frame_sync.hpp"
 #include "fog/core/result.hpp"
 #include "fog/core/time.hpp"
 #include "fog/runtime/devices.hpp"
 #include "fog/runtime/exhibit.hpp"
 #include "fog/runtime/scene_loader.hpp"
 #include "fog/runtime/site.hpp"
+#include "fog/viewer/films.hpp"
 #include "fog/viewer/frame_budget.hpp"
 #include "fog/viewer/presenter.hpp"
 
@@ -56,6 +60,16 @@ struct RuntimeOptions {
   bool target_refresh = false;
   viewer::FrameBudgetOptions budget;                  // its target_frame_ms is set from target_fps
   viewer::ModelLoader load_model = load_model_entry;  // tests hand in their own
+  // A cluster job (docs/cluster.md); null: one process. Rank 0 (the device rank) takes the devices'
+  // input, plans every film, attributes and picks the touches, runs the exhibits and broadcasts the
+  // frame state; every other rank takes the plans, touches, keys, model poses, HUD and quit from it
+  // and runs the same exhibits on the same input. A scene switch is loaded by every rank and shown
+  // on the same frame everywhere; every rank meets the others before the swap. No late
+  // re-projection (only rank 0 has the late head samples). Not owned; outlives the runtime.
+  cluster::FrameSync* sync = nullptr;
+  // The outputs this process presents (indices into installation.outputs); empty: every output.
+  // The presenter must be made for scenes::installation_with_outputs(installation, outputs).
+  std::vector<size_t> outputs;
 };
 // The options an installation's `runtime` section gives.
 RuntimeOptions runtime_options(const RuntimeConfig& config);
@@ -124,12 +138,15 @@ class Runtime {
 
   const RuntimeStats& stats() const { return stats_; }
   const FrameTiming& last_timing() const { return timing_; }
-  const viewer::ViewPlan& plan() const { return plan_; }
+  const viewer::ViewPlan& plan() const { return plan_; }                 // the first film's
+  const std::vector<viewer::ViewPlan>& plans() const { return plans_; }  // every film's, in its S_i
   const std::string& scene_name() const { return scene_name_; }
   size_t scene_index() const { return scene_index_; }
   bool scene_loading() const { return loader_.busy(); }
   // The HUD lines of the last frame (also when the HUD is hidden), for tests and logs.
   const std::vector<std::string>& hud_lines() const { return hud_; }
+  // Cluster job: the frame state of the last frame (rank 0's, as every rank received it).
+  const cluster::FrameState& frame_state() const { return state_; }
   // Log lines of the run's figures (fps over `wall_s`, frame time, head age and sample-to-swap
   // p50/p99 — with and without re-projection when the run had both — render and re-projection
   // time per view, touches).
@@ -144,25 +161,42 @@ class Runtime {
   Status upload_scene();
   void note(const std::string& message, Time t);
   void handle_loader(Time t);
-  std::optional<size_t> pick(const Vec3& eye, const Vec2& film, Vec3& hit_m, Vec3& hit_model) const;
+  // The model the ray from `eye` (film `film`'s S_i) through `film_point` enters first; hit_m in R.
+  std::optional<size_t> pick(size_t film, const Vec3& eye, const Vec2& film_point, Vec3& hit_m, Vec3& hit_model) const;
   std::vector<viewer::ViewOverlay> overlays(Time t);
   std::optional<Vec3> late_eye(const scenes::OutputConfig& output, Time late_t, std::optional<Time>& asked);
-  // The viewer whose sample a side's view follows (its owner, the mirrored owner, else the
-  // longest-standing owner or the first viewer); -1: none.
-  int followed_viewer(Side side) const;
+  // The viewer whose sample a side's view of `plan` follows (its owner, the mirrored owner, else
+  // the longest-standing owner or the first viewer); -1: none.
+  int followed_viewer(const viewer::ViewPlan& plan, Side side) const;
   std::optional<Time> planned_head_stamp() const;
-  // The side a touch at `film_m` comes from and the viewer (-1: nobody owns a side).
-  std::pair<Side, int> attribute_touch(const Vec2& film_m) const;
-  void handle_touches(Time t);
+  // The side of film `film` a touch at `film_m` comes from and the viewer (-1: nobody owns a side).
+  std::pair<Side, int> attribute_touch(size_t film, const Vec2& film_m) const;
+  // This frame's touch events, attributed and picked (device rank / one process).
+  std::vector<ExhibitTouch> take_touches(Time t);
+  void dispatch_touch(const ExhibitTouch& touch);
+  void dispatch_key(viewer::KeyAction key);
   std::vector<viewer::HudViewer> hud_viewers() const;
+  void build_hud(Time t, const std::vector<viewer::HudDevice>& devices);
+  // Cluster job: what rank 0 sends, and what the others take from it.
+  void fill_state(Time t, const std::vector<ExhibitTouch>& touches, const std::vector<viewer::KeyAction>& keys);
+  void take_state(std::vector<ExhibitTouch>& touches, std::vector<viewer::KeyAction>& keys);
+  void take_models();  // after this rank's exhibits ran
+  // Cluster job: starts the load rank 0 asked for, and switches once every rank has it.
+  Status agree_on_scene(Time t);
+  // Cluster job: a failed sync call. Shows the error on this rank's HUD for one last frame (drawn
+  // without the others) and returns it.
+  Error cluster_failure(const Error& error, Time t);
 
   const Site& site_;
   Devices& devices_;
   viewer::Presenter& presenter_;
   RuntimeOptions options_;
-  viewer::ViewPlanner planner_;
-  viewer::ViewPlan plan_;
-  Devices::Heads heads_;  // this frame's viewers
+  scenes::Installation present_inst_;          // what the presenter draws: every output, or options.outputs
+  std::vector<viewer::FilmGeometry> films_;    // every film, posed in R
+  std::vector<viewer::ViewPlanner> planners_;  // one per film
+  std::vector<viewer::ViewPlan> plans_;        // per film, this frame's
+  viewer::ViewPlan plan_;                      // plans_[0]
+  Devices::Heads heads_;                       // this frame's viewers, in R
   SceneLoader loader_;
   std::vector<std::unique_ptr<Exhibit>> exhibits_;
   std::unique_ptr<Context> context_;
@@ -184,6 +218,7 @@ class Runtime {
   std::vector<std::pair<Time, std::string>> messages_;  // shown in the HUD for a while
   std::vector<Overlay> overlays_;
   std::vector<Time> recent_frames_;  // for the HUD's fps
+  double fps_ = 0;
   std::vector<uint32_t> live_touches_;
   std::map<uint32_t, std::pair<Side, int>> touch_owners_;  // live touch id -> side and viewer of its down
   std::vector<std::string> hud_;
@@ -199,6 +234,19 @@ class Runtime {
   std::optional<double> last_sample_to_swap_ms_;  // for the HUD
   bool last_reprojected_ = false;
   RuntimeStats stats_;
+
+  // Cluster job.
+  bool leads() const { return !options_.sync || options_.sync->is_device_rank(); }
+  cluster::FrameState state_;
+  uint32_t asked_generation_ = 0;              // rank 0: the newest scene load asked for
+  int32_t asked_index_ = -1;                   // rank 0: its scene
+  std::string asked_why_;                      // rank 0: why (for the log)
+  uint32_t loading_generation_ = 0;            // the load this rank started last
+  uint32_t loaded_generation_ = 0;             // ... and finished (loaded or failed)
+  uint32_t applied_generation_ = 0;            // switched to (or given up) on every rank
+  std::optional<LoadedScene> ready_;           // loaded, waiting for the other ranks
+  std::optional<double> next_sync_timeout_s_;  // longer for the frame after a first frame or a switch
+  bool models_mismatch_logged_ = false;
 };
 
 // Runs frames until the runtime stops or `duration_s` of exhibit time passed. Live (fixed_fps unset):

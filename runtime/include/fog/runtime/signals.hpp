@@ -8,6 +8,9 @@
 namespace fog::runtime {
 
 void install_runtime_signals();
+// Also called from the SIGINT/SIGTERM handler (so it must be async-signal-safe): a cluster job's
+// ClusterSync::notify_stop_signal, which stops the collective call in progress. Null: none.
+void set_stop_signal_hook(void (*hook)());
 bool stop_requested();
 void request_stop();
 // SIGHUPs since the last call (0 = none). Several between two frames coalesce into one reload;

@@ -112,6 +112,9 @@ struct Installation {
 // renders: the `cluster` section's list, or without one output i goes to rank i % size. An error
 // when the section lists a different number of ranks than `size`, or rank is not in 0..size-1.
 Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, int rank, int size);
+// The installation with only `outputs` (indices into its outputs, in that order; out-of-range ones
+// left out): what one rank presents. Films, scenes and everything else stay.
+Installation installation_with_outputs(const Installation& installation, std::span<const size_t> outputs);
 
 // A module that owns a top-level section validates it in the same pass, so every error of the
 // file is reported at once. Sections without a parser are kept in `raw` unvalidated.

@@ -75,6 +75,10 @@ using LateEye = std::function<std::optional<Vec3>(size_t output, const scenes::O
 struct PresentFrame {
   const scenes::Installation* installation = nullptr;
   const ViewPlan* plan = nullptr;
+  // Several films: each film's plan, by OutputConfig::film_index, in that film's S_i (null: `plan`
+  // for every output). The presenter's model transforms are then model -> R, and it moves the
+  // models into each film's S_i before rendering that film's outputs (films.hpp).
+  const std::vector<ViewPlan>* film_plans = nullptr;
   const std::vector<std::string>* hud = nullptr;  // null: HUD hidden
   const std::vector<ViewOverlay>* overlays = nullptr;
   uint64_t index = 0;
@@ -84,6 +88,14 @@ struct PresentFrame {
   // Per-view point budget for this frame (the frame-deadline controller); nullopt = the
   // renderer's RendererOptions::point_budget_per_view.
   std::optional<size_t> point_budget_per_view;
+  // Called once every output of the frame is drawn, just before the swap (windows) or before the
+  // images go to the sinks (off-screen): a cluster job's swap barrier. An error ends present()
+  // with it, nothing swapped or written.
+  std::function<Status()> before_swap;
+  const PlannedView& planned(const scenes::OutputConfig& output) const {
+    if (film_plans && output.film_index < film_plans->size()) return (*film_plans)[output.film_index].view(output.view);
+    return plan->view(output.view);
+  }
 };
 
 // What an off-screen frame produced, for the sinks.
@@ -127,7 +139,8 @@ class PngSink final : public FrameSink {
 class Presenter {
  public:
   virtual ~Presenter() = default;
-  // Uploads to every renderer; an error leaves each renderer's previous scene in place.
+  // Uploads to every renderer; an error leaves each renderer's previous scene in place. The
+  // models' transforms are model -> S, or with several films model -> R (PresentFrame::film_plans).
   virtual Status set_scene(const SceneContent& content) = 0;
   virtual Status set_model_transform(size_t model, const Eigen::Affine3d& model_to_screen) = 0;
   // Hidden models are not drawn (the scene keeps them).
