@@ -1,5 +1,6 @@
 // NDT scan matching on synthetic scans with a known transform: scans ray-cast in a small 2D
 // room from two poses, so the two scans sample the walls at different points (as real ones do).
+// And the global alignment of many such scans (align_scans) from perturbed poses.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -292,6 +293,59 @@ TEST(NdtTest, EmptyInputsAreHarmless) {
   NdtPyramid empty(none);
   NdtMatch c = empty.search(some, Pose2{}, SearchWindow{});
   EXPECT_EQ(c.overlap, 0.0);
+}
+
+// A walk through the room, every scan's pose perturbed by centimetres (the first one held): the
+// global alignment of all overlapping pairs brings them back to millimetres, on a chain of odometry
+// edges that alone would keep the perturbation.
+TEST(ScanAlignmentTest, PerturbedScansOfARoomAlignToMillimetres) {
+  const auto walls = room();
+  std::vector<Pose2> truth;
+  for (int i = 0; i < 14; ++i) {
+    const double t = i / 14.0 * 2 * M_PI;
+    truth.push_back({3.2 + 1.6 * std::cos(t), 2.8 + 1.4 * std::sin(t), wrap_angle(t + M_PI / 2)});
+  }
+  std::vector<std::vector<Vec2>> scans;
+  for (size_t i = 0; i < truth.size(); ++i)
+    scans.push_back(raycast(walls, truth[i], 0.005, 10 + static_cast<unsigned>(i)));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Pose2> start = truth;
+  for (size_t i = 1; i < start.size(); ++i) {
+    start[i].x += 0.04 * n(rng);
+    start[i].y += 0.04 * n(rng);
+    start[i].theta = wrap_angle(start[i].theta + 0.015 * n(rng));
+  }
+  // The chain as the perturbed poses say, weakly: without the registrations it changes nothing.
+  std::vector<PoseEdge> chain;
+  Eigen::Matrix3d weak = Eigen::Vector3d(100.0, 100.0, 1000.0).asDiagonal();
+  for (size_t i = 1; i < start.size(); ++i)
+    chain.push_back(
+        {static_cast<int>(i) - 1, static_cast<int>(i), start[i - 1].inverse().compose(start[i]), weak, false});
+  std::vector<const std::vector<Vec2>*> pointers;
+  for (const auto& s : scans) pointers.push_back(&s);
+  ScanAlignmentOptions options;
+  options.min_index_gap = 1;
+  options.max_correspondence_m = {0.3, 0.15, 0.1};
+  ScanAlignmentStats stats;
+  const std::vector<Pose2> aligned = align_scans(pointers, start, chain, options, &stats);
+  ASSERT_EQ(aligned.size(), truth.size());
+  double before = 0, after = 0, worst_rad = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    before += translation_error(start[i], truth[i]) / static_cast<double>(truth.size());
+    after += translation_error(aligned[i], truth[i]) / static_cast<double>(truth.size());
+    worst_rad = std::max(worst_rad, angle_error(aligned[i], truth[i]));
+  }
+  std::printf("align_scans: %zu registrations, %zu edges; mean error %.4f -> %.4f m, worst %.4f rad\n", stats.pairs,
+              stats.edges, before, after, worst_rad);
+  EXPECT_GT(stats.edges, truth.size());
+  EXPECT_GT(before, 0.03);
+  EXPECT_LT(after, 0.005);
+  EXPECT_LT(worst_rad, 0.003);
+  // Off: the poses as given.
+  options.rounds = 0;
+  const std::vector<Pose2> unchanged = align_scans(pointers, start, chain, options);
+  EXPECT_EQ(unchanged[5].x, start[5].x);
 }
 
 }  // namespace

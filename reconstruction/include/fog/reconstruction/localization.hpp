@@ -13,6 +13,7 @@
 #include "fog/reconstruction/acquisition.hpp"
 #include "fog/reconstruction/carmen.hpp"
 #include "fog/reconstruction/flows.hpp"
+#include "fog/reconstruction/pose_graph.hpp"
 
 namespace fog::reconstruction {
 
@@ -230,6 +231,56 @@ class FreeSpaceCheck {
 // Coarse to fine over options.cell_sizes_m: the pose of `scan` in the frame of `reference`.
 NdtMatch ndt_match(const std::vector<Vec2>& reference, const std::vector<Vec2>& scan, const Pose2& initial,
                    const NdtOptions& options = {});
+
+// Global multi-scan alignment (after Lu and Milios 1997): every scan is registered point-to-line
+// against its nearest others (by position at the current estimate), each registration becomes a
+// robust pose-graph edge whose information is its ICP Hessian, and the graph over all scans is
+// optimised; rounds re-associate from the new estimate. A map made of consistent scans, not one
+// scan at a time against a fixed map.
+struct ScanAlignmentOptions {
+  int rounds = 3;                                 // register and optimise this many times (0 = off)
+  std::vector<double> max_correspondence_m{0.1};  // per round (the last one repeats)
+  double pair_radius_m = 5.0;                     // scans at most this far apart are paired
+  int min_index_gap = 3;                          // and at least this many apart in the sequence
+  size_t max_pairs_per_scan = 16;                 // nearest first
+  size_t max_points = 120;                        // source points per registration (thinned evenly)
+  double max_range_m = 30.0;                      // returns farther away are not used
+  int normal_neighbours = 3;                      // a normal from the returns +- this many in scan order
+  double normal_radius_m = 0.5;                   // and within this of the point
+  double max_planarity = 0.05;                    // smallest / largest eigenvalue: wall-like points only
+  double min_normal_cos = 0.95;                   // correspondences whose normals differ more are dropped
+  double kernel_m = 0.03;                         // Cauchy scale of the point-to-line residuals
+  int icp_iterations = 12;                        // Gauss-Newton steps per registration
+  size_t min_inliers = 30;                        // a registration needs this many correspondences
+  double min_inlier_fraction = 0.3;               // and this fraction of its source points
+  double max_shift_m = 0.3;                       // and may move the relative pose at most this far
+  double max_shift_rad = 0.1;
+  double point_sigma_m = 0.05;          // edge information = ICP Hessian / sigma^2 x scale
+  double information_scale = 0.1;       // neighbouring residuals are correlated
+  double prior_information_m = 1.0;     // added to every edge's information (1 / m^2)
+  double prior_information_rad = 10.0;  // (1 / rad^2)
+  double huber_k = 3.0;                 // robust kernel of the graph, in sigmas
+  double outlier_sigma = 10.0;          // registrations this far off after optimising are dropped
+  int graph_iterations = 10;
+};
+
+struct ScanAlignmentStats {
+  size_t pairs = 0;    // registrations tried, all rounds
+  size_t edges = 0;    // accepted
+  size_t removed = 0;  // dropped as outliers
+  int rounds = 0;
+  int iterations = 0;  // graph iterations
+  double cpu_s = 0;
+};
+
+// Refines `poses` (of `scans`: points in each scanner's frame; poses in one map frame) by global
+// alignment; `chain` (edges between scan indices, e.g. the tracking chain, with their own
+// information) is kept in the graph of every round: registrations of scans close in the sequence
+// are noisier than the tracking that joined them (min_index_gap). Returns the refined poses (the
+// first one held fixed). Single-threaded; the inputs are not modified.
+std::vector<Pose2> align_scans(const std::vector<const std::vector<Vec2>*>& scans, std::vector<Pose2> poses,
+                               const std::vector<PoseEdge>& chain, const ScanAlignmentOptions& options = {},
+                               ScanAlignmentStats* stats = nullptr);
 
 struct LocalizationOptions {
   NdtOptions ndt;
