@@ -100,7 +100,7 @@ std::optional<std::vector<rc::PlanarScan>> first_scans(benchmark::State& state, 
 // The local matching alone (issue #19's real-time target: < 13.3 ms per scan on one core, the
 // LMS200's 75 Hz sweep): scan-to-local-map tracking (correlative search with the
 // motion prior and free-space judging, NDT refinement, key scans into the chain), with the loop
-// closures and the final pass against the map switched off; ms per scan of the first
+// closures, the global alignment and the final pass against the map switched off; ms per scan of the first
 // state.range(0) scans of a log.
 void local_matching(benchmark::State& state, const char* name) {
   auto first = first_scans(state, name);
@@ -110,6 +110,7 @@ void local_matching(benchmark::State& state, const char* name) {
   o.loop_candidates = 0;
   o.submap_candidates = 0;
   o.refine_against_map = false;
+  o.scan_alignment.rounds = 0;
   double cpu_s = 0;
   rc::LocalizationResult::Timing t;
   for (auto _ : state) {
@@ -137,7 +138,7 @@ BENCHMARK(BM_LocalMatchingAces)->Arg(200)->Unit(benchmark::kSecond)->Iterations(
 BENCHMARK(BM_LocalMatchingCsail)->Arg(200)->Unit(benchmark::kSecond)->Iterations(1);
 
 // The whole pipeline (default options: tracking, loop closures and graph optimisation on the
-// worker thread, final pass) on the first state.range(0) scans (0 = the whole log), the closure
+// worker thread, global alignment, final pass) on the first state.range(0) scans (0 = the whole log), the closure
 // job launched at every state.range(1)-th node (closure_every): ms per scan of each stage, in the
 // CPU time of the thread that ran it, the tracking thread's wall-clock wait for the worker at the
 // hand-over, and the process CPU time of the whole run (both threads).
@@ -158,6 +159,7 @@ void pipeline(benchmark::State& state, const char* name) {
       t.matching_s += r->timing.matching_s;
       t.closures_s += r->timing.closures_s;
       t.optimization_s += r->timing.optimization_s;
+      t.alignment_s += r->timing.alignment_s;
       t.final_pass_s += r->timing.final_pass_s;
       t.closure_wait_s += r->timing.closure_wait_s;
     }
@@ -165,6 +167,7 @@ void pipeline(benchmark::State& state, const char* name) {
   }
   const double per_scan = 1e3 / (static_cast<double>(state.iterations()) * static_cast<double>(scans.size()));
   state.counters["scans"] = static_cast<double>(scans.size());
+  state.counters["alignment_ms"] = t.alignment_s * per_scan;
   state.counters["local_ms"] = (t.local_map_s + t.matching_s) * per_scan;
   state.counters["closures_ms"] = t.closures_s * per_scan;
   state.counters["optimize_ms"] = t.optimization_s * per_scan;

@@ -85,27 +85,30 @@ void check_log(const LogCase& c) {
 // correlative tracker in its own frame against a local map assembled from per-key-scan patches, lateral prior across
 // the arc's chord, submap closures with confirmed large corrections, closures and optimisation in the background job,
 // outliers dropped after every optimisation; node closures only where no submap closures are searched, submap
-// fields from the key scans' patches, the closure job at every second node) with margin; see
+// fields from the key scans' patches, the closure job at every second node; the key scans globally aligned
+// (align_scans) and the final pass kept within 0.3 m / 0.1 rad of its prior) with margin; see
 // docs/reconstruction.md. The figures are printed.
-// Measured whole logs: intel 0.070 m, 0.061 m / 0.84 deg, 0.082 m / 0.98 deg;
-//   aces 0.081 m, 0.059 m / 0.45 deg, 0.073 m / 0.54 deg; csail 0.133 m, 0.069 m / 1.72 deg, 0.124 m / 1.49 deg.
-// Measured prefix (150 scans): intel 0.076 m, 0.062 m / 0.54 deg, 0.076 m / 0.47 deg;
-//   aces 0.177 m, 0.048 m / 0.49 deg, 0.055 m / 0.67 deg; csail 0.126 m, 0.040 m / 1.20 deg, 0.109 m / 1.22 deg.
-// Kuemmerle-style, pose pairs 1 m apart (mean +- std): whole logs intel 0.041 +- 0.045 m, aces 0.046 +- 0.036 m,
-//   csail 0.037 +- 0.058 m; prefixes intel 0.038 +- 0.049 m, aces 0.040 +- 0.026 m, csail 0.030 +- 0.027 m
+// Measured whole logs: intel 0.070 m, 0.056 m / 0.78 deg, 0.084 m / 0.91 deg;
+//   aces 0.079 m, 0.058 m / 0.41 deg, 0.068 m / 0.48 deg; csail 0.120 m, 0.070 m / 1.71 deg, 0.128 m / 1.49 deg.
+// Measured prefix (150 scans): intel 0.073 m, 0.063 m / 0.53 deg, 0.079 m / 0.47 deg;
+//   aces 0.144 m, 0.047 m / 0.47 deg, 0.052 m / 0.57 deg; csail 0.147 m, 0.041 m / 1.19 deg, 0.117 m / 1.34 deg.
+// Kuemmerle-style, pose pairs 1 m apart (mean +- std): whole logs intel 0.040 +- 0.040 m, aces 0.046 +- 0.035 m,
+//   csail 0.037 +- 0.060 m; prefixes intel 0.039 +- 0.050 m, aces 0.039 +- 0.026 m, csail 0.030 +- 0.028 m
 //   (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m; Cartographer: 0.023 / 0.038 / 0.032 m, on
-//   their own relation sets).
-// (Before this round, whole logs 0.080 / 0.084 / 0.154 m, prefixes 0.073 / 0.177 / 0.396 m. Before the per-key-scan
-// patches and the chord, whole logs: 0.074 / 0.084 / 0.149 m, prefixes 0.210 / 0.194 /
-// 0.352 m. Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space check and the
-// 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.) The figures move by centimetres with small
-// changes (a near-tie between corridor peaks goes the other way), hence the margins.
+//   their own relation sets; against these corrected poses the scans themselves suggest a floor: point-to-line ICP of
+//   consecutive scans placed at the corrected poses moves them 2.5 / 3.9 / 2.5 cm on average, see the docs).
+// (Before the global alignment, whole logs 0.070 / 0.081 / 0.133 m, relative 0.041 / 0.046 / 0.037 m; prefixes
+// 0.076 / 0.177 / 0.126 m. Before this round's background job, whole logs 0.080 / 0.084 / 0.154 m, prefixes
+// 0.073 / 0.177 / 0.396 m. Before the per-key-scan patches and the chord, whole logs: 0.074 / 0.084 / 0.149 m, prefixes
+// 0.210 / 0.194 / 0.352 m. Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space
+// check and the 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.) The figures move by centimetres with
+// small changes (a near-tie between corridor peaks goes the other way), hence the margins.
 const LogCase kIntel{
     "intel-corrected.log.gz", 150, {0.15, 0.12, 0.02, 0.15, 0.02, 0.07}, {0.1, 0.1, 0.03, 0.13, 0.03, 0.055}};
 const LogCase kAces{
     "aces-corrected.log.gz", 150, {0.3, 0.1, 0.02, 0.12, 0.03, 0.06}, {0.11, 0.1, 0.015, 0.12, 0.02, 0.055}};
 const LogCase kCsail{
-    "csail-corrected.log.gz", 150, {0.2, 0.1, 0.04, 0.2, 0.05, 0.05}, {0.18, 0.12, 0.06, 0.2, 0.06, 0.05}};
+    "csail-corrected.log.gz", 150, {0.2, 0.1, 0.04, 0.2, 0.05, 0.05}, {0.16, 0.12, 0.06, 0.2, 0.06, 0.05}};
 
 TEST(FOG_LOGS_SUITE, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");

@@ -1,8 +1,8 @@
 // Mapping and localization (source paper, section 5): scan-to-local-map odometry (a correlative
 // search with a motion prior, its distinct peaks judged by free-space consistency, refined by NDT)
 // builds a chain of key scans, loop closures match a key scan against earlier nearby ones, the
-// pose graph is optimised over all poses at once, and a last pass localises every scan against the
-// whole map.
+// pose graph is optimised over all poses at once, the key scans are globally aligned
+// (scan_alignment.cpp), and a last pass localises every scan against the whole map.
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -550,6 +550,20 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
   result.keyframes = graph.nodes.size();
   result.timing.optimization_s += thread_cpu_s() - t_end;
   t_end = thread_cpu_s();
+  // Dense data (several scans per key scan, see loop_check_min_scans) tracks with millimetres of
+  // drift, less than the pairwise registrations' own error: the alignment is for the thinned logs.
+  const bool dense_run = total >= o.loop_check_min_scans * graph.nodes.size();
+  const bool aligned = o.scan_alignment.rounds > 0 && graph.nodes.size() > 1 && (o.scan_alignment_dense || !dense_run);
+  if (aligned) {
+    std::vector<const std::vector<Vec2>*> key_points;
+    for (size_t k : key_scan) key_points.push_back(&scans[k].points);
+    std::vector<PoseEdge> chain;
+    for (const auto& e : graph.edges)
+      if (!e.robust) chain.push_back(e);
+    graph.nodes = align_scans(key_points, graph.nodes, chain, o.scan_alignment);
+  }
+  result.timing.alignment_s = thread_cpu_s() - t_end;
+  t_end = thread_cpu_s();
 
   std::vector<Pose2> mapped(total);
   for (size_t i = 0; i < total; ++i) mapped[i] = world_of(i);
@@ -561,9 +575,16 @@ Result<LocalizationResult> localize_scans(const std::vector<PlanarScan>& scans, 
     for (size_t i = 0; i < total; ++i) {
       // Prior: the previous scan's localised pose moved by the mapped relative motion.
       Pose2 prior = i == 0 ? mapped[0] : final_poses[i - 1].compose(between(mapped[i - 1], mapped[i]));
-      if (!scans[i].points.empty()) {
+      // Without refine_aligned_key_scans a globally aligned key scan keeps its pose (it is part of
+      // the map); the shift limit keeps a match from sliding along a corridor of the whole map.
+      if (aligned && !o.refine_aligned_key_scans && key_scan[static_cast<size_t>(anchor[i])] == i) {
+        final_poses[i] = mapped[i];
+      } else if (!scans[i].points.empty()) {
         NdtMatch m = map.match(scans[i].points, prior);
-        final_poses[i] = m.overlap >= kMinTrackingOverlap ? m.pose : prior;
+        const bool near =
+            o.final_max_shift_m <= 0 || (std::hypot(m.pose.x - prior.x, m.pose.y - prior.y) <= o.final_max_shift_m &&
+                                         std::abs(wrap_angle(m.pose.theta - prior.theta)) <= o.final_max_shift_rad);
+        final_poses[i] = m.overlap >= kMinTrackingOverlap && near ? m.pose : prior;
       } else {
         final_poses[i] = prior;
       }

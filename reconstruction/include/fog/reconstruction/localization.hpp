@@ -1,7 +1,8 @@
 // 2D localization without odometry (source paper, section 5): correlative scan matching (Olson) with a
 // motion prior refined by the Normal
 // Distributions Transform (Biber and Strasser), a pose graph of pairwise registrations optimised
-// over all poses at once with loop closures, then every scan localised against the finished map.
+// over all poses at once with loop closures, the key scans globally aligned (Lu and Milios), then
+// every scan localised against the finished map.
 #pragma once
 
 #include <memory>
@@ -399,8 +400,16 @@ struct LocalizationOptions {
   bool remove_outliers_every_optimisation = true;
   double edge_sigma_m = 0.03;  // registration uncertainty for the graph edges
   double edge_sigma_rad = 0.01;
-  bool refine_against_map = true;  // final pass: every scan against the whole map
-  double map_cell_size_m = 0.5;    // finest cell size of the final map
+  // After the final optimisation, the key scans globally aligned (align_scans) before the final pass.
+  ScanAlignmentOptions scan_alignment;
+  bool scan_alignment_dense = false;  // also on dense data (on the simulated run it cost ATE 3.9 -> 7.0 mm)
+  bool refine_against_map = true;     // final pass: every scan against the whole map
+  // Also the key scans when scan_alignment ran (false: they keep their aligned poses; whole logs
+  // intel ATE 0.070 -> 0.068 m, but relative 1 m aces 0.046 -> 0.048 m, csail 0.037 -> 0.039 m).
+  bool refine_aligned_key_scans = true;
+  double final_max_shift_m = 0.3;  // a final-pass match moving the scan farther is not kept (0 = any)
+  double final_max_shift_rad = 0.1;
+  double map_cell_size_m = 0.5;  // finest cell size of the final map
 };
 
 struct LocalizationResult {
@@ -415,6 +424,7 @@ struct LocalizationResult {
     double matching_s = 0;      // correlative search, free-space judging, NDT refinement
     double closures_s = 0;      // loop-closure searches (node and submap), finishing submaps
     double optimization_s = 0;  // pose-graph optimisations during the run (worker) and at the end
+    double alignment_s = 0;     // global alignment of the key scans (align_scans)
     double final_pass_s = 0;    // every scan against the whole map
     // closures_s and the in-run optimisations count the worker's CPU time (background_closures);
     // this is the tracking thread's wall time spent waiting for the worker at the hand-over.
