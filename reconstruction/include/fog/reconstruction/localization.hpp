@@ -1,7 +1,8 @@
 // 2D localization without odometry (source paper, section 5): correlative scan matching (Olson) with a
 // motion prior refined by the Normal
 // Distributions Transform (Biber and Strasser), a pose graph of pairwise registrations optimised
-// over all poses at once with loop closures, then every scan localised against the finished map.
+// over all poses at once with loop closures, the key scans globally aligned (Lu and Milios), then
+// every scan localised against the finished map.
 #pragma once
 
 #include <memory>
@@ -13,6 +14,7 @@
 #include "fog/reconstruction/acquisition.hpp"
 #include "fog/reconstruction/carmen.hpp"
 #include "fog/reconstruction/flows.hpp"
+#include "fog/reconstruction/pose_graph.hpp"
 
 namespace fog::reconstruction {
 
@@ -231,6 +233,56 @@ class FreeSpaceCheck {
 NdtMatch ndt_match(const std::vector<Vec2>& reference, const std::vector<Vec2>& scan, const Pose2& initial,
                    const NdtOptions& options = {});
 
+// Global multi-scan alignment (after Lu and Milios 1997): every scan is registered point-to-line
+// against its nearest others (by position at the current estimate), each registration becomes a
+// robust pose-graph edge whose information is its ICP Hessian, and the graph over all scans is
+// optimised; rounds re-associate from the new estimate. A map made of consistent scans, not one
+// scan at a time against a fixed map.
+struct ScanAlignmentOptions {
+  int rounds = 3;                                 // register and optimise this many times (0 = off)
+  std::vector<double> max_correspondence_m{0.1};  // per round (the last one repeats)
+  double pair_radius_m = 5.0;                     // scans at most this far apart are paired
+  int min_index_gap = 3;                          // and at least this many apart in the sequence
+  size_t max_pairs_per_scan = 16;                 // nearest first
+  size_t max_points = 120;                        // source points per registration (thinned evenly)
+  double max_range_m = 30.0;                      // returns farther away are not used
+  int normal_neighbours = 3;                      // a normal from the returns +- this many in scan order
+  double normal_radius_m = 0.5;                   // and within this of the point
+  double max_planarity = 0.05;                    // smallest / largest eigenvalue: wall-like points only
+  double min_normal_cos = 0.95;                   // correspondences whose normals differ more are dropped
+  double kernel_m = 0.03;                         // Cauchy scale of the point-to-line residuals
+  int icp_iterations = 12;                        // Gauss-Newton steps per registration
+  size_t min_inliers = 30;                        // a registration needs this many correspondences
+  double min_inlier_fraction = 0.3;               // and this fraction of its source points
+  double max_shift_m = 0.3;                       // and may move the relative pose at most this far
+  double max_shift_rad = 0.1;
+  double point_sigma_m = 0.05;          // edge information = ICP Hessian / sigma^2 x scale
+  double information_scale = 0.1;       // neighbouring residuals are correlated
+  double prior_information_m = 1.0;     // added to every edge's information (1 / m^2)
+  double prior_information_rad = 10.0;  // (1 / rad^2)
+  double huber_k = 3.0;                 // robust kernel of the graph, in sigmas
+  double outlier_sigma = 10.0;          // registrations this far off after optimising are dropped
+  int graph_iterations = 10;
+};
+
+struct ScanAlignmentStats {
+  size_t pairs = 0;    // registrations tried, all rounds
+  size_t edges = 0;    // accepted
+  size_t removed = 0;  // dropped as outliers
+  int rounds = 0;
+  int iterations = 0;  // graph iterations
+  double cpu_s = 0;
+};
+
+// Refines `poses` (of `scans`: points in each scanner's frame; poses in one map frame) by global
+// alignment; `chain` (edges between scan indices, e.g. the tracking chain, with their own
+// information) is kept in the graph of every round: registrations of scans close in the sequence
+// are noisier than the tracking that joined them (min_index_gap). Returns the refined poses (the
+// first one held fixed). Single-threaded; the inputs are not modified.
+std::vector<Pose2> align_scans(const std::vector<const std::vector<Vec2>*>& scans, std::vector<Pose2> poses,
+                               const std::vector<PoseEdge>& chain, const ScanAlignmentOptions& options = {},
+                               ScanAlignmentStats* stats = nullptr);
+
 struct LocalizationOptions {
   NdtOptions ndt;
   double min_range_m = 0.1;          // returns closer than this are the cart itself
@@ -348,8 +400,16 @@ struct LocalizationOptions {
   bool remove_outliers_every_optimisation = true;
   double edge_sigma_m = 0.03;  // registration uncertainty for the graph edges
   double edge_sigma_rad = 0.01;
-  bool refine_against_map = true;  // final pass: every scan against the whole map
-  double map_cell_size_m = 0.5;    // finest cell size of the final map
+  // After the final optimisation, the key scans globally aligned (align_scans) before the final pass.
+  ScanAlignmentOptions scan_alignment;
+  bool scan_alignment_dense = false;  // also on dense data (on the simulated run it cost ATE 3.9 -> 7.0 mm)
+  bool refine_against_map = true;     // final pass: every scan against the whole map
+  // Also the key scans when scan_alignment ran (false: they keep their aligned poses; whole logs
+  // intel ATE 0.070 -> 0.068 m, but relative 1 m aces 0.046 -> 0.048 m, csail 0.037 -> 0.039 m).
+  bool refine_aligned_key_scans = true;
+  double final_max_shift_m = 0.3;  // a final-pass match moving the scan farther is not kept (0 = any)
+  double final_max_shift_rad = 0.1;
+  double map_cell_size_m = 0.5;  // finest cell size of the final map
 };
 
 struct LocalizationResult {
@@ -364,6 +424,7 @@ struct LocalizationResult {
     double matching_s = 0;      // correlative search, free-space judging, NDT refinement
     double closures_s = 0;      // loop-closure searches (node and submap), finishing submaps
     double optimization_s = 0;  // pose-graph optimisations during the run (worker) and at the end
+    double alignment_s = 0;     // global alignment of the key scans (align_scans)
     double final_pass_s = 0;    // every scan against the whole map
     // closures_s and the in-run optimisations count the worker's CPU time (background_closures);
     // this is the tracking thread's wall time spent waiting for the worker at the hand-over.
