@@ -872,6 +872,8 @@ Status Runtime::agree_on_scene(Time t) {
     ++stats_.scene_load_failures;
     log().error("scene: cluster load {} failed on at least one rank: every rank keeps \"{}\"", generation, scene_name_);
     note("scene load failed on a rank, kept the old scene", t);
+    // As alone: the broken files are tried again only once they change again.
+    failed_files_ = restamp(scene_files_);
     ready_.reset();
     return {};
   }

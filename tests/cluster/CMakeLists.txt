@@ -2,6 +2,7 @@
 # (mpirun --oversubscribe, label cluster): lockstep with a scene switch, a killed rank, a hung
 # rank, a late rank, and three ranks rendering the three-film site byte-identical to one process.
 fog_test(cluster_frame_state_test SOURCES frame_state_test.cpp LIBS fog::cluster_state fog::scenes LABELS unit TIMEOUT 60)
+fog_test(cluster_recording_test SOURCES recording_test.cpp LIBS fog::cluster_state LABELS unit TIMEOUT 60)
 fog_fuzzer(fuzz_frame_state SOURCES fuzz_frame_state.cpp LIBS fog::cluster_state
            CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/frame_state)
 if(NOT FOG_WITH_MPI)
@@ -35,6 +36,9 @@ foreach(_case run-images demo-lockstep run-kill)
   add_test(NAME cluster.app.${_case} COMMAND ${_app} ${_case} ${CMAKE_CURRENT_BINARY_DIR}/app-${_case})
   set_tests_properties(cluster.app.${_case} PROPERTIES LABELS "integration;cluster" TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()
-# 60 s of the demo on 2 ranks, a scene switch every 4 s (issue #18's lockstep run): label soak.
+# 60 s runs (issue #18's lockstep run): the demo on 2 ranks, and the three-film site on 3 ranks
+# with every image compared (360). Label soak.
 add_test(NAME cluster.app.demo-soak COMMAND ${_app} demo-lockstep ${CMAKE_CURRENT_BINARY_DIR}/app-demo-soak 60)
-set_tests_properties(cluster.app.demo-soak PROPERTIES LABELS "soak;cluster" TIMEOUT 600 RUN_SERIAL TRUE)
+add_test(NAME cluster.app.run-soak COMMAND ${_app} run-images ${CMAKE_CURRENT_BINARY_DIR}/app-run-soak 60)
+set_tests_properties(cluster.app.demo-soak cluster.app.run-soak PROPERTIES LABELS "soak;cluster" TIMEOUT 900
+                     RUN_SERIAL TRUE)

@@ -3,9 +3,10 @@
 # and `fogscreen demo --cluster` as real MPI jobs on this machine (docs/cluster.md), through
 # cluster/fogscreen-mpirun with --oversubscribe (and --allow-run-as-root when root), every output
 # line tagged with its rank ([1,R]<stdout>:).
-#   run-images   3 ranks, the three-film site (path-tracked visitor, an emulated LMS200 finger, a
-#                scene switch): every rank's PNGs equal, byte for byte, those of one process
-#                replaying the recorded frame states, and every rank drew the same frames.
+#   run-images   3 ranks of the three-film site for SECONDS (a path-tracked visitor, emulated
+#                LMS200 fingers, a scene switch every 4 s): every rank's PNGs equal, byte for byte,
+#                those of one process replaying the recorded frame states, and every rank drew the
+#                same frames and switched on the same ones.
 #   demo-lockstep 2 ranks of the demo for SECONDS (touches, a switch every 4 s): every rank
 #                switched on the same frames and handed the exhibits the same touches.
 #   run-kill     rank 2 killed (SIGKILL) mid-run: the job exits 75, the survivors name rank 2.
@@ -81,7 +82,7 @@ case "$case" in
   run-images)
     write_site 5  # frames of 3 software-rendering ranks on 2 shared cores: a generous deadline
     start_scanner
-    job 3 run "$work/site.json" --cluster --offscreen --fps 5 --duration 12 --switch-every 4 --out "$work/cluster" \
+    job 3 run "$work/site.json" --cluster --offscreen --fps 5 --duration "$seconds" --switch-every 4 --out "$work/cluster" \
       --record-states "$work/states.fogr"
     kill "$scanner" 2>/dev/null; wait "$scanner" 2>/dev/null
     cat "$log"
@@ -98,8 +99,8 @@ case "$case" in
         compared=$((compared + 1))
       done
     done
-    # 12 s at one PNG a second, 6 outputs over 3 ranks.
-    [ "$compared" -eq 72 ] || fail "compared $compared images, expected 72"
+    # One PNG a second of every output, 6 outputs over 3 ranks.
+    [ "$compared" -eq $((seconds * 6)) ] || fail "compared $compared images, expected $((seconds * 6))"
     for r in 0 1 2; do rank_lines $r | grep -ao "frames: [0-9]* in" >"$work/frames-$r.txt"; done
     { cmp -s "$work/frames-0.txt" "$work/frames-1.txt" && cmp -s "$work/frames-0.txt" "$work/frames-2.txt"; } ||
       fail "the ranks drew different numbers of frames: $(cat "$work"/frames-*.txt)"
