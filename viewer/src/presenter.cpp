@@ -68,11 +68,22 @@ std::array<int, 2> preview_canvas_size(const scenes::Installation& inst, int max
 
 namespace {
 
-Image label_image(const std::string& text) {
-  const auto size = text_size_px(text, 2);
-  Image im{size[0] + 8, kLabelBarPx - 2, {}};
+// A tile's label, at most `max_width_px` wide so that the labels of narrow tiles (many outputs
+// side by side) do not run into each other: the full label, else the output's name alone, at the
+// large font if it fits, else the small one, else cut.
+Image label_image(const std::string& text, const std::string& short_text, int max_width_px) {
+  std::string shown = text;
+  int scale = 2;
+  auto width = [&](const std::string& t, int sc) { return text_size_px(t, sc)[0] + 8; };
+  for (const auto& [t, sc] : {std::pair{text, 2}, std::pair{short_text, 2}, std::pair{text, 1}, std::pair{short_text, 1}}) {
+    shown = t;
+    scale = sc;
+    if (width(t, sc) <= max_width_px) break;
+  }
+  const auto size = text_size_px(shown, scale);
+  Image im{std::max(1, std::min(size[0] + 8, max_width_px)), kLabelBarPx - 2, {}};
   im.rgba.assign(static_cast<size_t>(im.width) * im.height * 4, 0);
-  draw_text(im, 4, (im.height - size[1]) / 2, text, {230, 230, 230, 255}, 2);
+  draw_text(im, 4, (im.height - size[1]) / 2, shown, {230, 230, 230, 255}, scale);
   return im;
 }
 
@@ -264,7 +275,9 @@ Status compose_single(Renderer& r, FilmPlacement& films, const PresentFrame& f, 
 
 std::vector<Image> labels_for(const scenes::Installation& inst, std::array<int, 2> canvas) {
   std::vector<Image> labels;
-  for (const auto& t : tile_outputs(inst, canvas)) labels.push_back(label_image(t.label));
+  for (const auto& t : tile_outputs(inst, canvas)) {
+    labels.push_back(label_image(t.label, inst.outputs[t.output].name, t.rect[2]));
+  }
   return labels;
 }
 
