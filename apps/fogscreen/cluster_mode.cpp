@@ -33,9 +33,12 @@ bool cluster_supported() {
 #endif
 }
 
-Result<ClusterRole> join_cluster(const scenes::Installation& inst, const std::filesystem::path& record_file) {
+Result<ClusterRole> join_cluster(const scenes::Installation& inst, const std::filesystem::path& record_file,
+                                 double frame_timeout_s) {
 #if defined(FOG_WITH_MPI)
-  auto sync = cluster::ClusterSync::init(nullptr, nullptr, cluster::cluster_options(inst.cluster));
+  auto options = cluster::cluster_options(inst.cluster);
+  if (frame_timeout_s > 0) options.frame_timeout_s = frame_timeout_s;
+  auto sync = cluster::ClusterSync::init(nullptr, nullptr, options);
   if (!sync) return sync.error();
   ClusterRole role;
   role.rank = (*sync)->rank();
@@ -58,6 +61,7 @@ Result<ClusterRole> join_cluster(const scenes::Installation& inst, const std::fi
 #else
   (void)inst;
   (void)record_file;
+  (void)frame_timeout_s;
   return Error(
       "--cluster: this build of fogscreen has no MPI (built with FOG_WITH_MPI off; install libopenmpi-dev "
       "openmpi-bin and rebuild)");
@@ -77,13 +81,19 @@ Result<ClusterRole> replay_cluster(const scenes::Installation& inst, const std::
   return role;
 }
 
-Status cluster_startup(ClusterRole& role) {
+std::optional<int> start_exhibit(runtime::Runtime& rt, ClusterRole* role, const char* who) {
+  Status s = rt.load_first_scene();
 #if defined(FOG_WITH_MPI)
-  if (auto* mpi = dynamic_cast<cluster::ClusterSync*>(role.transport.get())) return mpi->startup();
-#else
-  (void)role;
+  if (s && role) {
+    if (auto* mpi = dynamic_cast<cluster::ClusterSync*>(role->transport.get())) s = mpi->startup();
+  }
 #endif
-  return {};
+  if (s) return std::nullopt;
+  log().error("{}: {}", who, s.error().message);
+  if (!role) return 1;
+  const int status = cluster_exit_status(*role, 1);
+  exit_now_if_rank_lost(status);
+  return status;
 }
 
 int cluster_exit_status(const ClusterRole& role, int rc) {

@@ -61,6 +61,7 @@ struct DemoArgs {
   double switch_every_s = 0;  // > 0: the next scene every this many seconds
   bool cluster = false;
   std::string record_states;
+  double frame_timeout_s = 0;  // > 0: instead of the site's cluster.frame_timeout_s
 };
 
 // One JSON line per second of exhibit time: frames, RSS, frame times, CPU time per frame.
@@ -128,7 +129,7 @@ int run_demo(const DemoArgs& args) {
       log().error("demo: --cluster: this build of fogscreen has no MPI (FOG_WITH_MPI off)");
       return 2;
     }
-    auto r = join_cluster(site->installation, args.record_states);
+    auto r = join_cluster(site->installation, args.record_states, args.frame_timeout_s);
     if (!r) return fail(r.error().message);
     role = std::move(*r);
   }
@@ -240,17 +241,7 @@ int run_demo(const DemoArgs& args) {
     log().info("demo: adding a synthetic load of {} points to every scene", args.load_points);
     rt.add_exhibit(std::make_unique<runtime::AddModelToEveryScene>(runtime::demo_load_cloud(args.load_points)));
   }
-  if (Status s = rt.load_first_scene(); !s) {
-    log().error("demo: {}", s.error().message);
-    return role ? cluster_exit_status(*role, 1) : 1;
-  }
-  if (role) {
-    if (Status s = cluster_startup(*role); !s) {
-      log().error("demo: {}", s.error().message);
-      exit_now_if_rank_lost(cluster_exit_status(*role, 1));
-      return 1;
-    }
-  }
+  if (auto failed = start_exhibit(rt, role ? &*role : nullptr, "demo")) return *failed;
 
   // Devices start last, so the scene upload does not eat into the exhibit's first seconds.
   if (scanner) {
@@ -357,6 +348,10 @@ FOG_COMMAND(
       sub.add_flag("--cluster", a->cluster,
                    "be one rank of an MPI job (mpirun -np N fogscreen demo --cluster): rank 0 runs the emulated "
                    "devices, every rank draws its outputs into --out/rank-<r>; exits 75 when a rank is lost");
+      sub.add_option("--frame-timeout", a->frame_timeout_s,
+                     "with --cluster: seconds a rank may keep the others waiting before it counts as lost "
+                     "(default: the site's cluster.frame_timeout_s, 1.5)")
+          ->check(finite_range(0.05, 3600));
       sub.add_option("--record-states", a->record_states,
                      "with --cluster: write every frame state rank 0 broadcasts to this file")
           ->check(writable_file());

@@ -35,6 +35,7 @@ struct RunArgs {
   double fps = 10;
   bool cluster = false;
   std::string record_states;
+  double frame_timeout_s = 0;  // > 0: instead of the site's cluster.frame_timeout_s
   std::string replay_states;
   double switch_every_s = 0;
 };
@@ -70,7 +71,8 @@ int run_live(const RunArgs& args) {
     return 2;
   }
   if (args.cluster || !args.replay_states.empty()) {
-    auto r = args.cluster ? join_cluster(inst, args.record_states) : replay_cluster(inst, args.replay_states);
+    auto r = args.cluster ? join_cluster(inst, args.record_states, args.frame_timeout_s)
+                          : replay_cluster(inst, args.replay_states);
     if (!r) {
       log().error("run: {}", r.error().message);
       return 1;
@@ -151,17 +153,7 @@ int run_live(const RunArgs& args) {
   io.idle_reset_s = site->runtime.idle_reset_s;
   rt.add_exhibit(std::make_unique<runtime::DirectManipulation>(io));
   if (args.switch_every_s > 0) rt.add_exhibit(std::make_unique<runtime::SceneCycle>(args.switch_every_s));
-  if (Status s = rt.load_first_scene(); !s) {
-    log().error("{}", s.error().message);
-    return role ? cluster_exit_status(*role, 1) : 1;
-  }
-  if (role) {
-    if (Status s = cluster_startup(*role); !s) {
-      log().error("run: {}", s.error().message);
-      exit_now_if_rank_lost(cluster_exit_status(*role, 1));
-      return 1;
-    }
-  }
+  if (auto failed = start_exhibit(rt, role ? &*role : nullptr, "run")) return *failed;
   (*devices)->start();
 
   int rc = 0;
@@ -240,6 +232,10 @@ FOG_COMMAND(run, "run", "Run an installation live: output windows, head tracking
   sub.add_flag("--cluster", a->cluster,
                "be one rank of an MPI job (mpirun -np N fogscreen run SITE --cluster; docs/cluster.md): rank 0 "
                "owns the devices, every rank draws its outputs; exits 75 when a rank is lost");
+  sub.add_option("--frame-timeout", a->frame_timeout_s,
+                 "with --cluster: seconds a rank may keep the others waiting before it counts as lost "
+                 "(default: the site's cluster.frame_timeout_s, 1.5)")
+      ->check(finite_range(0.05, 3600));
   auto* record = sub.add_option("--record-states", a->record_states,
                                 "with --cluster: write every frame state rank 0 broadcasts to this file")
                      ->check(writable_file());

@@ -12,12 +12,9 @@
 #   run-kill     rank 2 killed (SIGKILL) mid-run: the job exits 75, the survivors name rank 2.
 set -uo pipefail
 mpiexec="$1" fogscreen="$2" content="$3" case="$4" work="$5" seconds="${6:-12}"
-wrapper="$(dirname "$0")/../../cluster/fogscreen-mpirun"
 rm -rf "$work" && mkdir -p "$work"
-args=(--oversubscribe --mca btl self,vader --mca pml ob1 --tag-output)
-if [ "$(id -u)" -eq 0 ]; then args+=(--allow-run-as-root); fi
-log="$work/log.txt"
-fail() { echo "FAIL: $*"; exit 1; }
+source "$(dirname "$0")/mpi_job.sh"
+mpi_args+=(--tag-output)
 rank_lines() { grep -a "^\[1,$1\]" "$log" | sed 's/^\[[0-9,]*\]<[a-z]*>://'; }
 
 write_site() {  # write_site TIMEOUT_S: the three-film site of tests/viewer/three_film_site.hpp, live: tracking and touch
@@ -69,12 +66,8 @@ JSON
   for _ in $(seq 50); do [ -e "$work/lms200" ] && break; sleep 0.1; done
   [ -e "$work/lms200" ] || fail "the LMS200 emulator did not start: $(cat "$work/lms200.log")"
 }
-job() {  # job NP ARGS...: the job's output in $log, its status in $rc, its time in $secs
-  local np="$1"; shift
-  local t0; t0=$(date +%s.%N)
-  FOG_MPIRUN="$mpiexec" "$wrapper" "${args[@]}" -np "$np" "$fogscreen" "$@" >"$log" 2>&1
-  rc=$?
-  secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
+job() {  # job NP ARGS...: fogscreen as a job
+  mpi_job "$1" "$fogscreen" "${@:2}"
   echo "run_fogscreen: exit status $rc after $secs s"
 }
 
@@ -113,7 +106,10 @@ case "$case" in
     grep -aq "touch: [1-9][0-9]* events" "$work/replay.txt" || fail "no touch reached the exhibits"
     echo "run_fogscreen: $compared images of 3 ranks equal to one process; switches: $(tr '\n' ';' <"$work/switches-0.txt")" ;;
   demo-lockstep)
-    job 2 demo --cluster --offscreen --no-video --fps 10 --duration "$seconds" --switch-every 4 --out "$work/demo"
+    # The bundled site's outputs are 1024 x 768: under load a software-rendered frame can pass the
+    # default 1.5 s deadline, which would read as a lost rank.
+    job 2 demo --cluster --frame-timeout 10 --offscreen --no-video --fps 10 --duration "$seconds" --switch-every 4 \
+      --out "$work/demo"
     cat "$log"
     [ "$rc" -eq 0 ] || fail "the demo job exited $rc"
     for r in 0 1; do
@@ -131,9 +127,9 @@ case "$case" in
   run-kill)
     write_site 1.5  # the default deadline: a lost rank is found within it
     start_scanner
-    FOG_MPIRUN="$mpiexec" "$wrapper" "${args[@]}" -np 3 "$fogscreen" run "$work/site.json" --cluster --offscreen \
-      --fps 5 --duration 600 --out "$work/cluster" >"$log" 2>&1 &
-    pid=$!
+    mpi_job_background 3 "$fogscreen" run "$work/site.json" --cluster --offscreen --fps 5 --duration 600 \
+      --out "$work/cluster"
+    pid=$job_pid
     victim=""
     for _ in $(seq 600); do
       victim=$(grep -ao "rank 2 on [^ ]* (pid [0-9]*)" "$log" | grep -o "pid [0-9]*" | grep -o "[0-9]*" | head -1)

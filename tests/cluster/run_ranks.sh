@@ -4,21 +4,13 @@
 # through cluster/fogscreen-mpirun, the wrapper that gives a lost rank exit status 75.
 set -uo pipefail
 mpiexec="$1" ranks="$2" case="$3" work="$4"
-wrapper="$(dirname "$0")/../../cluster/fogscreen-mpirun"
 rm -rf "$work" && mkdir -p "$work"
-args=(--oversubscribe --mca btl self,vader --mca pml ob1)
-if [ "$(id -u)" -eq 0 ]; then args+=(--allow-run-as-root); fi
-log="$work/log.txt"
-run() {  # run NP ARGS...: the job's output in $log, its exit status in $rc, its time in $secs
-  local np="$1"; shift
-  local t0; t0=$(date +%s.%N)
-  FOG_MPIRUN="$mpiexec" "$wrapper" "${args[@]}" -np "$np" "$ranks" "$@" >"$log" 2>&1
-  rc=$?
-  secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
+source "$(dirname "$0")/mpi_job.sh"
+run() {  # run NP ARGS...: cluster_ranks as a job, its output shown
+  mpi_job "$1" "$ranks" "${@:2}"
   cat "$log"
   echo "run_ranks: exit status $rc after $secs s"
 }
-fail() { echo "FAIL: $*"; exit 1; }
 case "$case" in
   lockstep)
     run 3 lockstep 600
@@ -47,8 +39,8 @@ case "$case" in
     grep -q "lost rank(s) 1 (no answer to the roll call)" "$log" || fail "the hung rank was not named" ;;
   stop)
     # SIGTERM to mpirun (the service manager stopping the job): every rank alive, all exit 0.
-    FOG_MPIRUN="$mpiexec" "$wrapper" "${args[@]}" -np 3 "$ranks" lockstep 100000 60 >"$log" 2>&1 &
-    pid=$!
+    mpi_job_background 3 "$ranks" lockstep 100000 60
+    pid=$job_pid
     for _ in $(seq 100); do grep -q "all 3 ranks started" "$log" && break; sleep 0.1; done
     sleep 0.5
     kill -TERM "$pid"
