@@ -13,6 +13,7 @@
 namespace fog::app {
 
 namespace {
+#if defined(FOG_WITH_MPI)
 Status add_recorder(ClusterRole& role, const std::filesystem::path& record_file) {
   role.sync = role.transport.get();
   if (record_file.empty()) return {};
@@ -23,6 +24,7 @@ Status add_recorder(ClusterRole& role, const std::filesystem::path& record_file)
   role.sync = role.recorder.get();
   return {};
 }
+#endif
 }  // namespace
 
 bool cluster_supported() {
