@@ -17,7 +17,18 @@ namespace fog::runtime {
 Result<DeviceSetup> make_site_devices(const Site& site) {
   DeviceSetup setup;
   setup.touch = site.touch;
+  setup.touch_film = site.touch_film;
   setup.device_retry_s = site.runtime.device_retry_s;
+  // Several films: each scanner is named after its film ("touch left"); one film: "touch".
+  const auto& films = site.installation.films;
+  auto name_of = [&](size_t film) {
+    return films.size() > 1 && film < films.size() ? "touch " + films[film].name : std::string("touch");
+  };
+  if (site.touch) setup.touch_name = name_of(site.touch_film);
+  for (const auto& ft : site.film_touch) {
+    if (site.touch && ft.film == site.touch_film) continue;
+    setup.film_scanners.push_back({ft.film, name_of(ft.film), ft.config, nullptr});
+  }
   if (site.has_tracker()) {
     const auto& file = site.installation.file.string();
     auto source = tracking::make_head_source(*site.tracking, site.folder());
@@ -45,26 +56,58 @@ Result<std::unique_ptr<Devices>> Devices::create(DeviceSetup setup) {
     d->tracker_ = std::make_unique<tracking::HeadTracker>(std::move(d->setup_.head_source), d->setup_.head_filter);
   }
   if (d->setup_.touch) {
-    touch::TouchConfig config = *d->setup_.touch;
-    d->default_touch_side_ = side_of_z(config.pipeline.plane_z_m);
-    Devices* self = d.get();
-    // Live: events are stamped when the pipeline makes them. Fixed-step frames use the scan
-    // stamps (arrival), which is what their frame clock compares against.
-    if (!d->setup_.frame_clock) config.pipeline.clock = [] { return now(); };
-    auto source = std::move(d->setup_.scan_source);
-    if (!source) source = touch::make_lms200_source(config.scanner);
-    auto runtime = touch::TouchRuntime::create(config, std::move(source), d->setup_.touch_options);
-    if (runtime) {
-      d->touch_ = std::move(*runtime);
-      d->touch_->set_frame_callback(
-          [self](const touch::Scan&, const touch::TouchFrame& frame) { self->touch_learning_ = frame.learning; });
-    } else {
-      // The exhibit still runs (without touch) on what is valid; the HUD and the log say why.
-      d->touch_error_ = runtime.error().message;
-      log().error("touch: {} (running without touch)", d->touch_error_);
-    }
+    d->add_scanner(d->setup_.touch_film, d->setup_.touch_name.empty() ? "touch" : d->setup_.touch_name,
+                   *d->setup_.touch, std::move(d->setup_.scan_source));
+  }
+  for (auto& f : d->setup_.film_scanners) {
+    d->add_scanner(f.film, f.name.empty() ? "touch" : f.name, f.touch, std::move(f.scan_source));
   }
   return d;
+}
+
+void Devices::add_scanner(size_t film, std::string name, touch::TouchConfig config,
+                          std::unique_ptr<touch::ScanSource> source) {
+  auto sc = std::make_unique<Scanner>();
+  sc->film = film;
+  sc->name = std::move(name);
+  sc->default_side = side_of_z(config.pipeline.plane_z_m);
+  sc->config = config;
+  // Live: events are stamped when the pipeline makes them. Fixed-step frames use the scan
+  // stamps (arrival), which is what their frame clock compares against.
+  if (!setup_.frame_clock) config.pipeline.clock = [] { return now(); };
+  if (!source) source = touch::make_lms200_source(config.scanner);
+  auto runtime = touch::TouchRuntime::create(config, std::move(source), setup_.touch_options);
+  if (runtime) {
+    sc->runtime = std::move(*runtime);
+    Scanner* self = sc.get();
+    sc->runtime->set_frame_callback(
+        [self](const touch::Scan&, const touch::TouchFrame& frame) { self->learning = frame.learning; });
+  } else {
+    // The exhibit still runs (without this scanner) on what is valid; the HUD and the log say why.
+    sc->error = runtime.error().message;
+    log().error("{}: {} (running without touch)", sc->name, sc->error);
+  }
+  scanners_.push_back(std::move(sc));
+}
+
+bool Devices::has_touch() const {
+  return std::any_of(scanners_.begin(), scanners_.end(), [](const auto& s) { return s->runtime != nullptr; });
+}
+
+touch::TouchRuntime* Devices::touch_runtime() {
+  return scanners_.empty() || !setup_.touch ? nullptr : scanners_.front()->runtime.get();
+}
+
+touch::TouchRuntime* Devices::touch_runtime_of_film(size_t film) {
+  for (auto& s : scanners_)
+    if (s->film == film) return s->runtime.get();
+  return nullptr;
+}
+
+Side Devices::default_touch_side(size_t film) const {
+  for (const auto& s : scanners_)
+    if (s->film == film) return s->default_side;
+  return scanners_.empty() ? Side::kFront : scanners_.front()->default_side;
 }
 
 Devices::~Devices() { stop(); }
@@ -94,10 +137,11 @@ const viewer::ViewerSample* Devices::Heads::find(int id) const {
 
 void Devices::start() {
   stopping_ = false;
-  if (touch_) {
-    if (Status s = touch_->start(); !s) log().error("touch: {} (running without touch)", s.error().message);
-    for (const auto& e : touch_->output_errors()) log().warn("touch: {}", e);
-    if (setup_.touch) log().info("touch: outputs: {}", touch::describe_outputs(*setup_.touch, *touch_));
+  for (auto& sc : scanners_) {
+    if (!sc->runtime) continue;
+    if (Status s = sc->runtime->start(); !s) log().error("{}: {} (running without touch)", sc->name, s.error().message);
+    for (const auto& e : sc->runtime->output_errors()) log().warn("{}: {}", sc->name, e);
+    log().info("{}: outputs: {}", sc->name, touch::describe_outputs(sc->config, *sc->runtime));
   }
   if (tracker_) {
     auto try_start = [this]() -> bool {
@@ -135,7 +179,8 @@ void Devices::stop() {
   stopping_ = true;
   if (head_retry_.joinable()) head_retry_.join();
   if (tracker_) tracker_->stop();
-  if (touch_) touch_->stop();
+  for (auto& sc : scanners_)
+    if (sc->runtime) sc->runtime->stop();
 }
 
 namespace {
@@ -244,21 +289,30 @@ std::optional<viewer::HeadSample> Devices::head_late(Time arrival_by, Time displ
   return viewer::HeadSample{track->second.newest->stamp, *predicted};
 }
 
-std::vector<touch::TouchEvent> Devices::touches_until(Time t) {
-  std::vector<touch::TouchEvent> out;
-  if (!touch_) return out;
-  auto fresh = touch_->events().drain();
-  pending_touches_.insert(pending_touches_.end(), fresh.begin(), fresh.end());
-  size_t n = 0;
-  if (setup_.frame_clock) {
-    while (n < pending_touches_.size() && pending_touches_[n].event_stamp <= t) ++n;
-  } else {
-    n = pending_touches_.size();
+std::vector<Devices::FilmTouchEvent> Devices::touches_until(Time t) {
+  std::vector<FilmTouchEvent> out;
+  for (auto& sc : scanners_) {
+    if (!sc->runtime) continue;
+    auto fresh = sc->runtime->events().drain();
+    auto& pending = sc->pending;
+    pending.insert(pending.end(), fresh.begin(), fresh.end());
+    size_t n = 0;
+    if (setup_.frame_clock) {
+      while (n < pending.size() && pending[n].event_stamp <= t) ++n;
+    } else {
+      n = pending.size();
+    }
+    for (size_t i = 0; i < n; ++i) out.push_back({sc->film, pending[i]});
+    pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(n));
   }
-  out.assign(pending_touches_.begin(), pending_touches_.begin() + static_cast<std::ptrdiff_t>(n));
-  pending_touches_.erase(pending_touches_.begin(), pending_touches_.begin() + static_cast<std::ptrdiff_t>(n));
+  // Several scanners: one time line (each scanner's own order kept).
+  if (scanners_.size() > 1) {
+    std::stable_sort(out.begin(), out.end(), [](const FilmTouchEvent& a, const FilmTouchEvent& b) {
+      return a.event.event_stamp < b.event.event_stamp;
+    });
+  }
   for (const auto& e : out) {
-    if (!newest_touch_scan_ || e.scan_stamp > *newest_touch_scan_) newest_touch_scan_ = e.scan_stamp;
+    if (!newest_touch_scan_ || e.event.scan_stamp > *newest_touch_scan_) newest_touch_scan_ = e.event.scan_stamp;
   }
   return out;
 }
@@ -295,18 +349,19 @@ std::vector<viewer::HudDevice> Devices::status(Time t, bool tracked) {
   } else {
     out.push_back({"head", true, "off (no tracking source): default eyes"});
   }
-  if (touch_) {
-    const auto st = touch_->stats();
-    viewer::HudDevice d{"touch", st.source.connected, ""};
-    d.status =
-        fmt::format("{} {:.1f} Hz, {} scans{}", st.source.state.empty() ? "?" : st.source.state, st.source.scan_rate_hz,
-                    st.scans, st.source.connected && touch_learning_ ? ", learning background" : "");
-    out.push_back(d);
-  } else if (!touch_error_.empty()) {
-    out.push_back({"touch", false, "not running: " + touch_error_});
-  } else {
-    out.push_back({"touch", true, "off (no touch section)"});
+  for (const auto& sc : scanners_) {
+    if (sc->runtime) {
+      const auto st = sc->runtime->stats();
+      viewer::HudDevice d{sc->name, st.source.connected, ""};
+      d.status = fmt::format("{} {:.1f} Hz, {} scans{}", st.source.state.empty() ? "?" : st.source.state,
+                             st.source.scan_rate_hz, st.scans,
+                             st.source.connected && sc->learning ? ", learning background" : "");
+      out.push_back(d);
+    } else {
+      out.push_back({sc->name, false, "not running: " + sc->error});
+    }
   }
+  if (scanners_.empty()) out.push_back({"touch", true, "off (no touch section)"});
   if (last_ok_.size() != out.size()) {
     // The first look is the baseline: a device still connecting is news, not a failure.
     last_ok_.assign(out.size(), true);

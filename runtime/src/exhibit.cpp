@@ -21,8 +21,10 @@ void DirectManipulation::on_scene(ExhibitContext& c) {
   interaction_.set_models(std::move(models), c.scene_count());
 }
 
-bool DirectManipulation::on_touch(ExhibitContext& /*c*/, const ExhibitTouch& t) {
-  interaction_.touch({t.phase, t.id, t.position_m, t.side, t.stamp}, t.eye_m);
+bool DirectManipulation::on_touch(ExhibitContext& c, const ExhibitTouch& t) {
+  // The touch in its film's S_i with that film's pose: the interaction picks along the ray carried
+  // into R and turns the model about S_i's axes, as a drag on a single film would.
+  interaction_.touch({t.phase, t.id, t.position_m, t.side, t.stamp, t.film, c.film_to_room(t.film)}, t.eye_m);
   return false;
 }
 

@@ -209,6 +209,10 @@ class Runtime::Context final : public ExhibitContext {
   scenes::Bounds model_bounds(size_t i) const override { return at(i).bounds; }
   Eigen::Affine3d model_pose(size_t i) const override { return at(i).pose; }
   Eigen::Affine3d model_scene_pose(size_t i) const override { return at(i).scene_pose; }
+  size_t film_count() const override { return r_.films_.size(); }
+  Isometry3 film_to_room(size_t film) const override {
+    return film < r_.films_.size() ? r_.films_[film].T_R_from_S : Isometry3::Identity();
+  }
   void set_model_pose(size_t i, const Eigen::Affine3d& pose) override {
     if (i < r_.models_.size()) {
       r_.models_[i].pose = pose;
@@ -557,17 +561,23 @@ std::pair<Side, int> Runtime::attribute_touch(size_t film, const Vec2& film_m) c
       best = side;
     }
   }
-  if (!best) return {plan.tracked_side.value_or(devices_.default_touch_side()), -1};
+  if (!best) return {plan.tracked_side.value_or(devices_.default_touch_side(film)), -1};
   return {*best, plan.view(*best).owner};
+}
+
+uint32_t exhibit_touch_id(uint32_t scanner_id, size_t film, size_t films) {
+  // Film f's ids are f + 1 modulo the film count: unique over the films (each scanner counts from
+  // 1), and the scanner's own id on a single-film site.
+  const auto n = static_cast<uint32_t>(std::max<size_t>(films, 1));
+  return (scanner_id - 1) * n + static_cast<uint32_t>(film) + 1;
 }
 
 std::vector<ExhibitTouch> Runtime::take_touches(Time t) {
   // A touch keeps the side (and viewer) of its down until its up: a drag goes on with the eye of
-  // the side it started from, while the other side's visitor touches with theirs. The touch
-  // scanner is the first film's (docs/cluster.md: one scanner per film is not wired yet).
-  constexpr size_t film = 0;
+  // the side it started from, while the other side's visitor touches with theirs. Each event is
+  // on the film whose scanner saw it, attributed and picked with that film's plan and pose.
   std::vector<ExhibitTouch> out;
-  for (const auto& e : devices_.touches_until(t)) {
+  for (const auto& [event_film, e] : devices_.touches_until(t)) {
     ExhibitTouch touch;
     switch (e.type) {
       case touch::TouchEventType::kDown:
@@ -582,17 +592,20 @@ std::vector<ExhibitTouch> Runtime::take_touches(Time t) {
       default:
         continue;  // bodies walking through never touch
     }
-    touch.id = e.id;
+    if (event_film >= plans_.size()) continue;  // a scanner of a film this site does not have
+    const size_t film = event_film;
+    touch.id = exhibit_touch_id(e.id, film, plans_.size());
     touch.film = film;
     touch.position_m = e.position_m;
-    auto owner = touch_owners_.find(e.id);
-    if (owner == touch_owners_.end()) owner = touch_owners_.emplace(e.id, attribute_touch(film, e.position_m)).first;
+    const std::pair<size_t, uint32_t> key{film, e.id};
+    auto owner = touch_owners_.find(key);
+    if (owner == touch_owners_.end()) owner = touch_owners_.emplace(key, attribute_touch(film, e.position_m)).first;
     touch.side = owner->second.first;
     touch.viewer = owner->second.second;
     touch.eye_m = plans_[film].view(touch.side).eye_m;
     touch.stamp = e.event_stamp;
     touch.model = pick(film, touch.eye_m, touch.position_m, touch.hit_m, touch.hit_model);
-    if (touch.phase == viewer::TouchPhase::kUp) touch_owners_.erase(e.id);
+    if (touch.phase == viewer::TouchPhase::kUp) touch_owners_.erase(key);
     out.push_back(touch);
   }
   return out;

@@ -94,7 +94,10 @@ Eigen::Affine3d Interaction::model_to_screen(size_t i) const {
 }
 
 std::optional<size_t> Interaction::pick(const Vec3& eye_m, const Vec2& film_point_m) const {
-  const Vec3 target(film_point_m.x(), film_point_m.y(), 0.0);
+  return pick_ray(eye_m, Vec3(film_point_m.x(), film_point_m.y(), 0.0));
+}
+
+std::optional<size_t> Interaction::pick_ray(const Vec3& eye_m, const Vec3& target) const {
   const Vec3 dir = target - eye_m;
   if (dir.norm() < 1e-9) return std::nullopt;
   std::optional<size_t> best;
@@ -170,32 +173,33 @@ void Interaction::request_scene() {
   ++stats_.scene_requests;
 }
 
-std::vector<uint32_t> Interaction::fingers_on(size_t model) const {
+std::vector<uint32_t> Interaction::fingers_on(size_t model, size_t film) const {
   std::vector<uint32_t> ids;
   for (const auto& [id, c] : contacts_) {
-    if (c.model && *c.model == model) ids.push_back(id);
+    if (c.model && *c.model == model && c.film == film) ids.push_back(id);
   }
   return ids;  // std::map: ascending ids, i.e. in the order the fingers came down
 }
 
-void Interaction::rotate_angles(size_t i, double yaw_rad, double pitch_rad) {
+void Interaction::rotate_angles(size_t i, double yaw_rad, double pitch_rad, const Eigen::Matrix3d& axes) {
   Pose& p = poses_[i];
-  // Turns about S's axes through the model's centre: yaw about +y, pitch about +x.
-  p.rotation = (Eigen::AngleAxisd(pitch_rad, Vec3::UnitX()) * Eigen::AngleAxisd(yaw_rad, Vec3::UnitY()) * p.rotation)
-                   .normalized();
+  // Turns about the film's axes through the model's centre: yaw about +y, pitch about +x.
+  p.rotation =
+      (Eigen::AngleAxisd(pitch_rad, axes.col(0)) * Eigen::AngleAxisd(yaw_rad, axes.col(1)) * p.rotation).normalized();
 }
 
-void Interaction::rotate(size_t i, Side side, const Vec2& delta_m) {
+void Interaction::rotate(size_t i, const Contact& c, const Vec2& delta_m) {
   const double k = options_.rotate_rad_per_m > 0 ? options_.rotate_rad_per_m : 1.0 / radius(i);
-  const double s = side_sign(side);
-  // The point of the model nearest this side's viewer is at centre + s * r * z. A yaw of a about
-  // +y moves it by s * r * a along x, a pitch of b about +x by -s * r * b along y: so these
-  // angles make it follow the finger, seen from the front or from the back.
-  rotate_angles(i, s * k * delta_m.x(), -s * k * delta_m.y());
+  const double s = side_sign(c.side);
+  // In the touched film's S: the point of the model nearest this side's viewer is at centre +
+  // s * r * z. A yaw of a about +y moves it by s * r * a along x, a pitch of b about +x by
+  // -s * r * b along y: so these angles make it follow the finger, seen from the front or the back.
+  rotate_angles(i, s * k * delta_m.x(), -s * k * delta_m.y(), c.film_axes);
 }
 
 void Interaction::pinch(size_t i, uint32_t moving_id, const Vec2& from_m, const Vec2& to_m) {
-  const auto ids = fingers_on(i);
+  const Contact& moving = contacts_.at(moving_id);
+  const auto ids = fingers_on(i, moving.film);
   const uint32_t other = ids[0] == moving_id ? ids[1] : ids[0];
   const Vec2 anchor = contacts_.at(other).last_m;
   Pose& p = poses_[i];
@@ -205,7 +209,7 @@ void Interaction::pinch(size_t i, uint32_t moving_id, const Vec2& from_m, const 
   }
   // The midpoint of the two fingers moves by half the moving finger's step.
   const Vec2 mid_step = 0.5 * (to_m - from_m);
-  p.offset += Vec3(mid_step.x(), mid_step.y(), 0.0);
+  p.offset += moving.film_axes * Vec3(mid_step.x(), mid_step.y(), 0.0);  // in the film's plane
   if (p.offset.norm() > options_.max_offset_m) p.offset *= options_.max_offset_m / p.offset.norm();
 }
 
@@ -214,10 +218,13 @@ void Interaction::touch(const TouchInput& in, const Vec3& eye_m) {
     case TouchPhase::kDown: {
       note_input(in.stamp);
       ++stats_.touches;
-      std::optional<size_t> picked = pick(eye_m, in.position_m);
-      // A finger landing on fog while another holds a model joins it (two-finger scale/move).
+      // The ray from the eye through the finger, both carried from the film's S_i to the models.
+      std::optional<size_t> picked =
+          pick_ray(in.film_pose * eye_m, in.film_pose * Vec3(in.position_m.x(), in.position_m.y(), 0.0));
+      // A finger landing on fog while another on the same film holds a model joins it (two-finger
+      // scale/move).
       for (const auto& [id, c] : contacts_) {
-        if (c.model && (!picked || *picked == *c.model)) {
+        if (c.model && c.film == in.film && (!picked || *picked == *c.model)) {
           picked = c.model;
           break;
         }
@@ -226,7 +233,8 @@ void Interaction::touch(const TouchInput& in, const Vec3& eye_m) {
         ++stats_.picks;
         last_touched_ = picked;
       }
-      contacts_[in.id] = Contact{in.position_m, in.position_m, 0.0, in.stamp, in.side, picked};
+      contacts_[in.id] =
+          Contact{in.position_m, in.position_m, 0.0, in.stamp, in.side, picked, in.film, in.film_pose.linear()};
       break;
     }
     case TouchPhase::kMove: {
@@ -237,11 +245,11 @@ void Interaction::touch(const TouchInput& in, const Vec3& eye_m) {
       const Vec2 from = c.last_m;
       c.max_travel_m = std::max(c.max_travel_m, (in.position_m - c.start_m).norm());
       if (c.model && *c.model < models_.size()) {
-        const auto ids = fingers_on(*c.model);
+        const auto ids = fingers_on(*c.model, c.film);
         if (ids.size() >= 2) {
           if (in.id == ids[0] || in.id == ids[1]) pinch(*c.model, in.id, from, in.position_m);
         } else {
-          rotate(*c.model, c.side, in.position_m - from);
+          rotate(*c.model, c, in.position_m - from);
         }
       }
       c.last_m = in.position_m;

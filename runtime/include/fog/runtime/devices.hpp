@@ -48,7 +48,18 @@ struct DeviceSetup {
   std::vector<double> viewer_ipd_m;                // per viewer id: its stereo IPD (0 or absent: the installation's)
   std::optional<touch::TouchConfig> touch;         // nullopt: no touch
   std::unique_ptr<touch::ScanSource> scan_source;  // with `touch`; null: the LMS200 of touch.scanner
-  touch::TouchRuntimeOptions touch_options;        // lossless for recordings and scripted sources
+  size_t touch_film = 0;                           // the film `touch` is the scanner of
+  std::string touch_name;                          // its name in the HUD and log; empty: "touch"
+  // Several films, one LMS200 each: every other film's scanner, as `touch` and `scan_source` are
+  // film touch_film's. Each runs its own touch runtime; its events carry its film.
+  struct FilmScanner {
+    size_t film = 0;                                 // index into Installation::films
+    std::string name;                                // in the HUD and log ("touch side")
+    touch::TouchConfig touch;                        // pipeline.film_size_m: that film's size
+    std::unique_ptr<touch::ScanSource> scan_source;  // null: the LMS200 of touch.scanner
+  };
+  std::vector<FilmScanner> film_scanners;
+  touch::TouchRuntimeOptions touch_options;  // lossless for recordings and scripted sources
   // false (live): a frame at time t takes the newest sample (predicted to t) and every queued
   // touch event. true (fixed-step frames, tests): a frame at t takes only what arrived up to t,
   // so frames may lag the devices without seeing the future.
@@ -56,15 +67,17 @@ struct DeviceSetup {
   double device_retry_s = 2.0;  // a head source that cannot start is retried this often
 };
 
-// The head source and LMS200 the site's `tracking` and `touch` sections name (frame_clock off);
-// several viewers (`viewers`, `viewer_ipd_m`) when the tracking section asks for more than one.
+// The head source and LMS200s the site's `tracking` and touch sections name (frame_clock off):
+// site.touch as `touch`, every other film's scanner in film_scanners, each named "touch <film>"
+// when the site has several films; several viewers (`viewers`, `viewer_ipd_m`) when the tracking
+// section asks for more than one.
 Result<DeviceSetup> make_site_devices(const Site& site);
 
 class Devices {
  public:
-  // Builds the touch runtime (its outputs open now). A touch runtime that cannot be built (an
-  // unreadable calibration file, an unwritable recording) is logged and left out: the exhibit
-  // runs without touch and status() says why. Nothing starts yet.
+  // Builds one touch runtime per scanner (their outputs open now). A touch runtime that cannot be
+  // built (an unreadable calibration file, an unwritable recording) is logged and left out: the
+  // exhibit runs without that scanner and status() says why. Nothing starts yet.
   static Result<std::unique_ptr<Devices>> create(DeviceSetup setup);
   ~Devices();
   Devices(const Devices&) = delete;
@@ -99,20 +112,29 @@ class Devices {
   // sample of that viewer.
   std::optional<viewer::HeadSample> head_late(Time arrival_by, Time display_t, int id = 0);
   bool several_viewers() const { return setup_.viewers.has_value(); }
-  // Touch events up to t (frame_clock) or all queued. They carry no side: the runtime assigns it
-  // from the view plan.
-  std::vector<touch::TouchEvent> touches_until(Time t);
-  // Age at t of the newest touch event handed out so far (scan arrival to t).
+  // One touch event and the film whose scanner saw it (its position is in that film's S_i; its
+  // id is that scanner's, so two films' ids may be equal).
+  struct FilmTouchEvent {
+    size_t film = 0;
+    touch::TouchEvent event;
+  };
+  // Every scanner's touch events up to t (frame_clock) or all queued, in event time order. They
+  // carry no side: the runtime assigns it from the film's view plan.
+  std::vector<FilmTouchEvent> touches_until(Time t);
+  // Age at t of the newest touch event handed out so far, of any scanner (scan arrival to t).
   std::optional<double> touch_age_s(Time t) const;
   // One entry per device for the HUD; a device that went down or came back is logged once, and a
   // device that stays down is reminded of at most every `reminder_s`. `tracked`: whether the view
   // plan has someone tracked (the one "tracking lost" decision, viewer.tracking_timeout_s).
   std::vector<viewer::HudDevice> status(Time t, bool tracked);
   bool has_head() const { return tracker_ != nullptr; }
-  bool has_touch() const { return touch_ != nullptr; }
-  touch::TouchRuntime* touch_runtime() { return touch_.get(); }
-  // The side a touch comes from when nobody is tracked: the scan plane's side of the film.
-  Side default_touch_side() const { return default_touch_side_; }
+  bool has_touch() const;  // any scanner runs
+  // The first scanner's touch runtime (DeviceSetup::touch), else null.
+  touch::TouchRuntime* touch_runtime();
+  // Film `film`'s touch runtime, else null.
+  touch::TouchRuntime* touch_runtime_of_film(size_t film);
+  // The side a touch on `film` comes from when nobody is tracked: its scan plane's side of the film.
+  Side default_touch_side(size_t film = 0) const;
 
   double reminder_s = 300.0;  // a device that stays down is logged again this often
 
@@ -120,11 +142,22 @@ class Devices {
   Devices() = default;
   void on_head_sample(const tracking::HeadSample& s);
 
+  // One film's scanner through its touch runtime.
+  struct Scanner {
+    size_t film = 0;
+    std::string name;  // HUD and log
+    touch::TouchConfig config;
+    std::unique_ptr<touch::TouchRuntime> runtime;  // null: it could not be built (`error`)
+    std::string error;                             // why there is no runtime
+    Side default_side = Side::kFront;
+    std::atomic<bool> learning{true};
+    std::vector<touch::TouchEvent> pending;  // drained, later than the last frame
+  };
+  void add_scanner(size_t film, std::string name, touch::TouchConfig config, std::unique_ptr<touch::ScanSource> source);
+
   DeviceSetup setup_;
   std::unique_ptr<tracking::HeadTracker> tracker_;
-  std::unique_ptr<touch::TouchRuntime> touch_;
-  Side default_touch_side_ = Side::kFront;
-  std::string touch_error_;  // why there is no touch runtime although the installation has touch
+  std::vector<std::unique_ptr<Scanner>> scanners_;  // `touch` first, then film_scanners
 
   // One viewer's samples as the frame loop takes them.
   struct ViewerTrack {
@@ -139,9 +172,7 @@ class Devices {
   std::map<int, ViewerTrack> tracks_;               // by viewer id (one viewer: 0)
   std::vector<tracking::HeadSample> head_history_;  // frame_clock: not yet handed to a frame (all viewers)
 
-  std::vector<touch::TouchEvent> pending_touches_;  // drained, later than the last frame
   std::optional<Time> newest_touch_scan_;
-  std::atomic<bool> touch_learning_{true};
 
   std::atomic<bool> head_started_{false};
   std::atomic<bool> stopping_{false};

@@ -29,10 +29,12 @@ namespace fog::runtime {
 
 // One touch on the film, as an exhibit sees it.
 struct ExhibitTouch {
-  uint32_t id = 0;  // stable from down to up
+  // Stable from down to up and unique over every film's scanner: scanner id s of film f is
+  // (s - 1) * film count + f + 1 (exhibit_touch_id); one film: the scanner's id.
+  uint32_t id = 0;
   viewer::TouchPhase phase = viewer::TouchPhase::kDown;
   Vec2 position_m = Vec2::Zero();  // on the film, in its S (several films: S_i of `film`)
-  size_t film = 0;                 // which film (Installation::films); one film: 0
+  size_t film = 0;                 // which film's scanner saw it (Installation::films); one film: 0
   // The face it came from, kept from down to up: with a visitor on each side, the side whose
   // owner's head is nearest the touch point; with one tracked visitor, theirs; else the scanner's.
   Side side = Side::kFront;
@@ -72,6 +74,11 @@ class ExhibitContext {
   virtual Eigen::Affine3d model_pose(size_t model) const = 0;        // model -> S, now
   virtual Eigen::Affine3d model_scene_pose(size_t model) const = 0;  // as the scene file placed it
   virtual void set_model_pose(size_t model, const Eigen::Affine3d& model_to_screen) = 0;
+  // The installation's films and film `film`'s frame S_i in the room frame R, where models are
+  // posed (T_R_from_S; identity out of range, and for the one film of a single-film site, S = R).
+  // A touch's position_m and eye_m are in its film's S_i: this carries them to the models.
+  virtual size_t film_count() const = 0;
+  virtual Isometry3 film_to_room(size_t film) const = 0;
   virtual bool model_visible(size_t model) const = 0;
   virtual void set_model_visible(size_t model, bool visible) = 0;
   // Adds a model to the scene on show (gone at the next scene switch) and returns its index, or

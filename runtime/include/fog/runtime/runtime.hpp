@@ -219,8 +219,9 @@ class Runtime {
   std::vector<Overlay> overlays_;
   std::vector<Time> recent_frames_;  // for the HUD's fps
   double fps_ = 0;
-  std::vector<uint32_t> live_touches_;
-  std::map<uint32_t, std::pair<Side, int>> touch_owners_;  // live touch id -> side and viewer of its down
+  std::vector<uint32_t> live_touches_;  // exhibit ids (exhibit_touch_id)
+  // Live touch (film, scanner id) -> side and viewer of its down (two scanners' ids may be equal).
+  std::map<std::pair<size_t, uint32_t>, std::pair<Side, int>> touch_owners_;
   std::vector<std::string> hud_;
   double last_frame_ms_ = 0;
   double expected_swap_s_ = 0;     // frame start to swap, low-passed: how far ahead P0 is predicted
@@ -248,6 +249,11 @@ class Runtime {
   std::optional<double> next_sync_timeout_s_;  // longer for the frame after a first frame or a switch
   bool models_mismatch_logged_ = false;
 };
+
+// The id exhibits see for touch `scanner_id` of film `film`'s scanner on a site of `films` films:
+// (scanner_id - 1) * films + film + 1, unique over every film's scanner and, on a single-film site,
+// the scanner's own id (docs/exhibit-api.md).
+uint32_t exhibit_touch_id(uint32_t scanner_id, size_t film, size_t films);
 
 // Runs frames until the runtime stops or `duration_s` of exhibit time passed. Live (fixed_fps unset):
 // frame times are now(). Fixed-step (off-screen videos, tests, examples): frame i is at

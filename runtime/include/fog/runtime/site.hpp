@@ -38,9 +38,22 @@ struct RuntimeConfig {
 };
 void parse_runtime_section(JsonObject& section, RuntimeConfig& out);
 
+// One film's touch scanner (its film's `films[].touch` section, docs/files.md), paths resolved and
+// pipeline.film_size_m set to that film's size.
+struct FilmTouch {
+  size_t film = 0;      // index into Installation::films
+  std::string section;  // the top-level section it was read from ("touch", "touch_side")
+  touch::TouchConfig config;
+};
+
 struct Site {
   scenes::Installation installation;
-  std::optional<touch::TouchConfig> touch;           // absent section = no touch
+  // The scanner single-film code uses: the `touch` section's (whichever film names it), else the
+  // first film's that has one; nullopt: no film has a scanner. Its film is touch_film.
+  std::optional<touch::TouchConfig> touch;
+  size_t touch_film = 0;
+  // Every film's scanner, by film index (`touch` among them): several films, one LMS200 each.
+  std::vector<FilmTouch> film_touch;
   std::optional<tracking::TrackingConfig> tracking;  // absent section = none; source "none" = no tracker
   bool has_tracker() const { return tracking && tracking->source != "none"; }
   RuntimeConfig runtime;

@@ -53,6 +53,12 @@ struct TouchInput {
   Vec2 position_m = Vec2::Zero();  // on the film, in S
   Side side = Side::kFront;        // which face of the film it came from
   Time stamp{};
+  // Several films: the touched film (an index; fingers on different films never pinch together)
+  // and its frame S_i in the frame the models are posed in (T_R_from_S). position_m, side and the
+  // eye given with it are in S_i, and a drag turns and moves a model about S_i's axes, as the same
+  // drag on a single film would for that film's viewer. One film: 0 and the identity.
+  size_t film = 0;
+  Isometry3 film_pose = Isometry3::Identity();
 };
 
 enum class KeyAction : uint8_t {
@@ -126,6 +132,8 @@ class Interaction {
     Time down{};
     Side side = Side::kFront;
     std::optional<size_t> model;
+    size_t film = 0;
+    Eigen::Matrix3d film_axes = Eigen::Matrix3d::Identity();  // S_i's axes in the models' frame
   };
   struct Reset {
     std::vector<Pose> from;
@@ -134,12 +142,16 @@ class Interaction {
 
   Vec3 centre(size_t i) const;    // centre of the initial bounds, in S
   double radius(size_t i) const;  // half the largest extent in S, at the current scale
-  void rotate(size_t i, Side side, const Vec2& delta_m);
-  void rotate_angles(size_t i, double yaw_rad, double pitch_rad);
+  // The model the ray from `eye` through `target` (both in the models' frame) enters first.
+  std::optional<size_t> pick_ray(const Vec3& eye, const Vec3& target) const;
+  void rotate(size_t i, const Contact& c, const Vec2& delta_m);
+  // Yaw about `axes`' y, pitch about its x (the touched film's; keys: S's), through the centre.
+  void rotate_angles(size_t i, double yaw_rad, double pitch_rad,
+                     const Eigen::Matrix3d& axes = Eigen::Matrix3d::Identity());
   void pinch(size_t i, uint32_t moving_id, const Vec2& from_m, const Vec2& to_m);
   void note_input(Time t);
   void request_scene();
-  std::vector<uint32_t> fingers_on(size_t model) const;
+  std::vector<uint32_t> fingers_on(size_t model, size_t film) const;  // on `model` from that film
 
   InteractionOptions options_;
   std::vector<InteractiveModel> models_;
