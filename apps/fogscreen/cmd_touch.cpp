@@ -1,7 +1,8 @@
-// fogscreen touch --installation FILE [--port P] [--tuio HOST:PORT] [--tcp] [--uinput] [--mouse]
+// fogscreen touch --installation FILE [--film NAME] [--port P] [--tuio HOST:PORT] [--tcp] [--uinput] [--mouse]
 //   [--record FILE] [--replay FILE] [--events-out FILE] [--snapshots DIR] [--duration S] [--print]
 // The touch daemon: scanner (or a replayed recording) -> pipeline -> TUIO / uinput, until stopped.
 // SIGUSR1 re-learns the background.
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -29,6 +30,7 @@ constexpr int kExitNoScanner = 3;  // docs/touch.md: the scanner never delivered
 
 struct Args {
   std::string installation;
+  std::string film;
   std::string port;
   std::string tuio;
   bool tcp = false;
@@ -56,6 +58,22 @@ int run(const Args& a) {
     return 1;
   }
   TouchConfig config = *site->touch;
+  if (!a.film.empty()) {
+    // Several films, one scanner each: that film's section (films[].touch).
+    const auto* film = site->installation.film(a.film);
+    const auto& films = site->installation.films;
+    const auto ft = std::find_if(site->film_touch.begin(), site->film_touch.end(), [&](const runtime::FilmTouch& t) {
+      return film && t.film == static_cast<size_t>(film - films.data());
+    });
+    if (!film || ft == site->film_touch.end()) {
+      std::string names;
+      for (const auto& t : site->film_touch) names += (names.empty() ? "" : ", ") + films[t.film].name;
+      std::fprintf(stderr, "fogscreen touch: --film %s: %s (the films with a scanner are: %s)\n", a.film.c_str(),
+                   film ? "that film has no touch section" : "no such film", names.c_str());
+      return 2;
+    }
+    config = ft->config;
+  }
   if (!a.port.empty()) config.scanner.port = a.port;
   if (!a.tuio.empty()) {
     auto where = parse_host_port(a.tuio);
@@ -169,6 +187,7 @@ int run(const Args& a) {
 FOG_COMMAND(touch, "touch", "Touch daemon: LMS200 scans -> touches -> TUIO / uinput", [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
   sub.add_option("--installation", a->installation, "installation file (its `touch` section)")->required();
+  sub.add_option("--film", a->film, "several films: run this film's scanner (its films[].touch section)");
   sub.add_option("--port", a->port, "scanner port, overrides touch.scanner.port (an emulator pty works)");
   sub.add_option("--tuio", a->tuio, "send TUIO to HOST:PORT (default from touch.tuio, 127.0.0.1:3333)")
       ->check(fog::app::host_port());

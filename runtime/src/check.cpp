@@ -290,43 +290,45 @@ void check_port_range(const std::string& file, const std::string& field, int por
 
 void check_devices(const Site& site, std::vector<Problem>& out) {
   const std::string file = site.installation.file.string();
-  if (site.touch) {
-    const auto& t = *site.touch;
+  // Every film's scanner (one film: its `touch` section), each named by its section.
+  for (const auto& ft : site.film_touch) {
+    const auto& t = ft.config;
+    const std::string& sec = ft.section;
     const std::string& port = t.scanner.port;
     if (touch::is_usb_spec(port)) {
       auto spec = touch::parse_usb_spec(port);
       if (!spec) {
-        out.push_back({Severity::kError, file, "touch.scanner.port", spec.error().message});
+        out.push_back({Severity::kError, file, sec + ".scanner.port", spec.error().message});
       } else if (auto tty = touch::find_usb_tty(*spec, t.scanner.sysfs_root); !tty) {
-        out.push_back({Severity::kError, file, "touch.scanner.port",
+        out.push_back({Severity::kError, file, sec + ".scanner.port",
                        tty.error().message + " (is the adapter plugged in? `fogscreen scan --list-usb` lists them)"});
       }
     } else {
       struct stat st {};
       if (stat(port.c_str(), &st) != 0) {
-        out.push_back({Severity::kError, file, "touch.scanner.port",
+        out.push_back({Severity::kError, file, sec + ".scanner.port",
                        port + ": " + std::strerror(errno) +
                            " (scanner unplugged, or another port? `fogscreen scan --list-usb` lists adapters)"});
       } else if (!S_ISCHR(st.st_mode)) {
-        out.push_back({Severity::kError, file, "touch.scanner.port", port + ": not a serial device"});
+        out.push_back({Severity::kError, file, sec + ".scanner.port", port + ": not a serial device"});
       } else if (access(port.c_str(), R_OK | W_OK) != 0) {
-        out.push_back({Severity::kError, file, "touch.scanner.port",
+        out.push_back({Severity::kError, file, sec + ".scanner.port",
                        port + ": " + std::strerror(errno) + " (add the user to the dialout group)"});
       }
     }
     if (t.uinput.enabled && access(t.uinput.device_path.c_str(), W_OK) != 0) {
-      out.push_back({Severity::kError, file, "touch.uinput",
+      out.push_back({Severity::kError, file, sec + ".uinput",
                      t.uinput.device_path + ": " + std::strerror(errno) +
                          " (the udev rule in docs/touch.md gives the exhibit's user access)"});
     }
     if (t.tuio.enabled) {
-      check_port_range(file, "touch.tuio.port", t.tuio.port, t.tuio.tcp, out);
+      check_port_range(file, sec + ".tuio.port", t.tuio.port, t.tuio.tcp, out);
       const int socktype = t.tuio.tcp ? SOCK_STREAM : SOCK_DGRAM;
       if (Status s = resolve(t.tuio.host, t.tuio.port, socktype); !s) {
-        out.push_back({Severity::kError, file, "touch.tuio.host", s.error().message});
+        out.push_back({Severity::kError, file, sec + ".tuio.host", s.error().message});
       } else if (t.tuio.tcp) {
         if (Status b = bindable(t.tuio.host, t.tuio.port, socktype); !b) {
-          out.push_back({Severity::kError, file, "touch.tuio.port", b.error().message});
+          out.push_back({Severity::kError, file, sec + ".tuio.port", b.error().message});
         }
       }
     }

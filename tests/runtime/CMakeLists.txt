@@ -1,6 +1,6 @@
 # fog::runtime in-process: frames driven with a simulated clock, fake head and scan sources
 # (through the real touch pipeline) and the null presenter; no child process.
-fog_test(runtime_test SOURCES runtime_test.cpp runtime_fakes.cpp LIBS fog::runtime)
+fog_test(runtime_test SOURCES runtime_test.cpp runtime_films_touch_test.cpp runtime_fakes.cpp LIBS fog::runtime)
 # Two runtimes of a cluster job in one process (an in-process FrameSync; MPI jobs: tests/cluster).
 fog_test(runtime_cluster_test SOURCES runtime_cluster_test.cpp runtime_fakes.cpp LIBS fog::runtime LABELS unit)
 target_include_directories(runtime_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../touch)
