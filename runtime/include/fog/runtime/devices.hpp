@@ -2,8 +2,9 @@
 // source (any tracking::HeadSource: camera, VRPN, opentrack, an eye path, a replay, a test double)
 // through the head filter (one filter per viewer where the site expects several), and a scan source (any
 // touch::ScanSource: the LMS200 driver, a recording, a second scanner, a test double) through the touch pipeline and
-// its outputs (TUIO, uinput). Both are handed in; make_site_devices() builds the ones an installation names. Threads:
-// each source runs its own thread(s); every Devices method is for the frame loop's thread.
+// its outputs (TUIO, uinput) — one per film that has a scanner, each event tagged with its film. Both are handed in;
+// make_site_devices() builds the ones an installation names. Threads: each source runs its own thread(s); every Devices
+// method is for the frame loop's thread.
 #pragma once
 
 #include <atomic>
