@@ -40,6 +40,9 @@ struct LogCase {
   size_t prefix;  // scans of the integration run
   Bounds prefix_bounds;
   Bounds full_bounds;
+  // The reference's own consistency with the scans (pose_consistency, pose pairs 1 m apart, mean),
+  // as measured: prefix and whole log.
+  double reference_1m_prefix_m, reference_1m_full_m;
 };
 
 void check_log(const LogCase& c) {
@@ -49,7 +52,8 @@ void check_log(const LogCase& c) {
   const bool full = FOG_FULL_LOGS != 0;
   if (!full && log->size() > c.prefix) log->resize(c.prefix);
   LocalizationOptions options;
-  auto result = localize_scans(planar_scans(*log, options), options);
+  const std::vector<PlanarScan> scans = planar_scans(*log, options);
+  auto result = localize_scans(scans, options);
   ASSERT_TRUE(result) << result.error().message;
   ASSERT_EQ(result->poses.size(), log->size());
   std::vector<Pose2> estimate, reference;
@@ -72,6 +76,22 @@ void check_log(const LogCase& c) {
       "%.2f +- %.2f deg (%zu pairs)\n",
       c.file, d.trans_mean_m, d.trans_std_m, d.rot_mean_rad * 180 / M_PI, d.rot_std_rad * 180 / M_PI, d.pairs,
       t.trans_mean_m, t.trans_std_m, t.rot_mean_rad * 180 / M_PI, t.rot_std_rad * 180 / M_PI, t.pairs);
+  // The scans' own registration (point-to-line ICP from each trajectory's relative pose) against
+  // the reference and against the estimate: how far each is from what the scans say.
+  std::vector<const std::vector<Vec2>*> points;
+  for (const PlanarScan& s : scans) points.push_back(&s.points);
+  const PoseConsistency of_reference = pose_consistency(points, reference);
+  const PoseConsistency of_estimate = pose_consistency(points, estimate);
+  for (const auto& [name, pc] : {std::pair{"reference", &of_reference}, std::pair{"estimate", &of_estimate}}) {
+    for (const auto& [kind, p] : {std::pair{"consecutive", &pc->consecutive}, std::pair{"1 m apart", &pc->by_distance},
+                                  std::pair{"round trip", &pc->round_trip}}) {
+      std::printf(
+          "%s %s vs its scans' registration, %s: %.4f +- %.4f m, %.3f +- %.3f deg, bias (%.4f, %.4f) m %.3f deg "
+          "(%zu of %zu pairs registered)\n",
+          c.file, name, kind, p->trans_mean_m, p->trans_std_m, p->rot_mean_rad * 180 / M_PI,
+          p->rot_std_rad * 180 / M_PI, p->bias.x, p->bias.y, p->bias.theta * 180 / M_PI, p->registered, p->pairs);
+    }
+  }
   const Bounds& b = full ? c.full_bounds : c.prefix_bounds;
   EXPECT_LT(e.ate_rms_m, b.ate_m);
   EXPECT_LT(e.rpe_1m_rms_m, b.rpe_1m_m);
@@ -79,6 +99,10 @@ void check_log(const LogCase& c) {
   EXPECT_LT(e.rpe_5m_rms_m, b.rpe_5m_m);
   EXPECT_LT(e.rpe_5m_rms_rad, b.rpe_5m_rad);
   EXPECT_LT(d.trans_mean_m, b.relative_1m_m);
+  // The reference's disagreement with its scans, 1 m apart, is a property of the data (and of the
+  // registration): it stays where it was measured. The estimate agrees with the scans better.
+  EXPECT_NEAR(of_reference.by_distance.trans_mean_m, full ? c.reference_1m_full_m : c.reference_1m_prefix_m, 0.003);
+  EXPECT_LT(of_estimate.by_distance.trans_mean_m, of_reference.by_distance.trans_mean_m);
 }
 
 // Bounds: {ATE m, RPE 1 m (m, rad), RPE 5 m (m, rad), Kuemmerle-style relative 1 m (mean m)}, measured (RelWithDebInfo,
@@ -103,12 +127,24 @@ void check_log(const LogCase& c) {
 // 0.210 / 0.194 / 0.352 m. Before the tracker's own frame, whole logs: 0.116 / 0.116 / 0.386 m. Before the free-space
 // check and the 1.2 rad heading prior: intel 1.86 m, csail 11.9 m, aces 0.144 m.) The figures move by centimetres with
 // small changes (a near-tie between corridor peaks goes the other way), hence the margins.
-const LogCase kIntel{
-    "intel-corrected.log.gz", 150, {0.15, 0.12, 0.02, 0.15, 0.02, 0.07}, {0.1, 0.1, 0.03, 0.13, 0.03, 0.055}};
-const LogCase kAces{
-    "aces-corrected.log.gz", 150, {0.3, 0.1, 0.02, 0.12, 0.03, 0.06}, {0.11, 0.1, 0.015, 0.12, 0.02, 0.055}};
-const LogCase kCsail{
-    "csail-corrected.log.gz", 150, {0.2, 0.1, 0.04, 0.2, 0.05, 0.05}, {0.16, 0.12, 0.06, 0.2, 0.06, 0.05}};
+const LogCase kIntel{"intel-corrected.log.gz",
+                     150,
+                     {0.15, 0.12, 0.02, 0.15, 0.02, 0.07},
+                     {0.1, 0.1, 0.03, 0.13, 0.03, 0.055},
+                     0.0352,
+                     0.0395};
+const LogCase kAces{"aces-corrected.log.gz",
+                    150,
+                    {0.3, 0.1, 0.02, 0.12, 0.03, 0.06},
+                    {0.11, 0.1, 0.015, 0.12, 0.02, 0.055},
+                    0.0475,
+                    0.0511};
+const LogCase kCsail{"csail-corrected.log.gz",
+                     150,
+                     {0.2, 0.1, 0.04, 0.2, 0.05, 0.05},
+                     {0.16, 0.12, 0.06, 0.2, 0.06, 0.05},
+                     0.0289,
+                     0.0297};
 
 TEST(FOG_LOGS_SUITE, Intel) {
   FOG_REQUIRE_SHARED_DATA("lms/intel-corrected.log.gz");

@@ -348,5 +348,46 @@ TEST(ScanAlignmentTest, PerturbedScansOfARoomAlignToMillimetres) {
   EXPECT_EQ(unchanged[5].x, start[5].x);
 }
 
+// The consistency of a trajectory with its scans: the true poses of the walk agree with the scans'
+// registration to millimetres; the same poses with one step moved by 5 cm show it on the pairs
+// that contain it.
+TEST(ScanAlignmentTest, PoseConsistencySeesAPoseThatDisagreesWithTheScans) {
+  const auto walls = room();
+  std::vector<Pose2> truth;
+  for (int i = 0; i < 14; ++i) {
+    const double t = i / 14.0 * 2 * M_PI;
+    truth.push_back({3.2 + 1.6 * std::cos(t), 2.8 + 1.4 * std::sin(t), wrap_angle(t + M_PI / 2)});
+  }
+  std::vector<std::vector<Vec2>> scans;
+  for (size_t i = 0; i < truth.size(); ++i)
+    scans.push_back(raycast(walls, truth[i], 0.005, 30 + static_cast<unsigned>(i)));
+  std::vector<const std::vector<Vec2>*> pointers;
+  for (const auto& s : scans) pointers.push_back(&s);
+  ScanAlignmentOptions options;
+  options.max_correspondence_m = {0.2, 0.1};
+  const PoseConsistency exact = pose_consistency(pointers, truth, 1.0, options);
+  std::vector<Pose2> moved = truth;
+  moved[6].x += 0.05;
+  const PoseConsistency off = pose_consistency(pointers, moved, 1.0, options);
+  std::printf("pose_consistency: consecutive %.4f m (%zu of %zu), moved pose %.4f m; round trip %.4f m\n",
+              exact.consecutive.trans_mean_m, exact.consecutive.registered, exact.consecutive.pairs,
+              off.consecutive.trans_mean_m, exact.round_trip.trans_mean_m);
+  EXPECT_EQ(exact.consecutive.pairs, truth.size() - 1);
+  EXPECT_EQ(exact.consecutive.registered, exact.consecutive.pairs);
+  EXPECT_GT(exact.by_distance.registered, 0u);
+  EXPECT_LT(exact.consecutive.trans_mean_m, 0.003);
+  EXPECT_LT(exact.by_distance.trans_mean_m, 0.003);
+  EXPECT_LT(exact.round_trip.trans_mean_m, 0.003);
+  // Two of the 13 consecutive pairs hold the moved pose, each about 5 cm off.
+  EXPECT_GT(off.consecutive.trans_mean_m, 0.05 * 2 / 13 * 0.7);
+  EXPECT_GT(off.consecutive.trans_mean_m, 3 * exact.consecutive.trans_mean_m);
+  // One registration from a perturbed start comes back to the truth.
+  const Pose2 rel = truth[3].inverse().compose(truth[4]);
+  const ScanRegistration r =
+      register_scans(scans[4], scans[3], Pose2{rel.x + 0.04, rel.y - 0.03, rel.theta + 0.01}, options);
+  EXPECT_TRUE(r.ok);
+  EXPECT_LT(translation_error(r.relative, rel), 0.005);
+}
+
 }  // namespace
 }  // namespace fog::reconstruction

@@ -106,6 +106,13 @@ struct PairFit {
   bool ok = false;
 };
 
+bool accepted(const PairFit& fit, const AlignScan& src, const Pose2& initial, const ScanAlignmentOptions& o) {
+  return fit.inliers >= o.min_inliers &&
+         static_cast<double>(fit.inliers) >= o.min_inlier_fraction * static_cast<double>(src.source.size()) &&
+         std::hypot(fit.relative.x - initial.x, fit.relative.y - initial.y) <= o.max_shift_m &&
+         std::abs(wrap_angle(fit.relative.theta - initial.theta)) <= o.max_shift_rad;
+}
+
 // Point-to-line ICP of `src`'s thinned points against `dst`, from `initial` (src in dst's frame),
 // Gauss-Newton with a Cauchy kernel; re-associated every iteration.
 PairFit register_pair(const AlignScan& src, const AlignScan& dst, const Pose2& initial, double max_m,
@@ -148,12 +155,53 @@ PairFit register_pair(const AlignScan& src, const AlignScan& dst, const Pose2& i
     fit.relative.theta = wrap_angle(fit.relative.theta + d.z());
     if (std::hypot(d.x(), d.y()) < 1e-5 && std::abs(d.z()) < 1e-5) break;
   }
-  fit.ok = fit.inliers >= o.min_inliers &&
-           static_cast<double>(fit.inliers) >= o.min_inlier_fraction * static_cast<double>(src.source.size()) &&
-           std::hypot(fit.relative.x - initial.x, fit.relative.y - initial.y) <= o.max_shift_m &&
-           std::abs(wrap_angle(fit.relative.theta - initial.theta)) <= o.max_shift_rad;
+  fit.ok = accepted(fit, src, initial, o);
   return fit;
 }
+
+// Registration in stages: one ICP run per correspondence distance, each from the last result.
+PairFit register_staged(const AlignScan& src, const AlignScan& dst, const Pose2& initial,
+                        const ScanAlignmentOptions& o) {
+  PairFit fit;
+  fit.relative = initial;
+  const std::vector<double> stages = o.max_correspondence_m.empty() ? std::vector<double>{0.2} : o.max_correspondence_m;
+  for (double max_m : stages) {
+    fit = register_pair(src, dst, fit.relative, max_m, o);
+    if (fit.inliers < 3) break;
+  }
+  fit.ok = accepted(fit, src, initial, o);
+  return fit;
+}
+
+double widest_correspondence(const ScanAlignmentOptions& o) {
+  double widest = 0;
+  for (double d : o.max_correspondence_m) widest = std::max(widest, d);
+  return std::max(widest, 0.05);
+}
+
+// Running sums of the differences of a pair set.
+struct PairSums {
+  double t = 0, t2 = 0, r = 0, r2 = 0, bx = 0, by = 0, bt = 0;
+  void add(const Pose2& e) {
+    const double tn = std::hypot(e.x, e.y), rn = std::abs(wrap_angle(e.theta));
+    t += tn;
+    t2 += tn * tn;
+    r += rn;
+    r2 += rn * rn;
+    bx += e.x;
+    by += e.y;
+    bt += wrap_angle(e.theta);
+  }
+  void finish(PoseConsistency::Pairs& p) const {
+    if (p.registered == 0) return;
+    const double m = static_cast<double>(p.registered);
+    p.trans_mean_m = t / m;
+    p.rot_mean_rad = r / m;
+    p.trans_std_m = std::sqrt(std::max(0.0, t2 / m - p.trans_mean_m * p.trans_mean_m));
+    p.rot_std_rad = std::sqrt(std::max(0.0, r2 / m - p.rot_mean_rad * p.rot_mean_rad));
+    p.bias = Pose2{bx / m, by / m, bt / m};
+  }
+};
 
 }  // namespace
 
@@ -167,11 +215,9 @@ std::vector<Pose2> align_scans(const std::vector<const std::vector<Vec2>*>& scan
     if (stats) *stats = st;
     return poses;
   }
-  double widest = 0;
-  for (double d : o.max_correspondence_m) widest = std::max(widest, d);
   std::vector<AlignScan> prepared;
   prepared.reserve(n);
-  for (size_t i = 0; i < n; ++i) prepared.emplace_back(*scans[i], o, std::max(widest, 0.05));
+  for (size_t i = 0; i < n; ++i) prepared.emplace_back(*scans[i], o, widest_correspondence(o));
 
   const Eigen::Matrix3d regulariser =
       Eigen::Vector3d(o.prior_information_m, o.prior_information_m, o.prior_information_rad).asDiagonal();
@@ -232,6 +278,58 @@ std::vector<Pose2> align_scans(const std::vector<const std::vector<Vec2>*>& scan
   st.cpu_s = thread_cpu_s() - t0;
   if (stats) *stats = st;
   return poses;
+}
+
+ScanRegistration register_scans(const std::vector<Vec2>& source, const std::vector<Vec2>& target, const Pose2& initial,
+                                const ScanAlignmentOptions& o) {
+  const AlignScan src(source, o, widest_correspondence(o)), dst(target, o, widest_correspondence(o));
+  const PairFit fit = register_staged(src, dst, initial, o);
+  return {fit.relative, fit.inliers, fit.ok};
+}
+
+PoseConsistency pose_consistency(const std::vector<const std::vector<Vec2>*>& scans, const std::vector<Pose2>& poses,
+                                 double distance_m, const ScanAlignmentOptions& o) {
+  PoseConsistency out;
+  const size_t n = std::min(scans.size(), poses.size());
+  if (n < 2) return out;
+  std::vector<AlignScan> prepared;
+  prepared.reserve(n);
+  for (size_t i = 0; i < n; ++i) prepared.emplace_back(*scans[i], o, widest_correspondence(o));
+  std::vector<double> travelled(n, 0.0);
+  for (size_t i = 1; i < n; ++i)
+    travelled[i] = travelled[i - 1] + std::hypot(poses[i].x - poses[i - 1].x, poses[i].y - poses[i - 1].y);
+  // Scan j against scan i from the trajectory's relative pose; the difference, or none.
+  auto difference = [&](size_t i, size_t j, PoseConsistency::Pairs& p, PairSums& sums) {
+    ++p.pairs;
+    const Pose2 rel = poses[i].inverse().compose(poses[j]);
+    const PairFit fit = register_staged(prepared[j], prepared[i], rel, o);
+    if (!fit.ok) return;
+    ++p.registered;
+    sums.add(rel.inverse().compose(fit.relative));
+  };
+  PairSums consecutive, by_distance, round_trip;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    difference(i, i + 1, out.consecutive, consecutive);
+    const Pose2 rel = poses[i].inverse().compose(poses[i + 1]);
+    ++out.round_trip.pairs;
+    const PairFit forward = register_staged(prepared[i + 1], prepared[i], rel, o);
+    const PairFit backward = register_staged(prepared[i], prepared[i + 1], rel.inverse(), o);
+    if (forward.ok && backward.ok) {
+      ++out.round_trip.registered;
+      round_trip.add(forward.relative.compose(backward.relative));
+    }
+  }
+  size_t j = 0;
+  for (size_t i = 0; i < n; ++i) {
+    j = std::max(j, i + 1);
+    while (j < n && travelled[j] - travelled[i] < distance_m) ++j;
+    if (j >= n) break;
+    difference(i, j, out.by_distance, by_distance);
+  }
+  consecutive.finish(out.consecutive);
+  by_distance.finish(out.by_distance);
+  round_trip.finish(out.round_trip);
+  return out;
 }
 
 }  // namespace fog::reconstruction

@@ -283,6 +283,40 @@ std::vector<Pose2> align_scans(const std::vector<const std::vector<Vec2>*>& scan
                                const std::vector<PoseEdge>& chain, const ScanAlignmentOptions& options = {},
                                ScanAlignmentStats* stats = nullptr);
 
+// One point-to-line registration as align_scans makes them: `source`'s points (its scanner frame)
+// against `target`'s, from `initial` (source in the target's frame), one ICP run per entry of
+// options.max_correspondence_m in turn. ok: enough correspondences (min_inliers,
+// min_inlier_fraction) and within max_shift_m / max_shift_rad of `initial`.
+struct ScanRegistration {
+  Pose2 relative;  // source in the target's frame
+  size_t inliers = 0;
+  bool ok = false;
+};
+ScanRegistration register_scans(const std::vector<Vec2>& source, const std::vector<Vec2>& target, const Pose2& initial,
+                                const ScanAlignmentOptions& options = {});
+
+// How far a trajectory's relative poses are from the scans' own registration: for pose pairs
+// (i, j), scan j registered against scan i (register_scans) from the trajectory's relative pose
+// p_i^-1 p_j, and the difference (p_i^-1 p_j)^-1 g_ij of the registration g_ij from it. A
+// trajectory that agrees with its scans scores the registration's own noise; a reference that does
+// not bounds how low any scan-consistent estimate's relative error against it can go.
+struct PoseConsistency {
+  struct Pairs {
+    double trans_mean_m = 0, trans_std_m = 0;  // |translation| of the difference
+    double rot_mean_rad = 0, rot_std_rad = 0;  // |rotation|
+    Pose2 bias;                                // mean signed difference (in scan i's frame)
+    size_t pairs = 0;                          // pairs tried
+    size_t registered = 0;                     // of them registered (ok); the figures are over these
+  };
+  Pairs consecutive;  // j = i + 1
+  Pairs by_distance;  // j the first pose at least `distance_m` of the trajectory's travel after i
+  // The registration's own repeatability on the consecutive pairs: scan j against i and i against j,
+  // both from the trajectory's relative pose; |g_ij g_ji| (identity for a symmetric registration).
+  Pairs round_trip;
+};
+PoseConsistency pose_consistency(const std::vector<const std::vector<Vec2>*>& scans, const std::vector<Pose2>& poses,
+                                 double distance_m = 1.0, const ScanAlignmentOptions& options = {});
+
 struct LocalizationOptions {
   NdtOptions ndt;
   double min_range_m = 0.1;          // returns closer than this are the cart itself
