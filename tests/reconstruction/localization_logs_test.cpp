@@ -84,7 +84,7 @@ void check_log(const LogCase& c) {
   const PoseConsistency of_estimate = pose_consistency(points, estimate);
   for (const auto& [name, pc] : {std::pair{"reference", &of_reference}, std::pair{"estimate", &of_estimate}}) {
     for (const auto& [kind, p] : {std::pair{"consecutive", &pc->consecutive}, std::pair{"1 m apart", &pc->by_distance},
-                                  std::pair{"round trip", &pc->round_trip}}) {
+                                  std::pair{"revisits", &pc->revisits}, std::pair{"round trip", &pc->round_trip}}) {
       std::printf(
           "%s %s vs its scans' registration, %s: %.4f +- %.4f m, %.3f +- %.3f deg, bias (%.4f, %.4f) m %.3f deg "
           "(%zu of %zu pairs registered)\n",

@@ -288,7 +288,8 @@ ScanRegistration register_scans(const std::vector<Vec2>& source, const std::vect
 }
 
 PoseConsistency pose_consistency(const std::vector<const std::vector<Vec2>*>& scans, const std::vector<Pose2>& poses,
-                                 double distance_m, const ScanAlignmentOptions& o) {
+                                 double distance_m, const ScanAlignmentOptions& o, int revisit_min_gap,
+                                 double revisit_radius_m) {
   PoseConsistency out;
   const size_t n = std::min(scans.size(), poses.size());
   if (n < 2) return out;
@@ -326,6 +327,20 @@ PoseConsistency pose_consistency(const std::vector<const std::vector<Vec2>*>& sc
     if (j >= n) break;
     difference(i, j, out.by_distance, by_distance);
   }
+  PairSums revisits;
+  for (size_t i = 0; i < n; ++i) {
+    size_t best = n;
+    double best_d = revisit_radius_m;
+    for (size_t k = i + static_cast<size_t>(std::max(1, revisit_min_gap)); k < n; ++k) {
+      const double d = std::hypot(poses[k].x - poses[i].x, poses[k].y - poses[i].y);
+      if (d <= best_d) {
+        best_d = d;
+        best = k;
+      }
+    }
+    if (best < n) difference(i, best, out.revisits, revisits);
+  }
+  revisits.finish(out.revisits);
   consecutive.finish(out.consecutive);
   by_distance.finish(out.by_distance);
   round_trip.finish(out.round_trip);

@@ -310,12 +310,16 @@ struct PoseConsistency {
   };
   Pairs consecutive;  // j = i + 1
   Pairs by_distance;  // j the first pose at least `distance_m` of the trajectory's travel after i
+  // Revisits (what loop closures join): each i with the nearest j >= i + revisit_min_gap within
+  // revisit_radius_m at the trajectory's poses (the trajectory chooses its pairs: counts differ).
+  Pairs revisits;
   // The registration's own repeatability on the consecutive pairs: scan j against i and i against j,
   // both from the trajectory's relative pose; |g_ij g_ji| (identity for a symmetric registration).
   Pairs round_trip;
 };
 PoseConsistency pose_consistency(const std::vector<const std::vector<Vec2>*>& scans, const std::vector<Pose2>& poses,
-                                 double distance_m = 1.0, const ScanAlignmentOptions& options = {});
+                                 double distance_m = 1.0, const ScanAlignmentOptions& options = {},
+                                 int revisit_min_gap = 20, double revisit_radius_m = 1.5);
 
 struct LocalizationOptions {
   NdtOptions ndt;
