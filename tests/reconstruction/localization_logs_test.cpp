@@ -121,6 +121,9 @@ void check_log(const LogCase& c) {
 //   (published, Kuemmerle et al. 2009 graph SLAM: 0.031 / 0.044 / 0.004 m; Cartographer: 0.023 / 0.038 / 0.032 m, on
 //   their own relation sets; against these corrected poses the scans themselves suggest a floor: point-to-line ICP of
 //   consecutive scans placed at the corrected poses moves them 2.5 / 3.9 / 2.5 cm on average, see the docs).
+// pose_consistency, pose pairs 1 m apart, the reference against its scans' registration: whole logs 0.0395 /
+//   0.0511 / 0.0297 m, prefixes 0.0352 / 0.0475 / 0.0289 m (intel / aces / csail); the estimate 0.0217 / 0.0343 /
+//   0.0143 m and 0.0113 / 0.0304 / 0.0142 m.
 // (Before the global alignment, whole logs 0.070 / 0.081 / 0.133 m, relative 0.041 / 0.046 / 0.037 m; prefixes
 // 0.076 / 0.177 / 0.126 m. Before this round's background job, whole logs 0.080 / 0.084 / 0.154 m, prefixes
 // 0.073 / 0.177 / 0.396 m. Before the per-key-scan patches and the chord, whole logs: 0.074 / 0.084 / 0.149 m, prefixes
