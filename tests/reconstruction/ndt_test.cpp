@@ -295,19 +295,28 @@ TEST(NdtTest, EmptyInputsAreHarmless) {
   EXPECT_EQ(c.overlap, 0.0);
 }
 
+// A walk of 14 poses round the room, and a scan from each (5 mm noise, seeds from `seed`).
+struct RoomWalk {
+  std::vector<Pose2> truth;
+  std::vector<std::vector<Vec2>> scans;
+};
+RoomWalk room_walk(unsigned seed) {
+  const auto walls = room();
+  RoomWalk w;
+  for (int i = 0; i < 14; ++i) {
+    const double t = i / 14.0 * 2 * M_PI;
+    w.truth.push_back({3.2 + 1.6 * std::cos(t), 2.8 + 1.4 * std::sin(t), wrap_angle(t + M_PI / 2)});
+  }
+  for (size_t i = 0; i < w.truth.size(); ++i)
+    w.scans.push_back(raycast(walls, w.truth[i], 0.005, seed + static_cast<unsigned>(i)));
+  return w;
+}
+
 // A walk through the room, every scan's pose perturbed by centimetres (the first one held): the
 // global alignment of all overlapping pairs brings them back to millimetres, on a chain of odometry
 // edges that alone would keep the perturbation.
 TEST(ScanAlignmentTest, PerturbedScansOfARoomAlignToMillimetres) {
-  const auto walls = room();
-  std::vector<Pose2> truth;
-  for (int i = 0; i < 14; ++i) {
-    const double t = i / 14.0 * 2 * M_PI;
-    truth.push_back({3.2 + 1.6 * std::cos(t), 2.8 + 1.4 * std::sin(t), wrap_angle(t + M_PI / 2)});
-  }
-  std::vector<std::vector<Vec2>> scans;
-  for (size_t i = 0; i < truth.size(); ++i)
-    scans.push_back(raycast(walls, truth[i], 0.005, 10 + static_cast<unsigned>(i)));
+  auto [truth, scans] = room_walk(10);
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Pose2> start = truth;
@@ -352,15 +361,7 @@ TEST(ScanAlignmentTest, PerturbedScansOfARoomAlignToMillimetres) {
 // registration to millimetres; the same poses with one step moved by 5 cm show it on the pairs
 // that contain it.
 TEST(ScanAlignmentTest, PoseConsistencySeesAPoseThatDisagreesWithTheScans) {
-  const auto walls = room();
-  std::vector<Pose2> truth;
-  for (int i = 0; i < 14; ++i) {
-    const double t = i / 14.0 * 2 * M_PI;
-    truth.push_back({3.2 + 1.6 * std::cos(t), 2.8 + 1.4 * std::sin(t), wrap_angle(t + M_PI / 2)});
-  }
-  std::vector<std::vector<Vec2>> scans;
-  for (size_t i = 0; i < truth.size(); ++i)
-    scans.push_back(raycast(walls, truth[i], 0.005, 30 + static_cast<unsigned>(i)));
+  auto [truth, scans] = room_walk(30);
   std::vector<const std::vector<Vec2>*> pointers;
   for (const auto& s : scans) pointers.push_back(&s);
   ScanAlignmentOptions options;
