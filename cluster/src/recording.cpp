@@ -136,7 +136,6 @@ Status ReplaySync::broadcast(FrameState& state, std::optional<double>) {
     return Error(file_.string() + ": frame at offset " + std::to_string(offset_ + 4) + ": " + decoded.error().message);
   }
   offset_ += 4 + long(n);
-  ++frames_;
   state = *decoded;
   last_ = state;
   return {};

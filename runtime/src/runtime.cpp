@@ -414,7 +414,6 @@ void Runtime::request_scene(size_t index, const std::string& why) {
     }
     ++asked_generation_;
     asked_index_ = static_cast<int32_t>(index);
-    asked_why_ = why;
     log().info("scene: loading {} on every rank ({}, load {})", list[index].string(), why, asked_generation_);
     return;
   }

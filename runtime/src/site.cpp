@@ -31,15 +31,6 @@ void parse_runtime_section(JsonObject& s, RuntimeConfig& out) {
 
 namespace {
 
-// Keys the installation reads itself or hands to other parsers: never a film's touch section (the
-// installation reports a film that names one).
-bool reserved_key(const std::string& key) {
-  static const std::vector<std::string> kReserved{
-      "version", "name",    "screen",   "films",   "viewer",      "outputs",     "scene",
-      "scenes",  "cluster", "tracking", "runtime", "calibration", "asset_roots", "allow_paths_outside"};
-  return std::find(kReserved.begin(), kReserved.end(), key) != kReserved.end();
-}
-
 // The top-level sections the file's films name as their touch scanners (`touch` when present,
 // and every films[].touch naming an object), read before the one validating pass so that each gets
 // the touch parser in it. Which film has which is the installation's to say (films[].touch_section).
@@ -54,7 +45,7 @@ std::vector<std::string> touch_sections(const Json& root) {
     if (t == f.end() || !t->is_string()) continue;
     const std::string key = t->get<std::string>();
     const auto section = root.find(key);
-    if (section == root.end() || !section->is_object() || reserved_key(key)) continue;
+    if (section == root.end() || !section->is_object() || scenes::is_reserved_installation_key(key)) continue;
     if (std::find(out.begin(), out.end(), key) == out.end()) out.push_back(key);
   }
   return out;

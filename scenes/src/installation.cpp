@@ -1,6 +1,7 @@
 #include "fog/scenes/installation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "fog/core/file.hpp"
@@ -71,6 +72,13 @@ Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, in
                  " (start it with mpirun -np " + std::to_string(installation.cluster.ranks.size()) + ")");
   }
   return installation.cluster.ranks[size_t(rank)];
+}
+
+bool is_reserved_installation_key(std::string_view key) {
+  static constexpr std::array<std::string_view, 14> kReserved{
+      "version", "name",    "screen",   "films",   "viewer",      "outputs",     "scene",
+      "scenes",  "cluster", "tracking", "runtime", "calibration", "asset_roots", "allow_paths_outside"};
+  return std::find(kReserved.begin(), kReserved.end(), key) != kReserved.end();
 }
 
 Installation installation_with_outputs(const Installation& installation, std::span<const size_t> outputs) {
@@ -301,11 +309,8 @@ Result<Installation> parse_installation(const std::string& text, const std::file
         }
       }
       if (!film.touch_section.empty() && film.touch_section != "touch") {
-        static const std::vector<std::string> kReserved{
-            "version", "name",    "screen",   "films",   "viewer",      "outputs",     "scene",
-            "scenes",  "cluster", "tracking", "runtime", "calibration", "asset_roots", "allow_paths_outside"};
         const Json* section = root.raw(film.touch_section);
-        if (std::find(kReserved.begin(), kReserved.end(), film.touch_section) != kReserved.end()) {
+        if (is_reserved_installation_key(film.touch_section)) {
           films[i].error("touch", "\"" + film.touch_section + "\" is not a touch section");
         } else if (!section || !section->is_object()) {
           films[i].error("touch", "names the top-level section \"" + film.touch_section +

@@ -75,7 +75,8 @@ Image label_image(const std::string& text, const std::string& short_text, int ma
   std::string shown = text;
   int scale = 2;
   auto width = [&](const std::string& t, int sc) { return text_size_px(t, sc)[0] + 8; };
-  for (const auto& [t, sc] : {std::pair{text, 2}, std::pair{short_text, 2}, std::pair{text, 1}, std::pair{short_text, 1}}) {
+  for (const auto& [t, sc] :
+       {std::pair{text, 2}, std::pair{short_text, 2}, std::pair{text, 1}, std::pair{short_text, 1}}) {
     shown = t;
     scale = sc;
     if (width(t, sc) <= max_width_px) break;

@@ -28,7 +28,6 @@ class RecordingSync final : public FrameSync {
   Status broadcast(FrameState& state, std::optional<double> timeout_s) override;
   Status barrier_before_swap(std::optional<double> timeout_s) override { return inner_.barrier_before_swap(timeout_s); }
   Result<uint32_t> all_loaded(uint32_t generation) override;
-  uint64_t frames() const { return frames_; }
 
  private:
   RecordingSync(FrameSync& inner, std::FILE* out, std::filesystem::path file);
@@ -53,7 +52,6 @@ class ReplaySync final : public FrameSync {
   Status barrier_before_swap(std::optional<double>) override { return {}; }
   // The job's answer, recorded; the runtime then waits for its own load if it is not done yet.
   Result<uint32_t> all_loaded(uint32_t generation) override;
-  uint64_t frames() const { return frames_; }
 
  private:
   ReplaySync(std::FILE* in, std::filesystem::path file) : in_(in), file_(std::move(file)) {}
@@ -61,7 +59,6 @@ class ReplaySync final : public FrameSync {
   Result<char> next_tag();
   std::FILE* in_;
   std::filesystem::path file_;
-  uint64_t frames_ = 0;
   long offset_ = 8;
   std::optional<FrameState> last_;
 };

@@ -145,8 +145,6 @@ class Runtime {
   bool scene_loading() const { return loader_.busy(); }
   // The HUD lines of the last frame (also when the HUD is hidden), for tests and logs.
   const std::vector<std::string>& hud_lines() const { return hud_; }
-  // Cluster job: the frame state of the last frame (rank 0's, as every rank received it).
-  const cluster::FrameState& frame_state() const { return state_; }
   // Log lines of the run's figures (fps over `wall_s`, frame time, head age and sample-to-swap
   // p50/p99 — with and without re-projection when the run had both — render and re-projection
   // time per view, touches).
@@ -241,7 +239,6 @@ class Runtime {
   cluster::FrameState state_;
   uint32_t asked_generation_ = 0;              // rank 0: the newest scene load asked for
   int32_t asked_index_ = -1;                   // rank 0: its scene
-  std::string asked_why_;                      // rank 0: why (for the log)
   uint32_t loading_generation_ = 0;            // the load this rank started last
   uint32_t loaded_generation_ = 0;             // ... and finished (loaded or failed)
   uint32_t applied_generation_ = 0;            // switched to (or given up) on every rank

@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fog/core/config.hpp"
@@ -115,6 +116,10 @@ Result<std::vector<size_t>> outputs_of_rank(const Installation& installation, in
 // The installation with only `outputs` (indices into its outputs, in that order; out-of-range ones
 // left out): what one rank presents. Films, scenes and everything else stay.
 Installation installation_with_outputs(const Installation& installation, std::span<const size_t> outputs);
+
+// Whether `key` is a top-level key the installation reads itself or hands to another module's
+// parser (screen, films, outputs, tracking, runtime, ...): never a film's touch section.
+bool is_reserved_installation_key(std::string_view key);
 
 // A module that owns a top-level section validates it in the same pass, so every error of the
 // file is reported at once. Sections without a parser are kept in `raw` unvalidated.
