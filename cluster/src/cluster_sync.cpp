@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "fog/cluster/liveness.hpp"
 #include "fog/core/log.hpp"
 
 namespace fog::cluster {
@@ -26,6 +27,9 @@ constexpr int kTagHello = 9101;
 constexpr int kTagRelease = 9102;
 constexpr int kTagRollCall = 9103;
 constexpr int kHostBytes = 64;
+// Wait results besides 0 (done) and MPI error codes.
+constexpr int kWaitTimeout = 1, kWaitStopSignal = 2, kWaitPeerDied = 3;
+constexpr double kLeftGrace_s = 0.25;
 
 struct Hello {
   int32_t rank = 0;
@@ -64,36 +68,54 @@ struct ClusterSync::Impl {
   std::vector<int> lost;
   double last_broadcast_s = 0, last_barrier_s = 0;
   std::vector<uint8_t> inline_buffer = std::vector<uint8_t>(kInlineBytes);
+  std::unique_ptr<Liveness> liveness;  // after startup(), when options.liveness
 
   Status fail(SyncFailure kind, const std::string& message) {
     failure = kind;
     error = Error("cluster: rank " + std::to_string(rank) + ": " + message);
-    log().error("{}", error->message);
+    if (kind == SyncFailure::kStopped) {
+      log().info("{}", error->message);  // the job was stopped: not an error
+    } else {
+      log().error("{}", error->message);
+    }
     return *error;
   }
 
   // Polls `request` until it completes or `timeout_s` passes; spins briefly, then sleeps in short
   // steps so that ranks sharing a core (tests, --oversubscribe) leave it to the others.
-  // Returns 0 on completion, 1 on timeout, 2 on a stop signal, else the MPI error code.
+  // Returns 0 on completion, kWaitTimeout, kWaitStopSignal (a stop signal, or a peer that left on
+  // purpose: the job is stopping), kWaitPeerDied (a liveness connection closed), else the MPI
+  // error code.
   int wait(MPI_Request& request, double timeout_s) {
     const auto start = Clock::now();
     const auto deadline = start + std::chrono::duration<double>(timeout_s);
+    std::optional<Clock::time_point> peer_left_at;
     int spins = 0;
     for (;;) {
       int done = 0;
       const int rc = MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-      if (rc != MPI_SUCCESS) return rc == 1 || rc == 2 ? MPI_ERR_OTHER : rc;
+      if (rc != MPI_SUCCESS) return rc >= kWaitTimeout && rc <= kWaitPeerDied ? MPI_ERR_OTHER : rc;
       if (done) return 0;
-      if (g_stop_signal.load(std::memory_order_relaxed)) return 2;
+      if (liveness && liveness->any_dead()) return kWaitPeerDied;
+      if (g_stop_signal.load(std::memory_order_relaxed)) return kWaitStopSignal;
+      // A peer that left after the last frame of a run had done its part of this call: what it
+      // sent is on its way, so the call is given a moment to complete before it counts as a stop.
+      if (liveness && liveness->any_left()) {
+        if (!peer_left_at) peer_left_at = Clock::now();
+        if (seconds_since(*peer_left_at) > kLeftGrace_s) return kWaitStopSignal;
+      }
       const auto now = Clock::now();
-      if (now >= deadline) return 1;
+      if (now >= deadline) return kWaitTimeout;
       if (++spins > 200) std::this_thread::sleep_for(std::chrono::microseconds(spins > 2000 ? 500 : 20));
     }
   }
 
-  // After a timeout: every survivor tells every other rank it is alive and listens for as long
-  // as roll_call_s; whoever is not heard from is lost.
-  void roll_call() {
+  // After a timeout or a stop signal: every survivor tells every other rank it is alive and
+  // listens; whoever is not heard from is lost. A rank whose liveness connection closed is lost at
+  // once. After a timeout the others are given roll_call_s (a hung rank is alive but silent);
+  // after a stop signal a rank that is still connected is given up to frame_timeout_s (it may be
+  // drawing a frame before it sees the signal), one without a liveness connection roll_call_s.
+  void roll_call(bool stop_signal) {
     std::vector<MPI_Request> sends, recvs;
     std::vector<int32_t> in(size_t(size), -1);
     int32_t me = rank;
@@ -109,15 +131,25 @@ struct ClusterSync::Impl {
     }
     const auto start = Clock::now();
     std::vector<bool> heard(peers.size(), false);
-    while (seconds_since(start) < options.roll_call_s) {
-      bool all = true;
+    auto gone = [&](size_t i) {
+      const auto died = liveness ? liveness->dead() : std::vector<int>{};
+      return std::find(died.begin(), died.end(), peers[i]) != died.end();
+    };
+    auto left = [&](size_t i) { return liveness && liveness->left(peers[i]); };  // stopped on purpose
+    auto patience_s = [&](size_t i) {
+      return stop_signal && liveness && liveness->watched(peers[i])
+                 ? std::max(options.roll_call_s, options.frame_timeout_s)
+                 : options.roll_call_s;
+    };
+    for (;;) {
+      bool waiting = false;
       for (size_t i = 0; i < recvs.size(); ++i) {
         if (heard[i]) continue;
         int done = 0;
-        if (MPI_Test(&recvs[i], &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && done) heard[i] = true;
-        all = all && heard[i];
+        if ((MPI_Test(&recvs[i], &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && done) || left(i)) heard[i] = true;
+        waiting = waiting || (!heard[i] && !gone(i) && seconds_since(start) < patience_s(i));
       }
-      if (all) break;
+      if (!waiting) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     lost.clear();
@@ -128,14 +160,27 @@ struct ClusterSync::Impl {
   }
 
   Status lost_in(const std::string& what, int rc, double timeout_s) {
-    if (rc == 2) {
-      roll_call();
-      if (lost.empty()) return fail(SyncFailure::kStopped, what + ": stopped by a signal, every rank alive");
-      return fail(SyncFailure::kRankLost, what + ": stopped by a signal (mpirun aborting the job?): lost rank(s) " +
+    if (rc == kWaitPeerDied) {
+      lost = liveness->dead();
+      return fail(SyncFailure::kRankLost,
+                  what + ": lost rank(s) " + rank_list(lost) + " (the process ended: its liveness connection closed)");
+    }
+    if (rc == kWaitStopSignal) {
+      std::string why = "stopped by a signal";
+      if (!g_stop_signal.load()) {
+        std::vector<int> gone;
+        for (int r = 0; r < size; ++r) {
+          if (liveness->left(r)) gone.push_back(r);
+        }
+        why = "stopped: rank(s) " + rank_list(gone) + " stopped first";
+      }
+      roll_call(true);
+      if (lost.empty()) return fail(SyncFailure::kStopped, what + ": " + why + ", every rank alive");
+      return fail(SyncFailure::kRankLost, what + ": " + why + " (mpirun aborting the job?): lost rank(s) " +
                                               rank_list(lost) + " (no answer to the roll call)");
     }
-    if (rc == 1) {
-      roll_call();
+    if (rc == kWaitTimeout) {
+      roll_call(false);
       std::string who = lost.empty() ? "no rank missed the roll call (a rank is stalled or the network dropped)"
                                      : "lost rank(s) " + rank_list(lost) + " (no answer to the roll call)";
       return fail(SyncFailure::kRankLost, fmt::format("{} did not complete within {:g} s: {}", what, timeout_s, who));
@@ -144,19 +189,61 @@ struct ClusterSync::Impl {
   }
 
   Status check() const { return error ? Status(*error) : Status(); }
+
+  // The liveness mesh (fog/cluster/liveness.hpp), once every rank has started: each rank listens,
+  // the addresses go round with one allgather, and every two ranks connect. A rank it cannot
+  // reach is logged and left to the frame deadline; only an MPI failure fails the job.
+  Status start_liveness() {
+    if (!options.liveness || size < 2) return {};
+    auto l = Liveness::listen(rank, size);
+    if (!l) {
+      log().warn("cluster: rank {}: {} (a dead rank is found by the frame deadline instead)", rank, l.error().message);
+      return {};
+    }
+    struct Address {
+      char host[kHostBytes]{};
+      int32_t port = 0;
+    } mine;
+    gethostname(mine.host, kHostBytes - 1);
+    mine.port = (*l)->port();
+    std::vector<Address> all(static_cast<size_t>(size));
+    MPI_Request q = MPI_REQUEST_NULL;
+    int rc = MPI_Iallgather(&mine, int(sizeof mine), MPI_BYTE, all.data(), int(sizeof mine), MPI_BYTE, comm, &q);
+    const double timeout_s = std::max(options.frame_timeout_s, options.liveness_connect_s);
+    if (rc == MPI_SUCCESS) rc = wait(q, timeout_s);
+    if (rc != 0) return lost_in("the liveness address exchange", rc, timeout_s);
+    std::vector<PeerAddress> peers(static_cast<size_t>(size));
+    for (int r = 0; r < size; ++r) {
+      peers[size_t(r)].host = std::string(all[size_t(r)].host, strnlen(all[size_t(r)].host, kHostBytes));
+      peers[size_t(r)].port = uint16_t(all[size_t(r)].port);
+    }
+    const auto missing = (*l)->connect_all(peers, options.liveness_connect_s);
+    liveness = std::move(*l);
+    if (rank == 0 && missing.empty())
+      log().info("cluster: liveness connections to every rank: a rank that dies is known at once");
+    return {};
+  }
 };
 
 ClusterOptions cluster_options(const scenes::ClusterConfig& config) {
   ClusterOptions o;
   o.frame_timeout_s = config.frame_timeout_s;
   o.startup_timeout_s = config.startup_timeout_s;
+  o.liveness = config.liveness;
   return o;
 }
 
 ClusterSync::ClusterSync(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 ClusterSync::~ClusterSync() {
-  if (impl_->failure != SyncFailure::kNone) return;  // a peer is gone: finalising could block on it
+  // A clean end (the run's end, or a stop with every rank alive): the peers are told first, so
+  // they do not take this rank's closing for a death, and MPI is finalised (mpirun counts a rank
+  // that exits without MPI_Finalize as failed and aborts the job). After a failure a peer is gone:
+  // finalising could block on it.
+  const bool clean =
+      impl_->failure == SyncFailure::kNone || (impl_->failure == SyncFailure::kStopped && impl_->lost.empty());
+  if (!clean) return;
+  if (impl_->liveness) impl_->liveness->leave();
   if (impl_->comm != MPI_COMM_NULL) MPI_Comm_free(&impl_->comm);
   if (impl_->finalize) MPI_Finalize();
 }
@@ -226,7 +313,7 @@ Status ClusterSync::startup() {
       const double wait_s = std::min(next_log_s, timeout_s) - seconds_since(start);
       const int rc = m.wait(release, std::max(wait_s, 0.0));
       if (rc == 0) break;
-      if (rc != 1) return m.lost_in("start-up", rc, timeout_s);
+      if (rc != kWaitTimeout) return m.lost_in("start-up", rc, timeout_s);
       if (seconds_since(start) >= timeout_s) {
         return m.fail(SyncFailure::kRankLost, "start-up: rank 0 (the device rank) did not release the job within " +
                                                   fmt::format("{:g}", timeout_s) + " s");
@@ -237,7 +324,7 @@ Status ClusterSync::startup() {
     }
     MPI_Wait(&send, MPI_STATUS_IGNORE);
     if (go != 1) return m.fail(SyncFailure::kRankLost, "start-up: rank 0 gave up waiting for another rank");
-    return {};
+    return m.start_liveness();
   }
   std::vector<Hello> hellos(size_t(m.size));
   std::vector<MPI_Request> recvs(size_t(m.size), MPI_REQUEST_NULL);
@@ -296,7 +383,7 @@ Status ClusterSync::startup() {
                                               fmt::format("{:g}", timeout_s) + " s");
   }
   log().info("cluster: all {} ranks started in {:.1f} s", m.size, seconds_since(start));
-  return {};
+  return m.start_liveness();
 }
 
 Status ClusterSync::broadcast(FrameState& state, std::optional<double> timeout_s) {

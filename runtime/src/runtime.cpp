@@ -902,6 +902,12 @@ Status Runtime::agree_on_scene(Time t) {
   return {};
 }
 
+Result<bool> Runtime::sync_failed(const Error& error, Time t) {
+  if (!options_.sync->stopped()) return cluster_failure(error, t);
+  request_stop();  // every rank alive: the job is being stopped, this rank ends as for SIGTERM
+  return false;
+}
+
 Error Runtime::cluster_failure(const Error& error, Time t) {
   // (ClusterSync has logged it; the caller logs the error it gets.) One last frame on this rank alone (no sync), the
   // HUD shown with what happened.
@@ -1033,14 +1039,14 @@ Result<bool> Runtime::frame(Time t) {
   if (options_.sync) {
     if (leader) fill_state(t, touches, keys);
     const auto timeout = std::exchange(next_sync_timeout_s_, std::nullopt);
-    if (Status s = options_.sync->broadcast(state_, timeout); !s) return cluster_failure(s.error(), t);
+    if (Status s = options_.sync->broadcast(state_, timeout); !s) return sync_failed(s.error(), t);
     if (state_.quit) return false;
     if (!leader) {
       take_state(touches, keys);
       run_exhibits();
       take_models();
     }
-    if (Status s = agree_on_scene(t); !s) return cluster_failure(s.error(), t);
+    if (Status s = agree_on_scene(t); !s) return sync_failed(s.error(), t);
   }
 
   if (poses_dirty_) {
@@ -1073,17 +1079,17 @@ Result<bool> Runtime::frame(Time t) {
       return late_eye(output, frame_clock(now()), late_asked);
     };
   }
-  bool sync_failed = false;
+  bool barrier_failed = false;
   if (options_.sync) {
     // The swap barrier: every rank's outputs of this frame are drawn before any is swapped.
     pf.before_swap = [&]() -> Status {
       const Status s = options_.sync->barrier_before_swap(next_sync_timeout_s_);
-      sync_failed = !s.ok();
+      barrier_failed = !s.ok();
       return s;
     };
   }
   if (Status s = presenter_.present(pf); !s) {
-    if (sync_failed) return cluster_failure(s.error(), t);
+    if (barrier_failed) return sync_failed(s.error(), t);
     return s.error();
   }
 

@@ -23,6 +23,7 @@ void install_runtime_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGUSR2, &sa, nullptr);  // fogscreen-mpirun's stop: mpirun forwards it without aborting
   sa.sa_handler = on_reload_signal;
   sigaction(SIGHUP, &sa, nullptr);
 }

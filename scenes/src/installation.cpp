@@ -171,6 +171,7 @@ bool get_names(JsonObject& obj, const std::string& key, std::vector<std::string>
 void parse_cluster(JsonObject& c, Installation& inst) {
   c.get("frame_timeout_s", inst.cluster.frame_timeout_s, false, 0.01, 600.0);
   c.get("startup_timeout_s", inst.cluster.startup_timeout_s, false, 0.1, 3600.0);
+  c.get("liveness", inst.cluster.liveness);
   auto ranks = c.objects("ranks");
   std::vector<int> owner(inst.outputs.size(), -1);
   for (size_t r = 0; r < ranks.size(); ++r) {

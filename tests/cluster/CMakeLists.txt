@@ -1,8 +1,9 @@
-# cluster tests: the frame-state codec (unit), and MPI jobs of several ranks on this one machine
+# cluster tests: the frame-state codec and the liveness mesh (unit), and MPI jobs of several ranks on this one machine
 # (mpirun --oversubscribe, label cluster): lockstep with a scene switch, a killed rank, a hung
 # rank, a late rank, and three ranks rendering the three-film site byte-identical to one process.
 fog_test(cluster_frame_state_test SOURCES frame_state_test.cpp LIBS fog::cluster_state fog::scenes LABELS unit TIMEOUT 60)
 fog_test(cluster_recording_test SOURCES recording_test.cpp LIBS fog::cluster_state LABELS unit TIMEOUT 60)
+fog_test(cluster_liveness_test SOURCES liveness_test.cpp LIBS fog::cluster_state LABELS unit TIMEOUT 60)
 fog_fuzzer(fuzz_frame_state SOURCES fuzz_frame_state.cpp LIBS fog::cluster_state
            CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/frame_state)
 if(NOT FOG_WITH_MPI)
@@ -32,7 +33,7 @@ set_tests_properties(cluster.soak PROPERTIES LABELS "soak;cluster" TIMEOUT 180 R
 # single-process replay of the recorded frame states (run_fogscreen.sh says what each case holds).
 set(_app ${CMAKE_CURRENT_SOURCE_DIR}/run_fogscreen.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:fogscreen>
     ${CMAKE_BINARY_DIR}/content/default)
-foreach(_case run-images demo-lockstep run-kill)
+foreach(_case run-images demo-lockstep run-kill run-stop)
   add_test(NAME cluster.app.${_case} COMMAND ${_app} ${_case} ${CMAKE_CURRENT_BINARY_DIR}/app-${_case})
   set_tests_properties(cluster.app.${_case} PROPERTIES LABELS "integration;cluster" TIMEOUT 300 RUN_SERIAL TRUE)
 endforeach()

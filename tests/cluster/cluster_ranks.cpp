@@ -79,7 +79,10 @@ int lost(ClusterSync& sync, const Status& s) {
   const int code = sync.failure() == SyncFailure::kStopped ? 0 : kExitRankLost;
   std::fprintf(stderr, "rank %d: exiting with %d: %s\n", sync.rank(), code, s.error().message.c_str());
   std::fflush(stderr);
-  std::_Exit(code);  // no MPI_Finalize: a peer may be gone
+  // A stop with every rank alive returns (main's ClusterSync finalises MPI: mpirun takes a rank
+  // that exits without MPI_Finalize for a failed one); a lost rank: no MPI_Finalize, a peer is gone.
+  if (code == 0) return 0;
+  std::_Exit(code);
 }
 
 extern "C" void on_stop_signal(int) { ClusterSync::notify_stop_signal(); }
@@ -346,6 +349,7 @@ int main(int argc, char** argv) {
   // job after a rank died sends SIGTERM to the survivors).
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGUSR2, on_stop_signal);  // fogscreen-mpirun's stop (docs/cluster.md)
   auto sync = ClusterSync::init(&argc, &argv, options);
   if (!sync) {
     std::fprintf(stderr, "%s\n", sync.error().message.c_str());

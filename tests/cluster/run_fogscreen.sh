@@ -10,6 +10,8 @@
 #   demo-lockstep 2 ranks of the demo for SECONDS (touches, a switch every 4 s): every rank
 #                switched on the same frames and handed the exhibits the same touches.
 #   run-kill     rank 2 killed (SIGKILL) mid-run: the job exits 75, the survivors name rank 2.
+#   run-stop     SIGTERM to the job mid-run (the service manager stopping it): every rank stops
+#                on its own, writes its summary and exits; the job exits 0.
 set -uo pipefail
 mpiexec="$1" fogscreen="$2" content="$3" case="$4" work="$5" seconds="${6:-12}"
 rm -rf "$work" && mkdir -p "$work"
@@ -17,7 +19,9 @@ source "$(dirname "$0")/mpi_job.sh"
 mpi_args+=(--tag-output)
 rank_lines() { grep -a "^\[1,$1\]" "$log" | sed 's/^\[[0-9,]*\]<[a-z]*>://'; }
 
-write_site() {  # write_site TIMEOUT_S: the three-film site of tests/viewer/three_film_site.hpp, live: tracking and touch
+# write_site TIMEOUT_S: the three-film site of tests/viewer/three_film_site.hpp, live: tracking and
+# touch. FOG_TEST_LIVENESS=false turns the liveness connections off (bench/cluster/kill_latency.sh).
+write_site() {
   cat >"$work/eye.json" <<JSON
 {"keys": [{"t": 0, "eye_m": [0.2, 0.1, 2.4]}, {"t": 3, "eye_m": [1.6, -0.1, -0.9]},
           {"t": 6, "eye_m": [-0.6, 0.2, -2.3]}, {"t": 9, "eye_m": [0.2, 0.1, 2.4]}], "loop": true}
@@ -40,7 +44,8 @@ JSON
     {"name": "side-front", "film": "side", "view": "front", "size_px": [128, 120]},
     {"name": "side-back", "film": "side", "view": "back", "size_px": [128, 120], "mirror_x": true}
   ],
-  "cluster": {"ranks": [{"films": ["left"]}, {"films": ["right"]}, {"films": ["side"]}], "frame_timeout_s": $1},
+  "cluster": {"ranks": [{"films": ["left"]}, {"films": ["right"]}, {"films": ["side"]}], "frame_timeout_s": $1,
+              "liveness": ${FOG_TEST_LIVENESS:-true}},
   "scene": "$content/scene.json",
   "scenes": ["$content/building.json"],
   "tracking": {"source": "path", "path": {"file": "eye.json"}},
@@ -149,6 +154,33 @@ case "$case" in
     echo "run_fogscreen: rank 2 (pid $victim) killed at $(date -d @"$t0" +%T.%N); the job exited $rc after $secs s"
     [ "$rc" -eq 75 ] || fail "a killed rank: the job exited $rc, not 75"
     rank_lines 0 | grep -aq "cluster: .*lost rank(s) 2" || fail "rank 0 did not name the lost rank" ;;
+  run-stop)
+    write_site 5
+    start_scanner
+    mpi_job_background 3 "$fogscreen" run "$work/site.json" --cluster --offscreen --fps 5 --duration 600 \
+      --out "$work/cluster"
+    pid=$job_pid
+    for _ in $(seq 600); do
+      [ "$(grep -ac "runtime: " "$log")" -ge 3 ] && break
+      sleep 0.1
+    done
+    sleep 2
+    t0=$(date +%s.%N)
+    kill -TERM "$pid"
+    wait "$pid"
+    rc=$?
+    secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
+    kill "$scanner" 2>/dev/null; wait "$scanner" 2>/dev/null
+    cat "$log"
+    echo "run_fogscreen: SIGTERM to the job; it exited $rc after $secs s"
+    [ "$rc" -eq 0 ] || fail "a stopped job exited $rc, not 0"
+    for r in 0 1 2; do
+      # A rank stops at its next frame, or in the sync call it waits in ("stopped by a signal, every
+      # rank alive"): either way it ends its loop as for SIGTERM alone.
+      rank_lines $r | grep -aq "run: stopping (signal)" || fail "rank $r did not log the stop"
+      rank_lines $r | grep -aq "run: [0-9]* PNG frames in" || fail "rank $r did not write its summary"
+    done
+    if grep -aq "lost rank\| error " "$log"; then fail "a stop was taken for a failure"; fi ;;
   *) fail "unknown case $case" ;;
 esac
 echo "run_fogscreen: $case passed"

@@ -2,11 +2,12 @@
 // rank (tracking, touch, the frame clock), every rank rendering its own outputs. ClusterSync keeps
 // them on the same frame: a start-up handshake, the per-frame state broadcast from rank 0, the
 // barrier before swap, and the agreement on scene switches — each with a deadline, so that a rank
-// that dies or hangs is detected by the others (docs/cluster.md). No <mpi.h> here.
+// that hangs is detected by the others, and a liveness connection to every rank, so that a rank
+// whose process ends is known at once (docs/cluster.md). No <mpi.h> here.
 //
-// Threads: one ClusterSync per process, used from one thread (the frame loop); MPI is initialised
-// with MPI_THREAD_FUNNELED. Every call is collective: every rank makes the same calls in the same
-// order, once per frame.
+// Threads: one ClusterSync per process, used from one thread (the frame loop), plus the liveness
+// watcher, which makes no MPI call; MPI is initialised with MPI_THREAD_FUNNELED. Every call is
+// collective: every rank makes the same calls in the same order, once per frame.
 #pragma once
 
 #include <cstdint>
@@ -24,7 +25,8 @@ namespace fog::cluster {
 
 struct ClusterOptions {
   // A broadcast, barrier or agreement that does not complete within this: a rank is lost. With the
-  // roll call, a dead or hung rank ends the job within frame_timeout_s + roll_call_s (< 2 s).
+  // roll call, a hung rank ends the job within frame_timeout_s + roll_call_s (< 2 s); a dead one
+  // is known sooner, through its liveness connection.
   double frame_timeout_s = 1.5;
   // How long the start-up handshake waits for ranks that start late (loading a big scene, a slow
   // machine); rank 0 logs every `startup_log_every_s` which ranks it still waits for.
@@ -33,6 +35,11 @@ struct ClusterOptions {
   // After a timeout, how long the survivors exchange "alive" messages to name the lost rank(s).
   double roll_call_s = 0.3;                      // long enough for the survivors' deadlines to overlap
   size_t max_state_bytes = kMaxFrameStateBytes;  // larger broadcasts are refused
+  // After start-up every two ranks hold a TCP connection (fog/cluster/liveness.hpp): a rank whose
+  // process ends is known to the others at once, not after frame_timeout_s. Ranks that cannot
+  // connect within liveness_connect_s (a firewall) fall back to the deadline, with a warning.
+  bool liveness = true;
+  double liveness_connect_s = 5.0;
 };
 
 // Why a call failed: kRankLost for a timeout, an MPI error, or a stop signal while a rank is
@@ -59,7 +66,8 @@ class ClusterSync final : public FrameSync {
 
   // Start-up handshake: every rank reports in (with its host name and pid, logged by rank 0), rank
   // 0 waits up to startup_timeout_s for all and logs "waiting for rank(s) ..." while it waits, then
-  // releases everyone. An error names the ranks that never came.
+  // releases everyone; then the liveness connections (ClusterOptions::liveness). An error names the
+  // ranks that never came.
   Status startup();
   // Rank 0's `state` is sent to every rank and replaces theirs (rank 0's stays as it is).
   // `timeout_s`: this call's deadline instead of frame_timeout_s (e.g. the frame after a scene
@@ -72,16 +80,16 @@ class ClusterSync final : public FrameSync {
   // once it reaches the generation asked for.
   Result<uint32_t> all_loaded(uint32_t my_loaded_generation) override;
 
-  // Async-signal-safe: the app's SIGTERM/SIGINT handler calls it. The call in progress (or the
-  // next) stops waiting and holds the roll call: every rank alive -> kStopped; ranks missing ->
-  // kRankLost naming them. Open MPI's mpirun, when a rank dies of a signal, aborts the job by
-  // sending the others SIGTERM and, about a second later, SIGKILL: this is how the survivors
-  // still log which rank was lost and exit 75 in that second.
+  // Async-signal-safe: the app's stop-signal handler calls it (SIGTERM/SIGINT, and SIGUSR2, which
+  // fogscreen-mpirun sends for a stop because mpirun forwards it without aborting the job). The
+  // call in progress (or the next) stops waiting and holds the roll call: every rank alive ->
+  // kStopped; ranks missing -> kRankLost naming them.
   static void notify_stop_signal();
 
   // After an error: which kind, and the ranks found lost (by the roll call; may be empty when the
   // MPI library gave the error itself). Every later call fails at once with the same error.
   SyncFailure failure() const;
+  bool stopped() const override { return failure() == SyncFailure::kStopped; }
   const std::vector<int>& lost_ranks() const;
   // Frame-sync timings of the last calls (seconds), for the HUD and the bench.
   double last_broadcast_s() const;

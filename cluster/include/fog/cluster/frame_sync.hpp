@@ -34,6 +34,9 @@ class FrameSync {
   virtual Status barrier_before_swap(std::optional<double> timeout_s) = 0;
   // The smallest of every rank's `my_loaded_generation`: the same answer on every rank.
   virtual Result<uint32_t> all_loaded(uint32_t my_loaded_generation) = 0;
+  // After a failed call: true when the job is being stopped with every rank alive (a stop signal,
+  // or a rank that stopped first): the loop ends as for a stop request and the rank exits 0.
+  virtual bool stopped() const { return false; }
 };
 
 }  // namespace fog::cluster

@@ -28,6 +28,7 @@ class RecordingSync final : public FrameSync {
   Status broadcast(FrameState& state, std::optional<double> timeout_s) override;
   Status barrier_before_swap(std::optional<double> timeout_s) override { return inner_.barrier_before_swap(timeout_s); }
   Result<uint32_t> all_loaded(uint32_t generation) override;
+  bool stopped() const override { return inner_.stopped(); }
 
  private:
   RecordingSync(FrameSync& inner, std::FILE* out, std::filesystem::path file);

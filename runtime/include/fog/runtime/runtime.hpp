@@ -184,6 +184,7 @@ class Runtime {
   // Cluster job: a failed sync call. Shows the error on this rank's HUD for one last frame (drawn
   // without the others) and returns it.
   Error cluster_failure(const Error& error, Time t);
+  Result<bool> sync_failed(const Error& error, Time t);  // a stopped job ends the loop, else cluster_failure
 
   const Site& site_;
   Devices& devices_;

@@ -1,6 +1,7 @@
-// Process signals of a live exhibit: SIGINT/SIGTERM ask the frame loop to stop, SIGHUP asks it to
-// reload the scene. The handlers only set flags (async-signal-safe); the loop reads them once per
-// frame. Process-wide state: one exhibit per process.
+// Process signals of a live exhibit: SIGINT/SIGTERM ask the frame loop to stop, and so does SIGUSR2
+// (a cluster job's stop: cluster/fogscreen-mpirun turns SIGTERM into SIGUSR2 for mpirun, which
+// forwards it to every rank instead of aborting the job); SIGHUP asks it to reload the scene. The handlers only set
+// flags (async-signal-safe); the loop reads them once per frame. Process-wide state: one exhibit per process.
 #pragma once
 
 #include <cstdint>
@@ -8,7 +9,7 @@
 namespace fog::runtime {
 
 void install_runtime_signals();
-// Also called from the SIGINT/SIGTERM handler (so it must be async-signal-safe): a cluster job's
+// Also called from the stop-signal handler (so it must be async-signal-safe): a cluster job's
 // ClusterSync::notify_stop_signal, which stops the collective call in progress. Null: none.
 void set_stop_signal_hook(void (*hook)());
 bool stop_requested();

@@ -79,6 +79,7 @@ struct ClusterConfig {
   std::vector<std::vector<size_t>> ranks;  // per rank: indices into Installation::outputs
   double frame_timeout_s = 1.5;            // a frame-state broadcast or swap barrier slower than this: a rank is lost
   double startup_timeout_s = 60.0;         // how long the start-up handshake waits for late ranks
+  bool liveness = true;                    // a TCP connection between every two ranks (a death known at once)
 };
 
 struct Installation {
