@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -394,13 +395,30 @@ Result<Site> load_site_with_scenes(const fs::path& file) {
   return Error(message);
 }
 
+namespace {
+// Every film's scanner section (the single-film `touch` among them), each once.
+std::vector<const touch::TouchConfig*> site_scanners(const Site& site) {
+  std::vector<const touch::TouchConfig*> out;
+  for (const auto& ft : site.film_touch) out.push_back(&ft.config);
+  if (out.empty() && site.touch) out.push_back(&*site.touch);
+  return out;
+}
+}  // namespace
+
 std::vector<std::string> calibration_warnings(const Site& site) {
   calibration::CalibrationCheckInput in;
   in.folder = site.folder();
-  in.touch = site.touch ? &*site.touch : nullptr;
   in.tracking = site.has_tracker() ? &*site.tracking : nullptr;
   std::vector<std::string> out;
-  for (const auto& w : calibration::check_calibrations(in)) out.push_back(w.file + ": " + w.message);
+  auto add = [&] {
+    for (const auto& w : calibration::check_calibrations(in)) out.push_back(w.file + ": " + w.message);
+  };
+  add();  // the tracker's
+  in.tracking = nullptr;
+  for (const touch::TouchConfig* t : site_scanners(site)) {  // each film's scanner, with its film's size
+    in.touch = t;
+    add();
+  }
   return out;
 }
 
@@ -428,11 +446,12 @@ SiteReport check_site(const fs::path& installation, const CheckOptions& options)
   // Calibration files: readable (an unreadable touch calibration leaves `run` without touch, and
   // a tracker's without the head source), and made for these devices and this film (warnings:
   // `run` goes on with them).
-  std::string unreadable_touch_calibration;
-  if (site->touch && !site->touch->calibration_file.empty()) {
-    if (auto map = touch::touch_map_from_config(*site->touch); !map) {
-      unreadable_touch_calibration = site->touch->calibration_file.string();
-      for (auto& p : problems_from_error(map.error().message, unreadable_touch_calibration)) {
+  std::vector<std::string> unreadable_touch_calibrations;
+  for (const touch::TouchConfig* t : site_scanners(*site)) {
+    if (t->calibration_file.empty()) continue;
+    if (auto map = touch::touch_map_from_config(*t); !map) {
+      unreadable_touch_calibrations.push_back(t->calibration_file.string());
+      for (auto& p : problems_from_error(map.error().message, unreadable_touch_calibrations.back())) {
         out.push_back(std::move(p));
       }
     }
@@ -442,7 +461,10 @@ SiteReport check_site(const fs::path& installation, const CheckOptions& options)
   }
   for (const auto& w : calibration_warnings(*site)) {
     for (auto& p : problems_from_error(w, file, Severity::kWarning)) {
-      if (!unreadable_touch_calibration.empty() && p.file == unreadable_touch_calibration) continue;  // said above
+      if (std::find(unreadable_touch_calibrations.begin(), unreadable_touch_calibrations.end(), p.file) !=
+          unreadable_touch_calibrations.end()) {
+        continue;  // said above
+      }
       out.push_back(std::move(p));
     }
   }

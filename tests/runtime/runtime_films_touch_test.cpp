@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "fog/runtime/check.hpp"
+#include "fog/touch/touch_calibration.hpp"
 #include "fog/test/support.hpp"
 #include "runtime_harness.hpp"
 
@@ -258,6 +259,48 @@ TEST(CheckFilms, EveryFilmsScannerIsCheckedUnderItsSection) {
   EXPECT_TRUE(front) << all;
   EXPECT_TRUE(side) << all;
   EXPECT_EQ(r.scenes_checked, 1u) << all;
+}
+
+TEST(CheckFilms, EveryFilmsTouchCalibrationIsCheckedAgainstItsOwnFilm) {
+  // The side film is 1.6 m wide; its scanner's calibration was made for a 2 m film (the front
+  // film's size): `check` and `run` warn about that file, and the front scanner's fits.
+  fog::test::TempDir dir;
+  test::write_test_site(dir.path());
+  auto write_calibration = [&](const std::string& name, double width_m) {
+    touch::TouchCalibration cal;
+    cal.film_size_m = {width_m, 1.5};
+    cal.points = 9;
+    ASSERT_TRUE(touch::save_touch_calibration(cal, dir.path() / name).ok());
+  };
+  write_calibration("front_touch.json", 2.0);
+  write_calibration("side_touch.json", 2.0);
+  std::string text = replaced(kTwoFilms, R"({"name": "side", "width_m": 2.0)", R"({"name": "side", "width_m": 1.6)");
+  text = replaced(text, R"("scanner": {"port": "/dev/null-scanner"},)",
+                  R"("scanner": {"port": "/dev/null-scanner"}, "calibration_file": "front_touch.json",)");
+  text = replaced(text, R"("scanner": {"port": "/dev/null-side-scanner"},)",
+                  R"("scanner": {"port": "/dev/null-side-scanner"}, "calibration_file": "side_touch.json",)");
+  fog::test::write_text(dir.path() / "two_films.json", text);
+  auto site = load_site(dir.path() / "two_films.json");
+  ASSERT_TRUE(site.ok()) << site.error().message;
+  const auto warnings = calibration_warnings(*site);
+  std::string all;
+  for (const auto& w : warnings) all += w + "\n";
+  ASSERT_EQ(warnings.size(), 1u) << all;
+  EXPECT_NE(warnings[0].find("side_touch.json"), std::string::npos) << all;
+  EXPECT_NE(warnings[0].find("made for a 2.000 x 1.500 m film but the installation's is 1.600 x 1.500 m"),
+            std::string::npos)
+      << all;
+  CheckOptions options;
+  options.display = false;
+  const auto r = check_site(dir.path() / "two_films.json", options);
+  bool side_warned = false;
+  for (const auto& p : r.problems) {
+    side_warned =
+        side_warned || (p.severity == Severity::kWarning && p.file.find("side_touch.json") != std::string::npos);
+  }
+  all.clear();
+  for (const auto& p : r.problems) all += format_problem(p) + "\n";
+  EXPECT_TRUE(side_warned) << all;
 }
 
 }  // namespace

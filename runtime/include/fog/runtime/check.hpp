@@ -81,7 +81,8 @@ size_t check_scene_files(const scenes::Installation& installation, std::vector<P
 Result<Site> load_site_with_scenes(const std::filesystem::path& installation_file);
 
 // Calibration files that no longer fit the site's devices (another scanner, film size, tracking
-// source, camera size): one line each, naming the file and what to re-run. Never fails.
+// source, camera size): one line each, naming the file and what to re-run; every film's scanner
+// against its own film. Never fails.
 std::vector<std::string> calibration_warnings(const Site& site);
 
 // The report as one JSON object: {"installation", "ok", "errors", "warnings", "scenes_checked",
