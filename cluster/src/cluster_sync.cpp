@@ -77,6 +77,7 @@ struct ClusterSync::Impl {
       log().info("{}", error->message);  // the job was stopped: not an error
     } else {
       log().error("{}", error->message);
+      if (liveness) liveness->fail_job();  // the others end at once too, without waiting for a deadline
     }
     return *error;
   }
@@ -96,7 +97,7 @@ struct ClusterSync::Impl {
       const int rc = MPI_Test(&request, &done, MPI_STATUS_IGNORE);
       if (rc != MPI_SUCCESS) return rc >= kWaitTimeout && rc <= kWaitPeerDied ? MPI_ERR_OTHER : rc;
       if (done) return 0;
-      if (liveness && liveness->any_dead()) return kWaitPeerDied;
+      if (liveness && (liveness->any_dead() || liveness->any_failed())) return kWaitPeerDied;
       if (g_stop_signal.load(std::memory_order_relaxed)) return kWaitStopSignal;
       // A peer that left after the last frame of a run had done its part of this call: what it
       // sent is on its way, so the call is given a moment to complete before it counts as a stop.
@@ -131,9 +132,11 @@ struct ClusterSync::Impl {
     }
     const auto start = Clock::now();
     std::vector<bool> heard(peers.size(), false);
-    auto gone = [&](size_t i) {
-      const auto died = liveness ? liveness->dead() : std::vector<int>{};
-      return std::find(died.begin(), died.end(), peers[i]) != died.end();
+    auto gone = [&](size_t i) {  // dead, or ended the job: not waited for
+      if (!liveness) return false;
+      const auto died = liveness->dead(), ended = liveness->failed();
+      return std::find(died.begin(), died.end(), peers[i]) != died.end() ||
+             std::find(ended.begin(), ended.end(), peers[i]) != ended.end();
     };
     auto left = [&](size_t i) { return liveness && liveness->left(peers[i]); };  // stopped on purpose
     auto patience_s = [&](size_t i) {
@@ -162,8 +165,14 @@ struct ClusterSync::Impl {
   Status lost_in(const std::string& what, int rc, double timeout_s) {
     if (rc == kWaitPeerDied) {
       lost = liveness->dead();
-      return fail(SyncFailure::kRankLost,
-                  what + ": lost rank(s) " + rank_list(lost) + " (the process ended: its liveness connection closed)");
+      std::string why;
+      if (!lost.empty())
+        why = "lost rank(s) " + rank_list(lost) + " (the process ended: its liveness connection closed)";
+      if (const auto ended = liveness->failed(); !ended.empty()) {
+        why += (why.empty() ? "" : "; ") + std::string("rank(s) ") + rank_list(ended) +
+               " ended the job (a rank lost there: see its log)";
+      }
+      return fail(SyncFailure::kRankLost, what + ": " + why);
     }
     if (rc == kWaitStopSignal) {
       std::string why = "stopped by a signal";

@@ -29,6 +29,7 @@ using Clock = std::chrono::steady_clock;
 constexpr std::array<char, 4> kMagic = {'F', 'O', 'G', 'L'};
 constexpr size_t kHelloBytes = 12;
 constexpr char kLeave = 'L';
+constexpr char kFailing = 'F';
 
 double seconds_left(Clock::time_point deadline) {
   return std::chrono::duration<double>(deadline - Clock::now()).count();
@@ -129,15 +130,18 @@ struct Liveness::Impl {
   int rank = 0, size = 1;
   int listen_fd = -1;
   uint16_t port = 0;
-  std::vector<int> fds;                            // per rank; -1: not connected
-  std::vector<uint8_t> watched;                    // per rank, set before the watcher starts
-  std::unique_ptr<std::atomic<bool>[]> dead;       // per rank
-  std::unique_ptr<std::atomic<bool>[]> peer_left;  // per rank
-  std::atomic<bool> any_dead{false}, any_left{false};
+  std::vector<int> fds;                              // per rank; -1: not connected
+  std::vector<uint8_t> watched;                      // per rank, set before the watcher starts
+  std::unique_ptr<std::atomic<bool>[]> dead;         // per rank
+  std::unique_ptr<std::atomic<bool>[]> peer_left;    // per rank
+  std::unique_ptr<std::atomic<bool>[]> peer_failed;  // per rank
+  std::atomic<bool> any_dead{false}, any_left{false}, any_failed{false};
   std::atomic<bool> left{false};
   int wake[2] = {-1, -1};
   std::thread watcher;
   std::mutex send_mutex;  // leave() against the destructor
+
+  void tell(char byte);  // leave() / fail_job(): one byte to every peer, once
 
   // The watcher: one poll over every peer's connection. A peer sends nothing after its hello but
   // the leave byte, so readable means "left" or "closed".
@@ -167,11 +171,15 @@ struct Liveness::Impl {
             peer_left[size_t(who[i])].store(true);
             any_left.store(true);
           }
+          if (std::find(buf.begin(), buf.begin() + r, kFailing) != buf.begin() + r) {
+            peer_failed[size_t(who[i])].store(true);
+            any_failed.store(true);
+          }
           continue;
         }
         if (r < 0 && (errno == EAGAIN || errno == EINTR)) continue;
         // Closed (0) or reset (ECONNRESET): the peer process is gone.
-        if (!peer_left[size_t(who[i])].load()) {
+        if (!peer_left[size_t(who[i])].load() && !peer_failed[size_t(who[i])].load()) {
           dead[size_t(who[i])].store(true);
           any_dead.store(true);
         }
@@ -195,9 +203,11 @@ Result<std::unique_ptr<Liveness>> Liveness::listen(int rank, int size) {
   impl->watched.assign(size_t(size), 0);
   impl->dead = std::make_unique<std::atomic<bool>[]>(size_t(size));
   impl->peer_left = std::make_unique<std::atomic<bool>[]>(size_t(size));
+  impl->peer_failed = std::make_unique<std::atomic<bool>[]>(size_t(size));
   for (int r = 0; r < size; ++r) {
     impl->dead[size_t(r)].store(false);
     impl->peer_left[size_t(r)].store(false);
+    impl->peer_failed[size_t(r)].store(false);
   }
   // IPv6 with IPv4-mapped addresses where the kernel has IPv6, else IPv4.
   int fd = ::socket(AF_INET6, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
@@ -335,18 +345,28 @@ std::vector<int> Liveness::dead() const {
 }
 
 bool Liveness::any_left() const { return impl_->any_left.load(); }
+bool Liveness::any_failed() const { return impl_->any_failed.load(); }
+
+std::vector<int> Liveness::failed() const {
+  std::vector<int> out;
+  for (int r = 0; r < impl_->size; ++r) {
+    if (impl_->peer_failed[size_t(r)].load()) out.push_back(r);
+  }
+  return out;
+}
 
 bool Liveness::left(int rank) const { return rank >= 0 && rank < impl_->size && impl_->peer_left[size_t(rank)].load(); }
 
 bool Liveness::watched(int rank) const { return rank >= 0 && rank < impl_->size && impl_->watched[size_t(rank)] != 0; }
 
-void Liveness::leave() {
-  auto& m = *impl_;
-  std::lock_guard lock(m.send_mutex);
-  if (m.left.exchange(true)) return;
-  for (int fd : m.fds) {
+void Liveness::leave() { impl_->tell(kLeave); }
+void Liveness::fail_job() { impl_->tell(kFailing); }
+
+void Liveness::Impl::tell(char byte) {
+  std::lock_guard lock(send_mutex);
+  if (left.exchange(true)) return;
+  for (int fd : fds) {
     if (fd < 0) continue;
-    const char byte = kLeave;
     [[maybe_unused]] const ssize_t w = ::send(fd, &byte, 1, MSG_NOSIGNAL | MSG_DONTWAIT);
   }
 }

@@ -1,7 +1,7 @@
 // The liveness mesh of a cluster job (cluster/liveness.hpp), in one process over loopback: every
 // two ranks connect; a rank that goes away without leave() is reported dead by every other at once,
-// one that leaves is not; strangers on the port (garbage, another job's hello, silence) are closed
-// and ignored, and an unreachable rank is returned, not waited for forever.
+// one that leaves is not, one that ends the job is "failed", not dead; strangers on the port (garbage, another job's
+// hello, silence) are closed and ignored, and an unreachable rank is returned, not waited for forever.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -93,6 +93,21 @@ TEST(Liveness, ARankThatLeavesIsNotDead) {
     EXPECT_FALSE(m.ranks[size_t(r)]->any_dead()) << "rank " << r;
     EXPECT_TRUE(m.ranks[size_t(r)]->any_left());
   }
+}
+
+TEST(Liveness, ARankThatEndsTheJobIsNotDeadButFailed) {
+  // A survivor that lost a rank tells the others before it exits: they end too, and name the
+  // dead rank alone.
+  Mesh m(3);
+  m.ranks[0].reset();      // rank 0 dies
+  m.ranks[1]->fail_job();  // rank 1 finds out and ends the job
+  m.ranks[1]->leave();     // (sends nothing more)
+  m.ranks[1].reset();
+  ASSERT_TRUE(eventually([&] { return m.ranks[2]->any_failed() && m.ranks[2]->dead().size() == 1; }));
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(m.ranks[2]->dead(), std::vector<int>{0});
+  EXPECT_EQ(m.ranks[2]->failed(), std::vector<int>{1});
+  EXPECT_FALSE(m.ranks[2]->left(1));
 }
 
 int connect_loopback(uint16_t port) {

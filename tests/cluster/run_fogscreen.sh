@@ -71,6 +71,15 @@ JSON
   for _ in $(seq 50); do [ -e "$work/lms200" ] && break; sleep 0.1; done
   [ -e "$work/lms200" ] || fail "the LMS200 emulator did not start: $(cat "$work/lms200.log")"
 }
+signal_and_wait() {  # signal_and_wait SIGNAL TARGET JOB_PID: the job's status in $rc, the seconds from the signal to its end in $secs
+  t0=$(date +%s.%N)
+  kill -"$1" "$2"
+  wait "$3"
+  rc=$?
+  secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
+  kill "$scanner" 2>/dev/null; wait "$scanner" 2>/dev/null
+  cat "$log"
+}
 job() {  # job NP ARGS...: fogscreen as a job
   mpi_job "$1" "$fogscreen" "${@:2}"
   echo "run_fogscreen: exit status $rc after $secs s"
@@ -143,14 +152,8 @@ case "$case" in
     done
     [ -n "$victim" ] || { cat "$log"; fail "rank 2 never reported in"; }
     sleep 2
-    t0=$(date +%s.%N)
     echo "run_fogscreen: killing rank 2 at $(date +%T.%N)"
-    kill -KILL "$victim"
-    wait "$pid"
-    rc=$?
-    secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
-    kill "$scanner" 2>/dev/null; wait "$scanner" 2>/dev/null
-    cat "$log"
+    signal_and_wait KILL "$victim" "$pid"
     echo "run_fogscreen: rank 2 (pid $victim) killed at $(date -d @"$t0" +%T.%N); the job exited $rc after $secs s"
     [ "$rc" -eq 75 ] || fail "a killed rank: the job exited $rc, not 75"
     rank_lines 0 | grep -aq "cluster: .*lost rank(s) 2" || fail "rank 0 did not name the lost rank" ;;
@@ -165,13 +168,7 @@ case "$case" in
       sleep 0.1
     done
     sleep 2
-    t0=$(date +%s.%N)
-    kill -TERM "$pid"
-    wait "$pid"
-    rc=$?
-    secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
-    kill "$scanner" 2>/dev/null; wait "$scanner" 2>/dev/null
-    cat "$log"
+    signal_and_wait TERM "$pid" "$pid"
     echo "run_fogscreen: SIGTERM to the job; it exited $rc after $secs s"
     [ "$rc" -eq 0 ] || fail "a stopped job exited $rc, not 0"
     for r in 0 1 2; do

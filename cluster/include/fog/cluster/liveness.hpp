@@ -44,13 +44,19 @@ class Liveness {
   // rank is not connected to. Call once, on every rank at about the same time.
   std::vector<int> connect_all(const std::vector<PeerAddress>& peers, double timeout_s);
 
-  bool any_dead() const;          // some watched rank's connection closed without leave()
+  bool any_dead() const;          // some watched rank's connection closed without leave()/fail_job()
   std::vector<int> dead() const;  // those ranks, ascending
   bool any_left() const;          // some watched rank called leave()
   bool left(int rank) const;
-  bool watched(int rank) const;  // connected to `rank` (whether or not it died since)
-  // Tells every peer that this rank ends on purpose (a clean stop or the end of the run).
+  bool any_failed() const;          // some watched rank called fail_job()
+  std::vector<int> failed() const;  // those ranks, ascending
+  bool watched(int rank) const;     // connected to `rank` (whether or not it died since)
+  // Tells every peer that this rank ends on purpose (a clean stop or the end of the run). Once:
+  // after leave() or fail_job() neither sends again.
   void leave();
+  // Tells every peer that this rank ends the job because it lost a rank (or its sync failed), so
+  // that they end at once too and do not count it among the dead.
+  void fail_job();
 
  private:
   struct Impl;
