@@ -212,9 +212,11 @@ struct ClusterSync::Impl {
     struct Address {
       char host[kHostBytes]{};
       int32_t port = 0;
+      uint64_t token = 0;
     } mine;
     gethostname(mine.host, kHostBytes - 1);
     mine.port = (*l)->port();
+    mine.token = (*l)->token();
     std::vector<Address> all(static_cast<size_t>(size));
     MPI_Request q = MPI_REQUEST_NULL;
     int rc = MPI_Iallgather(&mine, int(sizeof mine), MPI_BYTE, all.data(), int(sizeof mine), MPI_BYTE, comm, &q);
@@ -225,6 +227,7 @@ struct ClusterSync::Impl {
     for (int r = 0; r < size; ++r) {
       peers[size_t(r)].host = std::string(all[size_t(r)].host, strnlen(all[size_t(r)].host, kHostBytes));
       peers[size_t(r)].port = uint16_t(all[size_t(r)].port);
+      peers[size_t(r)].token = all[size_t(r)].token;
     }
     const auto missing = (*l)->connect_all(peers, options.liveness_connect_s);
     liveness = std::move(*l);

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstring>
 #include <mutex>
+#include <random>
 #include <thread>
 
 #include "fog/core/log.hpp"
@@ -25,9 +26,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The hello a connecting rank sends: "FOGL", its rank, the job's size (little-endian u32 each).
+// The hello a connecting rank sends: "FOGL", its rank, the job's size (little-endian u32 each), and
+// the accepting rank's token (u64, random per run, known only through the MPI address exchange).
 constexpr std::array<char, 4> kMagic = {'F', 'O', 'G', 'L'};
-constexpr size_t kHelloBytes = 12;
+constexpr size_t kHelloBytes = 20;
 constexpr char kLeave = 'L';
 constexpr char kFailing = 'F';
 
@@ -48,6 +50,11 @@ void put_u32(uint8_t* p, uint32_t v) {
 uint32_t get_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
+void put_u64(uint8_t* p, uint64_t v) {
+  put_u32(p, uint32_t(v));
+  put_u32(p + 4, uint32_t(v >> 32));
+}
+uint64_t get_u64(const uint8_t* p) { return uint64_t(get_u32(p)) | uint64_t(get_u32(p + 4)) << 32; }
 
 // Connects to host:port within the deadline; -1 on failure (`why` says what failed).
 int connect_to(const std::string& host, uint16_t port, Clock::time_point deadline, std::string& why) {
@@ -104,7 +111,7 @@ bool send_all(int fd, const uint8_t* bytes, size_t n, Clock::time_point deadline
 }
 
 // Reads a hello within the deadline: the sender's rank, or -1 (wrong bytes, closed, too slow).
-int read_hello(int fd, int size, Clock::time_point deadline) {
+int read_hello(int fd, int size, uint64_t token, Clock::time_point deadline) {
   std::array<uint8_t, kHelloBytes> in{};
   size_t got = 0;
   while (got < in.size()) {
@@ -119,7 +126,7 @@ int read_hello(int fd, int size, Clock::time_point deadline) {
     got += size_t(r);
   }
   if (std::memcmp(in.data(), kMagic.data(), kMagic.size()) != 0) return -1;
-  if (get_u32(in.data() + 8) != uint32_t(size)) return -1;
+  if (get_u32(in.data() + 8) != uint32_t(size) || get_u64(in.data() + 12) != token) return -1;
   const uint32_t rank = get_u32(in.data() + 4);
   return rank < uint32_t(size) ? int(rank) : -1;
 }
@@ -130,6 +137,7 @@ struct Liveness::Impl {
   int rank = 0, size = 1;
   int listen_fd = -1;
   uint16_t port = 0;
+  uint64_t token = 0;
   std::vector<int> fds;                              // per rank; -1: not connected
   std::vector<uint8_t> watched;                      // per rank, set before the watcher starts
   std::unique_ptr<std::atomic<bool>[]> dead;         // per rank
@@ -245,6 +253,8 @@ Result<std::unique_ptr<Liveness>> Liveness::listen(int rank, int size) {
   impl->port = bound.ss_family == AF_INET6 ? ntohs(reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port)
                                            : ntohs(reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
   impl->listen_fd = fd;
+  std::random_device random;
+  impl->token = uint64_t(random()) << 32 | uint64_t(random());
   if (::pipe2(impl->wake, O_CLOEXEC) != 0) {
     ::close(fd);
     return Error(std::string("liveness: pipe2(): ") + std::strerror(errno));
@@ -271,6 +281,7 @@ Liveness::~Liveness() {
 }
 
 uint16_t Liveness::port() const { return impl_->port; }
+uint64_t Liveness::token() const { return impl_->token; }
 
 std::vector<int> Liveness::connect_all(const std::vector<PeerAddress>& peers, double timeout_s) {
   auto& m = *impl_;
@@ -286,6 +297,7 @@ std::vector<int> Liveness::connect_all(const std::vector<PeerAddress>& peers, do
   for (int r = 0; r < m.rank && r < int(peers.size()); ++r) {
     const PeerAddress& p = peers[size_t(r)];
     std::string why;
+    put_u64(hello.data() + 12, p.token);
     const int fd = connect_to(p.host == me ? std::string("localhost") : p.host, p.port, deadline, why);
     if (fd < 0) {
       log().warn(
@@ -308,7 +320,7 @@ std::vector<int> Liveness::connect_all(const std::vector<PeerAddress>& peers, do
     if (::poll(&p, 1, poll_ms(deadline)) != 1) break;
     const int fd = ::accept4(m.listen_fd, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) continue;
-    const int r = read_hello(fd, m.size, std::min(deadline, Clock::now() + std::chrono::seconds(1)));
+    const int r = read_hello(fd, m.size, m.token, std::min(deadline, Clock::now() + std::chrono::seconds(1)));
     if (r <= m.rank || m.fds[size_t(r)] >= 0) {
       log().warn("cluster: rank {}: closed a liveness connection that is not a higher rank of this job", m.rank);
       ::close(fd);

@@ -37,7 +37,7 @@ struct Mesh {
     for (int r = 0; r < size; ++r) {
       auto l = Liveness::listen(r, size);
       EXPECT_TRUE(l.ok()) << l.error().message;
-      peers.push_back({host(), (*l)->port()});
+      peers.push_back({host(), (*l)->port(), (*l)->token()});
       ranks.push_back(std::move(*l));
     }
     std::vector<std::future<std::vector<int>>> done;
@@ -124,21 +124,29 @@ TEST(Liveness, StrangersOnThePortAreClosedAndTheRealPeerStillConnects) {
   auto r0 = Liveness::listen(0, 2);
   auto r1 = Liveness::listen(1, 2);
   ASSERT_TRUE(r0.ok() && r1.ok());
-  // Before rank 1 connects: garbage, another job's hello (size 5), and a silent connection.
+  // Before rank 1 connects: garbage, another job's hello (size 5), a wrong token, and a silent
+  // connection.
   const int garbage = connect_loopback((*r0)->port());
   ASSERT_EQ(::send(garbage, "GET / HTTP/1.0\r\n\r\n", 18, MSG_NOSIGNAL), 18);
   const int other_job = connect_loopback((*r0)->port());
-  const uint8_t hello[12] = {'F', 'O', 'G', 'L', 1, 0, 0, 0, 5, 0, 0, 0};
+  const uint8_t hello[20] = {'F', 'O', 'G', 'L', 1, 0, 0, 0, 5, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   ASSERT_EQ(::send(other_job, hello, sizeof hello, MSG_NOSIGNAL), ssize_t(sizeof hello));
   const int silent = connect_loopback((*r0)->port());
-  const std::vector<PeerAddress> peers = {{host(), (*r0)->port()}, {host(), (*r1)->port()}};
+  // Rank 1's own hello with a wrong token (a stranger who knows the job but not the run).
+  const int wrong_token = connect_loopback((*r0)->port());
+  uint8_t spoof[20] = {'F', 'O', 'G', 'L', 1, 0, 0, 0, 2, 0, 0, 0};
+  const uint64_t not_it = (*r0)->token() ^ 1u;
+  std::memcpy(spoof + 12, &not_it, 8);  // little-endian here, as the hello is
+  ASSERT_EQ(::send(wrong_token, spoof, sizeof spoof, MSG_NOSIGNAL), ssize_t(sizeof spoof));
+  const std::vector<PeerAddress> peers = {{host(), (*r0)->port(), (*r0)->token()},
+                                          {host(), (*r1)->port(), (*r1)->token()}};
   auto accepting = std::async(std::launch::async, [&] { return (*r0)->connect_all(peers, 5.0); });
   std::this_thread::sleep_for(100ms);
   EXPECT_TRUE((*r1)->connect_all(peers, 5.0).empty());
   EXPECT_TRUE(accepting.get().empty());
   EXPECT_TRUE((*r0)->watched(1));
   EXPECT_FALSE((*r0)->any_dead());
-  for (int fd : {garbage, other_job, silent}) ::close(fd);
+  for (int fd : {garbage, other_job, wrong_token, silent}) ::close(fd);
   // Closing the strangers is not a death of rank 1.
   std::this_thread::sleep_for(50ms);
   EXPECT_FALSE((*r0)->any_dead());

@@ -10,8 +10,9 @@
 // Failure: listen() fails only when no socket can be opened; connect_all() never fails the job — it
 // returns the ranks it could not reach within the timeout (a firewall between machines, a host name
 // that does not resolve), which are then watched by the frame deadline alone.
-// Hostile input: a connection that does not send a peer rank's 12-byte hello within the timeout,
-// or sends a wrong one (another job, a port scanner), is closed and ignored.
+// Hostile input: a connection that does not send a peer rank's 20-byte hello, with this rank's
+// random token, within a second, or sends a wrong one (another job, a port scanner), is closed and
+// ignored. The port listens only until every peer has connected (start-up).
 #pragma once
 
 #include <cstdint>
@@ -24,8 +25,9 @@
 namespace fog::cluster {
 
 struct PeerAddress {
-  std::string host;   // the rank's host name (gethostname); this host's own name: loopback
-  uint16_t port = 0;  // its liveness port (Liveness::port())
+  std::string host;    // the rank's host name (gethostname); this host's own name: loopback
+  uint16_t port = 0;   // its liveness port (Liveness::port())
+  uint64_t token = 0;  // its token (Liveness::token()): a hello without it is refused
 };
 
 class Liveness {
@@ -39,6 +41,9 @@ class Liveness {
   Liveness& operator=(const Liveness&) = delete;
 
   uint16_t port() const;
+  // Random per run: a connecting rank must send it, so that only the job's own ranks (which
+  // learn it through MPI) can connect.
+  uint64_t token() const;
   // peers[r]: rank r's address (peers[rank] is this rank's own). Connects to every lower rank and
   // accepts every higher one, all within timeout_s, then starts watching. Returns the ranks this
   // rank is not connected to. Call once, on every rank at about the same time.
