@@ -15,6 +15,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -56,10 +57,21 @@ FrameState make_state(uint64_t k) {
   return s;
 }
 
+std::atomic<bool> g_stopping{false};  // a stop signal came (set by on_stop_signal)
+
+// The test's own check that every rank holds the same value, on MPI_COMM_WORLD beside the sync's
+// communicator. Non-blocking and given up on a stop signal: the other ranks may be in the sync's
+// roll call by then, and a blocking collective here would keep this rank from joining it.
 int check_all_equal(MPI_Comm comm, uint64_t value, const char* what, uint64_t frame) {
-  uint64_t lo = 0, hi = 0;
-  MPI_Allreduce(&value, &lo, 1, MPI_UINT64_T, MPI_MIN, comm);
-  MPI_Allreduce(&value, &hi, 1, MPI_UINT64_T, MPI_MAX, comm);
+  uint64_t in[2] = {value, ~value}, out[2] = {0, 0};
+  MPI_Request q = MPI_REQUEST_NULL;
+  MPI_Iallreduce(in, out, 2, MPI_UINT64_T, MPI_MIN, comm, &q);
+  for (int done = 0; !done;) {
+    MPI_Test(&q, &done, MPI_STATUS_IGNORE);
+    if (!done && g_stopping.load()) return 0;  // the next sync call ends the run
+    if (!done) std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
+  const uint64_t lo = out[0], hi = ~out[1];
   if (lo != hi) {
     std::fprintf(stderr, "FAIL: frame %llu: %s differs between ranks (%llu .. %llu)\n", (unsigned long long)frame, what,
                  (unsigned long long)lo, (unsigned long long)hi);
@@ -85,7 +97,10 @@ int lost(ClusterSync& sync, const Status& s) {
   std::_Exit(code);
 }
 
-extern "C" void on_stop_signal(int) { ClusterSync::notify_stop_signal(); }
+extern "C" void on_stop_signal(int) {
+  g_stopping.store(true);
+  ClusterSync::notify_stop_signal();
+}
 
 // A scene load is asked for every kLoadEvery frames from frame kFirstLoad on (generation g at
 // kFirstLoad + (g - 1) * kLoadEvery); rank r "loads" for 3 + 4 r frames, so the last rank is the
