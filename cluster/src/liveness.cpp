@@ -150,6 +150,13 @@ struct Liveness::Impl {
   std::mutex send_mutex;  // leave() against the destructor
 
   void tell(char byte);  // leave() / fail_job(): one byte to every peer, once
+  std::vector<int> ranks_with(const std::unique_ptr<std::atomic<bool>[]>& flags) const {
+    std::vector<int> out;
+    for (int r = 0; r < size; ++r) {
+      if (flags[size_t(r)].load()) out.push_back(r);
+    }
+    return out;
+  }
 
   // The watcher: one poll over every peer's connection. A peer sends nothing after its hello but
   // the leave byte, so readable means "left" or "closed".
@@ -348,24 +355,12 @@ std::vector<int> Liveness::connect_all(const std::vector<PeerAddress>& peers, do
 
 bool Liveness::any_dead() const { return impl_->any_dead.load(); }
 
-std::vector<int> Liveness::dead() const {
-  std::vector<int> out;
-  for (int r = 0; r < impl_->size; ++r) {
-    if (impl_->dead[size_t(r)].load()) out.push_back(r);
-  }
-  return out;
-}
+std::vector<int> Liveness::dead() const { return impl_->ranks_with(impl_->dead); }
 
 bool Liveness::any_left() const { return impl_->any_left.load(); }
 bool Liveness::any_failed() const { return impl_->any_failed.load(); }
 
-std::vector<int> Liveness::failed() const {
-  std::vector<int> out;
-  for (int r = 0; r < impl_->size; ++r) {
-    if (impl_->peer_failed[size_t(r)].load()) out.push_back(r);
-  }
-  return out;
-}
+std::vector<int> Liveness::failed() const { return impl_->ranks_with(impl_->peer_failed); }
 
 bool Liveness::left(int rank) const { return rank >= 0 && rank < impl_->size && impl_->peer_left[size_t(rank)].load(); }
 
