@@ -4,7 +4,6 @@
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -138,13 +137,12 @@ struct Liveness::Impl {
   int listen_fd = -1;
   uint16_t port = 0;
   uint64_t token = 0;
-  std::vector<int> fds;                              // per rank; -1: not connected
-  std::vector<uint8_t> watched;                      // per rank, set before the watcher starts
+  std::vector<int> fds;                              // per rank; -1: not connected (set by connect_all)
   std::unique_ptr<std::atomic<bool>[]> dead;         // per rank
   std::unique_ptr<std::atomic<bool>[]> peer_left;    // per rank
   std::unique_ptr<std::atomic<bool>[]> peer_failed;  // per rank
   std::atomic<bool> any_dead{false}, any_left{false}, any_failed{false};
-  std::atomic<bool> left{false};
+  std::atomic<bool> told{false};  // leave() or fail_job() has sent its byte
   int wake[2] = {-1, -1};
   std::thread watcher;
   std::mutex send_mutex;  // leave() against the destructor
@@ -215,7 +213,6 @@ Result<std::unique_ptr<Liveness>> Liveness::listen(int rank, int size) {
   impl->rank = rank;
   impl->size = size;
   impl->fds.assign(size_t(size), -1);
-  impl->watched.assign(size_t(size), 0);
   impl->dead = std::make_unique<std::atomic<bool>[]>(size_t(size));
   impl->peer_left = std::make_unique<std::atomic<bool>[]>(size_t(size));
   impl->peer_failed = std::make_unique<std::atomic<bool>[]>(size_t(size));
@@ -340,14 +337,7 @@ std::vector<int> Liveness::connect_all(const std::vector<PeerAddress>& peers, do
   m.listen_fd = -1;
   std::vector<int> missing;
   for (int r = 0; r < m.size; ++r) {
-    if (r == m.rank) continue;
-    if (m.fds[size_t(r)] >= 0) {
-      m.watched[size_t(r)] = 1;
-      const int one = 1;
-      setsockopt(m.fds[size_t(r)], IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    } else {
-      missing.push_back(r);
-    }
+    if (r != m.rank && m.fds[size_t(r)] < 0) missing.push_back(r);
   }
   m.watcher = std::thread([this] { impl_->watch(); });
   return missing;
@@ -364,14 +354,14 @@ std::vector<int> Liveness::failed() const { return impl_->ranks_with(impl_->peer
 
 bool Liveness::left(int rank) const { return rank >= 0 && rank < impl_->size && impl_->peer_left[size_t(rank)].load(); }
 
-bool Liveness::watched(int rank) const { return rank >= 0 && rank < impl_->size && impl_->watched[size_t(rank)] != 0; }
+bool Liveness::watched(int rank) const { return rank >= 0 && rank < impl_->size && impl_->fds[size_t(rank)] >= 0; }
 
 void Liveness::leave() { impl_->tell(kLeave); }
 void Liveness::fail_job() { impl_->tell(kFailing); }
 
 void Liveness::Impl::tell(char byte) {
   std::lock_guard lock(send_mutex);
-  if (left.exchange(true)) return;
+  if (told.exchange(true)) return;
   for (int fd : fds) {
     if (fd < 0) continue;
     [[maybe_unused]] const ssize_t w = ::send(fd, &byte, 1, MSG_NOSIGNAL | MSG_DONTWAIT);
